@@ -1,0 +1,84 @@
+cmake_minimum_required(VERSION 3.20)
+
+file(READ "${CMAKE_CURRENT_SOURCE_DIR}/include/lfmcts/version.hpp" _lfmcts_version_hpp)
+string(REGEX MATCH "LFMCTS_VERSION_MAJOR ([0-9]+)" _ "${_lfmcts_version_hpp}")
+set(_major "${CMAKE_MATCH_1}")
+string(REGEX MATCH "LFMCTS_VERSION_MINOR ([0-9]+)" _ "${_lfmcts_version_hpp}")
+set(_minor "${CMAKE_MATCH_1}")
+string(REGEX MATCH "LFMCTS_VERSION_PATCH ([0-9]+)" _ "${_lfmcts_version_hpp}")
+set(_patch "${CMAKE_MATCH_1}")
+
+project(lfmcts VERSION ${_major}.${_minor}.${_patch} LANGUAGES CXX
+        DESCRIPTION "Header-only MCTS with neural guidance for lane-free autonomous driving")
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+
+option(LFMCTS_BUILD_TESTS "Build the lfmcts tests" ${PROJECT_IS_TOP_LEVEL})
+option(LFMCTS_BUILD_EXAMPLES "Build the lfmcts examples and the highway binary" ${PROJECT_IS_TOP_LEVEL})
+option(LFMCTS_BUILD_BENCHMARKS "Build the lfmcts Google Benchmark programs" ${PROJECT_IS_TOP_LEVEL})
+option(LFMCTS_BENCH_NATIVE "Build benchmarks with -O3 -march=native (never applied to the library targets)" OFF)
+option(LFMCTS_SANITIZE "Build our own targets with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(LFMCTS_WERROR "Treat warnings as errors on our own targets" ${PROJECT_IS_TOP_LEVEL})
+
+# ---------------------------------------------------------------------------------------------
+# lfmcts::core: the generic search. Standard library only.
+add_library(lfmcts_core INTERFACE)
+add_library(lfmcts::core ALIAS lfmcts_core)
+set_target_properties(lfmcts_core PROPERTIES EXPORT_NAME core)
+target_compile_features(lfmcts_core INTERFACE cxx_std_20)
+target_include_directories(lfmcts_core INTERFACE
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
+
+# lfmcts::lfmcts: everything (core, nn, lanefree, highway). Needs Eigen and nlohmann_json.
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(nlohmann_json 3.11 REQUIRED)
+find_package(Threads REQUIRED)
+add_library(lfmcts INTERFACE)
+add_library(lfmcts::lfmcts ALIAS lfmcts)
+set_target_properties(lfmcts PROPERTIES EXPORT_NAME lfmcts)
+target_link_libraries(lfmcts INTERFACE lfmcts_core Eigen3::Eigen nlohmann_json::nlohmann_json
+                                       Threads::Threads)
+target_compile_definitions(lfmcts INTERFACE
+  $<BUILD_INTERFACE:LFMCTS_MODEL_DIR="${CMAKE_CURRENT_SOURCE_DIR}/models">
+  $<INSTALL_INTERFACE:LFMCTS_MODEL_DIR="${CMAKE_INSTALL_FULL_DATADIR}/lfmcts/models">)
+
+# ---------------------------------------------------------------------------------------------
+# Install and export.
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/lfmcts/models OPTIONAL)
+install(TARGETS lfmcts_core lfmcts EXPORT lfmctsTargets)
+install(EXPORT lfmctsTargets NAMESPACE lfmcts:: DESTINATION ${CMAKE_INSTALL_DATADIR}/lfmcts/cmake)
+configure_package_config_file(cmake/lfmctsConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/lfmctsConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_DATADIR}/lfmcts/cmake)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/lfmctsConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion ARCH_INDEPENDENT)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/lfmctsConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/lfmctsConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_DATADIR}/lfmcts/cmake)
+
+# ---------------------------------------------------------------------------------------------
+# Our own targets (tests, examples, benchmarks) get warnings, -Werror and sanitizers; the
+# INTERFACE targets above never do.
+add_library(lfmcts_dev_flags INTERFACE)
+target_compile_options(lfmcts_dev_flags INTERFACE -Wall -Wextra -Wpedantic -Wshadow
+                       $<$<BOOL:${LFMCTS_WERROR}>:-Werror>)
+if(LFMCTS_SANITIZE)
+  target_compile_options(lfmcts_dev_flags INTERFACE -fsanitize=address,undefined
+                         -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  target_link_options(lfmcts_dev_flags INTERFACE -fsanitize=address,undefined
+                      -fno-sanitize-recover=all)
+endif()
+
+if(LFMCTS_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(LFMCTS_BUILD_EXAMPLES)
+  add_subdirectory(examples)
+endif()
+if(LFMCTS_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,11 @@
+find_package(benchmark REQUIRED)
+# Every bench/*.cpp is one Google Benchmark program named bench_<file>.
+file(GLOB _benches CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+foreach(src ${_benches})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(bench_${name} ${src})
+  target_link_libraries(bench_${name} PRIVATE lfmcts::lfmcts benchmark::benchmark lfmcts_dev_flags)
+  if(LFMCTS_BENCH_NATIVE)
+    target_compile_options(bench_${name} PRIVATE -O3 -march=native)
+  endif()
+endforeach()

@@ -1,0 +1,327 @@
+#pragma once
+/// @file search.hpp
+/// Monte-Carlo Tree Search over a user domain, with a pluggable selection policy and prior.
+///
+/// One iteration (Browne et al. 2012; the paper's algorithm 1):
+///   1. Selection: from the root, while the node is expanded, move to the child that maximises
+///      the policy's score (Uct, PuctVariant4, or the user's). Unvisited children come first, in
+///      descending prior order, unless first-play urgency is set.
+///   2. Expansion: a non-terminal leaf that has been visited at least `expansion_threshold`
+///      times gets all its children at once (their states computed by domain.step, their priors
+///      by one call to the prior provider), and selection moves on to one of them.
+///   3. Simulation: domain.evaluate(leaf state, rng), typically a random rollout.
+///   4. Backpropagation: the reward is added to every node on the path (undiscounted mean; the
+///      search maximises).
+/// Terminal leaves are evaluated like any other leaf (the domain gives their reward) and are
+/// never expanded. The root is always expanded, even when terminal, so a caller always gets an
+/// action.
+///
+/// Memory: nodes live in a structure-of-arrays pool (states in one array, 32-byte statistics
+/// in another) whose capacity is kept between searches, so once warm a search allocates nothing
+/// per iteration. A node's children are contiguous, so a node's edge list is just
+/// (first_child, child_count), and each child carries its edge's action, prior, visits and value.
+///
+/// Determinism: every random number comes from the caller's engine; the same engine state,
+/// root and configuration give the same search, bit for bit (with an iteration budget; a time
+/// budget depends on the clock).
+///
+/// Thread safety: a Search object is not thread-safe; use one per thread. The domain is only
+/// used through const member functions and may be shared if those are thread-safe.
+
+#include <chrono>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "config.hpp"
+#include "domain.hpp"
+#include "policy.hpp"
+#include "prior.hpp"
+#include "random.hpp"
+
+namespace lfmcts {
+
+/// Why a search stopped.
+enum class StopReason : std::uint8_t { iterations, time_budget, node_cap };
+
+/// Statistics of one child of the root.
+struct ChildStatistics {
+  Action action = 0;
+  std::uint32_t visits = 0;  ///< N(root, a)
+  double q = 0.0;            ///< mean reward, 0 when unvisited
+  float prior = 0.0f;        ///< P(root, a)
+};
+
+/// What a search returns. Owned by the Search object and overwritten by its next run.
+struct SearchResult {
+  Action action = 0;                      ///< the chosen root action
+  std::vector<ChildStatistics> children;  ///< one per action, in action order
+  std::vector<float> visit_distribution;  ///< N(root, a) / sum_a N(root, a), in action order
+  std::uint64_t iterations = 0;           ///< iterations completed
+  std::size_t nodes = 0;                  ///< nodes in the tree, root included
+  std::size_t max_depth = 0;              ///< deepest node created (root = 0)
+  double elapsed_s = 0.0;                 ///< wall time of the search
+  StopReason stop_reason = StopReason::iterations;
+};
+
+/// Per-node statistics; a node's state lives at the same index in the state array.
+struct NodeStats {
+  double value_sum = 0.0;         ///< sum of backed-up rewards
+  std::uint32_t visits = 0;       ///< N(s)
+  std::uint32_t first_child = 0;  ///< id of child 0 (meaningful when child_count > 0)
+  std::uint32_t parent = 0;       ///< parent id (the root is its own parent)
+  float prior = 0.0f;             ///< P(parent, action)
+  std::uint16_t action = 0;       ///< action from the parent
+  std::uint16_t child_count = 0;  ///< 0 while a leaf
+  std::uint16_t depth = 0;        ///< root = 0
+  std::uint8_t terminal = 0;      ///< domain.is_terminal(state)
+  std::uint8_t reserved = 0;
+};
+static_assert(sizeof(NodeStats) == 32, "NodeStats is laid out to be 32 bytes");
+
+/// The search engine for domain D with selection policy P and random engine Rng.
+template <class D, class P = Uct, class Rng = DefaultRng>
+class Search {
+  static_assert(check_domain<D, Rng>());
+  static_assert(SelectionPolicy<P>,
+                "lfmcts: the selection policy must have `double score(const SelectionStats&) "
+                "const` and `double unvisited_score(double, const SelectionStats&) const`");
+
+ public:
+  using State = typename D::State;
+
+  /// Validates the configuration (std::invalid_argument on a bad field).
+  explicit Search(SearchConfig config = {}, P policy = {})
+      : config_(std::move(config)), policy_(std::move(policy)) {
+    config_.validate();
+  }
+
+  const SearchConfig& config() const noexcept { return config_; }
+  const P& policy() const noexcept { return policy_; }
+
+  /// Pre-allocates room for `nodes` nodes (the pool also grows on demand up to max_nodes).
+  void reserve(std::size_t nodes) {
+    states_.reserve(nodes);
+    stats_.reserve(nodes);
+  }
+
+  /// Runs one search from `root` and returns its result (valid until the next run).
+  template <class Prior = UniformPrior>
+  const SearchResult& run(const D& domain, const State& root, Rng& rng, Prior&& prior = {}) {
+    static_assert(PriorProvider<std::remove_cvref_t<Prior>, D>,
+                  "lfmcts: the prior provider must have `begin(domain, root_state)` and "
+                  "`priors(const ExpansionRequest<State>&, std::span<float>)`");
+    const auto started = std::chrono::steady_clock::now();
+    const std::size_t actions = action_count_of(domain);
+    if (actions == 0 || actions > 0xFFFF)
+      throw std::invalid_argument("lfmcts::Search: the domain's action count is " +
+                                  std::to_string(actions) + "; allowed 1 .. 65535");
+    if (config_.max_nodes < 1 + actions)
+      throw std::invalid_argument("SearchConfig.max_nodes = " + std::to_string(config_.max_nodes) +
+                                  ": allowed >= 1 + action count (" + std::to_string(1 + actions) +
+                                  ") so that the root can be expanded");
+    states_.clear();
+    stats_.clear();
+    path_.clear();
+    scratch_priors_.resize(actions);
+    max_depth_ = 0;
+
+    states_.push_back(root);
+    NodeStats root_stats;
+    root_stats.terminal = domain.is_terminal(root) ? 1 : 0;
+    stats_.push_back(root_stats);
+    prior.begin(domain, root);
+    expand(domain, 0, actions, prior);
+
+    const bool timed = config_.time_budget_s > 0.0;
+    const auto deadline = started + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                        std::chrono::duration<double>(config_.time_budget_s));
+    const std::uint64_t limit =
+        config_.iterations == 0 ? std::numeric_limits<std::uint64_t>::max() : config_.iterations;
+
+    StopReason reason = StopReason::iterations;
+    std::uint64_t done = 0;
+    while (done < limit) {
+      if (timed && (done & 7u) == 0 && std::chrono::steady_clock::now() >= deadline) {
+        reason = StopReason::time_budget;
+        break;
+      }
+      // 1. Selection.
+      std::uint32_t node = 0;
+      path_.clear();
+      while (stats_[node].child_count != 0) {
+        node = select_child(node);
+        path_.push_back(stats_[node].action);
+      }
+      // 2. Expansion.
+      const NodeStats& leaf = stats_[node];
+      if (leaf.terminal == 0 && leaf.visits >= config_.expansion_threshold) {
+        if (states_.size() + actions > config_.max_nodes) {
+          reason = StopReason::node_cap;
+          break;
+        }
+        expand(domain, node, actions, prior);
+        node = select_child(node);
+        path_.push_back(stats_[node].action);
+      }
+      // 3. Simulation. 4. Backpropagation.
+      const double reward = static_cast<double>(domain.evaluate(states_[node], rng));
+      for (;;) {
+        NodeStats& s = stats_[node];
+        s.visits += 1;
+        s.value_sum += reward;
+        if (node == 0) break;
+        node = s.parent;
+      }
+      ++done;
+    }
+    if (done >= limit) reason = StopReason::iterations;
+
+    fill_result(actions, done, reason, started);
+    return result_;
+  }
+
+  /// Read-only view of the last tree (node 0 is the root), for inspection and tests.
+  std::span<const NodeStats> nodes() const noexcept { return stats_; }
+  std::span<const State> states() const noexcept { return states_; }
+
+ private:
+  template <class Prior>
+  void expand(const D& domain, std::uint32_t node, std::size_t actions, Prior& prior) {
+    const auto first = static_cast<std::uint32_t>(states_.size());
+    const std::uint16_t depth = static_cast<std::uint16_t>(stats_[node].depth + 1);
+    for (std::size_t a = 0; a < actions; ++a) {
+      // The successor is computed before push_back runs, so a reallocation cannot touch it.
+      states_.push_back(domain.step(states_[node], static_cast<Action>(a)));
+      NodeStats child;
+      child.parent = node;
+      child.action = static_cast<std::uint16_t>(a);
+      child.depth = depth;
+      child.terminal = domain.is_terminal(states_.back()) ? 1 : 0;
+      stats_.push_back(child);
+    }
+    stats_[node].first_child = first;
+    stats_[node].child_count = static_cast<std::uint16_t>(actions);
+    if (depth > max_depth_) max_depth_ = depth;
+
+    const ExpansionRequest<State> request{states_[node],
+                                          stats_[node].depth,
+                                          path_,
+                                          node,
+                                          std::span<const State>(states_.data() + first, actions),
+                                          first};
+    std::span<float> out(scratch_priors_);
+    prior.priors(request, out);
+    for (std::size_t a = 0; a < actions; ++a) stats_[first + a].prior = out[a];
+  }
+
+  std::uint32_t select_child(std::uint32_t node) const {
+    const NodeStats& parent = stats_[node];
+    const std::uint32_t first = parent.first_child;
+    const std::uint32_t end = first + parent.child_count;
+    if (!config_.first_play_urgency) {
+      // Unvisited children first, highest prior first, lowest index among equals.
+      std::uint32_t best = end;
+      float best_prior = -1.0f;
+      for (std::uint32_t c = first; c < end; ++c)
+        if (stats_[c].visits == 0 && stats_[c].prior > best_prior) {
+          best = c;
+          best_prior = stats_[c].prior;
+        }
+      if (best != end) return best;
+    }
+    SelectionStats s;
+    s.parent_visits = parent.visits;
+    s.log_parent_visits = parent.visits > 0 ? std::log(static_cast<double>(parent.visits)) : 0.0;
+    std::uint32_t best = first;
+    double best_score = -std::numeric_limits<double>::infinity();
+    for (std::uint32_t c = first; c < end; ++c) {
+      const NodeStats& child = stats_[c];
+      s.child_visits = child.visits;
+      s.prior = child.prior;
+      double score;
+      if (child.visits == 0) {
+        s.q = 0.0;
+        score = static_cast<double>(policy_.unvisited_score(*config_.first_play_urgency, s));
+      } else {
+        s.q = child.value_sum / static_cast<double>(child.visits);
+        score = static_cast<double>(policy_.score(s));
+      }
+      if (score > best_score) {
+        best_score = score;
+        best = c;
+      }
+    }
+    return best;
+  }
+
+  void fill_result(std::size_t actions, std::uint64_t done, StopReason reason,
+                   std::chrono::steady_clock::time_point started) {
+    SearchResult& r = result_;
+    r.children.resize(actions);
+    r.visit_distribution.resize(actions);
+    const std::uint32_t first = stats_[0].first_child;
+    std::uint64_t total = 0;
+    for (std::size_t a = 0; a < actions; ++a) {
+      const NodeStats& c = stats_[first + a];
+      r.children[a] = ChildStatistics{static_cast<Action>(a), c.visits,
+                                      c.visits ? c.value_sum / c.visits : 0.0, c.prior};
+      total += c.visits;
+    }
+    for (std::size_t a = 0; a < actions; ++a)
+      r.visit_distribution[a] = total
+                                    ? static_cast<float>(static_cast<double>(r.children[a].visits) /
+                                                         static_cast<double>(total))
+                                    : 0.0f;
+    r.action = choose_root_action(total);
+    r.iterations = done;
+    r.nodes = states_.size();
+    r.max_depth = max_depth_;
+    r.stop_reason = reason;
+    r.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+  }
+
+  Action choose_root_action(std::uint64_t total_visits) const {
+    const auto& ch = result_.children;
+    std::size_t best = 0;
+    if (total_visits == 0) {  // no iteration ran: highest prior
+      for (std::size_t a = 1; a < ch.size(); ++a)
+        if (ch[a].prior > ch[best].prior) best = a;
+      return static_cast<Action>(best);
+    }
+    if (config_.root_action == RootActionRule::most_visits) {
+      for (std::size_t a = 1; a < ch.size(); ++a)
+        if (ch[a].visits > ch[best].visits ||
+            (ch[a].visits == ch[best].visits && ch[a].q > ch[best].q))
+          best = a;
+    } else {
+      bool found = false;
+      for (std::size_t a = 0; a < ch.size(); ++a) {
+        if (ch[a].visits == 0) continue;
+        if (!found || ch[a].q > ch[best].q ||
+            (ch[a].q == ch[best].q && ch[a].visits > ch[best].visits)) {
+          best = a;
+          found = true;
+        }
+      }
+    }
+    return static_cast<Action>(best);
+  }
+
+  SearchConfig config_;
+  P policy_;
+  std::vector<State> states_;
+  std::vector<NodeStats> stats_;
+  std::vector<Action> path_;
+  std::vector<float> scratch_priors_;
+  std::size_t max_depth_ = 0;
+  SearchResult result_;
+};
+
+}  // namespace lfmcts

@@ -1,0 +1,5 @@
+#pragma once
+/// @file lfmcts.hpp
+/// Umbrella header: every public header of the library.
+#include "core/core.hpp"
+#include "version.hpp"

@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# Installs the Debian 12 packages lfmcts needs to build, test and plot, when any is missing.
+# Runs apt-get as root, or through sudo when not root.
+set -euo pipefail
+
+packages=(
+  build-essential cmake ninja-build pkg-config
+  libeigen3-dev          # linear algebra for the network (nn/)
+  nlohmann-json3-dev     # model files, configs, summaries
+  catch2                 # unit tests (Catch2 2.x)
+  libbenchmark-dev       # Google Benchmark programs in bench/
+  libcli11-dev           # command-line parsing of the highway binary
+  python3 python3-matplotlib  # the plot scripts only; nothing in the pipeline needs Python
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+[ ${#missing[@]} -eq 0 ] && exit 0
+
+echo "installing missing Debian packages: ${missing[*]}" >&2
+as_root=()
+[ "$(id -u)" -eq 0 ] || as_root=(sudo)
+export DEBIAN_FRONTEND=noninteractive
+"${as_root[@]}" apt-get update -qq
+"${as_root[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null

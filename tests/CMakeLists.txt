@@ -1,0 +1,53 @@
+find_package(Catch2 2 REQUIRED)
+include(Catch)
+
+# One Catch2 main, shared by every test program.
+add_library(lfmcts_catch_main STATIC main.cpp)
+target_link_libraries(lfmcts_catch_main PUBLIC Catch2::Catch2 lfmcts_dev_flags)
+
+# One test program per module: every .cpp under tests/<module>/ is part of it.
+foreach(module core lanefree highway nn)
+  file(GLOB _sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.cpp)
+  if(_sources)
+    add_executable(test_${module} ${_sources})
+    target_link_libraries(test_${module} PRIVATE lfmcts_catch_main lfmcts::lfmcts lfmcts_dev_flags)
+    target_compile_definitions(test_${module} PRIVATE
+      LFMCTS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+      LFMCTS_BINARY_DIR="${PROJECT_BINARY_DIR}")
+    catch_discover_tests(test_${module} TEST_PREFIX "${module}: "
+                         PROPERTIES ENVIRONMENT "LFMCTS_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  endif()
+endforeach()
+
+# ODR check: two translation units that include every public header, linked together.
+add_executable(test_odr odr_a.cpp odr_b.cpp)
+target_link_libraries(test_odr PRIVATE lfmcts::lfmcts lfmcts_dev_flags)
+add_test(NAME "odr: every public header in two translation units" COMMAND test_odr)
+
+# Core headers compile with the standard library alone (no Eigen, no nlohmann_json).
+add_executable(test_core_standalone core_standalone.cpp)
+target_link_libraries(test_core_standalone PRIVATE lfmcts::core lfmcts_dev_flags)
+add_test(NAME "core: headers need only the standard library" COMMAND test_core_standalone)
+
+# Compile-fail tests: each file must fail to compile with the message named on its first line.
+file(GLOB _fail_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/compile_fail/*.cpp)
+foreach(src ${_fail_sources})
+  get_filename_component(name ${src} NAME_WE)
+  add_test(NAME "compile_fail: ${name}"
+           COMMAND ${CMAKE_COMMAND} -DCOMPILER=${CMAKE_CXX_COMPILER}
+                   -DINCLUDE_DIR=${PROJECT_SOURCE_DIR}/include -DSOURCE=${src}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/compile_fail/check.cmake)
+endforeach()
+
+# Package test: install into a scratch prefix and build an outside project with find_package.
+add_test(NAME "package: find_package(lfmcts) from an installed tree"
+         COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${PROJECT_SOURCE_DIR} -DBINARY_DIR=${PROJECT_BINARY_DIR}
+                 -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/package_test
+                 -DCXX=${CMAKE_CXX_COMPILER}
+                 -P ${CMAKE_CURRENT_SOURCE_DIR}/package/check.cmake)
+set_tests_properties("package: find_package(lfmcts) from an installed tree" PROPERTIES TIMEOUT 600)
+
+# End-to-end tests of the binaries, registered by the examples' own list.
+if(LFMCTS_BUILD_EXAMPLES AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/e2e/CMakeLists.txt)
+  add_subdirectory(e2e)
+endif()

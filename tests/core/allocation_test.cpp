@@ -1,0 +1,39 @@
+// Once warm, a search allocates nothing: the pool and the result keep their capacity.
+#include <atomic>
+#include <catch2/catch.hpp>
+#include <cstdlib>
+#include <lfmcts/core/core.hpp>
+#include <new>
+
+#include "toy_domains.hpp"
+
+namespace {
+std::atomic<bool> counting{false};
+std::atomic<std::uint64_t> allocations{0};
+}  // namespace
+
+void* operator new(std::size_t size) {
+  if (counting.load(std::memory_order_relaxed)) allocations.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(size == 0 ? 1 : size)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept {
+  std::free(p);
+}
+void operator delete(void* p, std::size_t) noexcept {
+  std::free(p);
+}
+
+TEST_CASE("a warm search allocates nothing", "[search][memory]") {
+  const toy::Corridor corridor;
+  lfmcts::Search<toy::Corridor> search(lfmcts::SearchConfig{.iterations = 2000});
+  lfmcts::DefaultRng rng(1);
+  search.run(corridor, {}, rng);  // warm-up: the pool grows here
+  const std::size_t nodes = search.nodes().size();
+  search.reserve(2 * nodes);  // room for a tree of a different shape
+  allocations = 0;
+  counting = true;
+  for (int i = 0; i < 5; ++i) search.run(corridor, {}, rng);
+  counting = false;
+  CHECK(allocations.load() == 0);
+}

@@ -1,0 +1,76 @@
+#pragma once
+// Small domains with known optima, shared by the core tests.
+#include <array>
+#include <cstdint>
+#include <lfmcts/core/core.hpp>
+#include <vector>
+
+namespace toy {
+
+/// A multi-armed bandit: the root chooses an arm, the arm's state is terminal, and each
+/// evaluation draws a Bernoulli reward with the arm's mean. The action count is given at run time.
+struct Bandit {
+  struct State {
+    int arm = -1;  // -1 at the root
+  };
+  std::vector<double> means;
+
+  std::size_t action_count() const { return means.size(); }
+  State step(const State&, lfmcts::Action a) const { return {static_cast<int>(a)}; }
+  bool is_terminal(const State& s) const { return s.arm >= 0; }
+  double evaluate(const State& s, lfmcts::DefaultRng& rng) const {
+    if (s.arm < 0) return 0.0;
+    return lfmcts::uniform_real01(rng) < means[static_cast<std::size_t>(s.arm)] ? 1.0 : 0.0;
+  }
+};
+
+/// A one-dimensional corridor (as in examples/corridor.cpp): start at 0, goal at length-1,
+/// actions left/stay/right, reward 1 - `step_cost` x steps on reaching the goal, else 0 (in
+/// [0, 1], the range UCT's default constant is made for). The best first
+/// step is right (action 2): worth 1 - 3 * 0.1 = 0.7 with the defaults, against 0.6 for the
+/// others (left at the wall is a wasted step, like stay).
+struct Corridor {
+  struct State {
+    int position = 0;
+    int steps = 0;
+    friend bool operator==(const State&, const State&) = default;
+  };
+  static constexpr std::size_t action_count = 3;
+  int length = 4;
+  int horizon = 10;
+  double step_cost = 0.1;
+
+  State step(const State& s, lfmcts::Action a) const {
+    int next = s.position + static_cast<int>(a) - 1;
+    if (next < 0) next = 0;
+    if (next > length - 1) next = length - 1;
+    return {next, s.steps + 1};
+  }
+  bool is_terminal(const State& s) const { return s.position == length - 1 || s.steps >= horizon; }
+  double evaluate(const State& leaf, lfmcts::DefaultRng& rng) const {
+    State s = leaf;
+    while (!is_terminal(s)) s = step(s, static_cast<lfmcts::Action>(lfmcts::uniform_index(rng, 3)));
+    return s.position == length - 1 ? 1.0 - step_cost * s.steps : 0.0;
+  }
+};
+
+/// A deterministic fake network for the corridor: favours "right" more the closer to the goal,
+/// and depends on the whole state so that a wrong lookup shows.
+inline std::array<float, 3> corridor_prior(const Corridor::State& s) {
+  const float right = 0.4f + 0.05f * static_cast<float>(s.position % 5);
+  const float stay = 0.1f + 0.02f * static_cast<float>(s.steps % 4);
+  return {1.0f - right - stay, stay, right};
+}
+
+/// A domain with one action only (an awkward case): a counter that ends at depth 3.
+struct OneAction {
+  struct State {
+    int depth = 0;
+  };
+  static constexpr std::size_t action_count = 1;
+  State step(const State& s, lfmcts::Action) const { return {s.depth + 1}; }
+  bool is_terminal(const State& s) const { return s.depth >= 3; }
+  double evaluate(const State& s, lfmcts::DefaultRng&) const { return s.depth; }
+};
+
+}  // namespace toy

@@ -1,0 +1,7 @@
+// Built against lfmcts::core alone (no Eigen, no nlohmann_json on the include path): the core
+// must need only the standard library.
+#include <lfmcts/core/core.hpp>
+#include <lfmcts/core/fwd.hpp>
+int main() {
+  return 0;
+}

@@ -1,0 +1,4 @@
+#include <lfmcts/lfmcts.hpp>
+int odr_b() {
+  return 0;
+}

@@ -1,0 +1,5 @@
+cmake_minimum_required(VERSION 3.20)
+project(lfmcts_consumer LANGUAGES CXX)
+find_package(lfmcts 0.1 REQUIRED)
+add_executable(consumer main.cpp)
+target_link_libraries(consumer PRIVATE lfmcts::core lfmcts::lfmcts)
