@@ -70,6 +70,11 @@ if(LFMCTS_SANITIZE)
                          -fno-sanitize-recover=all -fno-omit-frame-pointer)
   target_link_options(lfmcts_dev_flags INTERFACE -fsanitize=address,undefined
                       -fno-sanitize-recover=all)
+  # GCC 12's -Wmaybe-uninitialized gives false positives inside libstdc++ (<regex>, used by
+  # Catch2) when the sanitizers instrument it; the sanitizers themselves check the real thing.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    target_compile_options(lfmcts_dev_flags INTERFACE -Wno-maybe-uninitialized)
+  endif()
 endif()
 
 if(LFMCTS_BUILD_TESTS)
