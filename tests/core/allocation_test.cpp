@@ -1,4 +1,7 @@
 // Once warm, a search allocates nothing: the pool and the result keep their capacity.
+// Counts calls of a replaced global operator new. AddressSanitizer brings its own operator new,
+// so under it this file compiles to nothing (the release build runs the check).
+#if !defined(__SANITIZE_ADDRESS__)
 #include <atomic>
 #include <catch2/catch.hpp>
 #include <cstdlib>
@@ -37,3 +40,5 @@ TEST_CASE("a warm search allocates nothing", "[search][memory]") {
   counting = false;
   CHECK(allocations.load() == 0);
 }
+
+#endif  // !defined(__SANITIZE_ADDRESS__)
