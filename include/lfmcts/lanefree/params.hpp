@@ -1,0 +1,86 @@
+#pragma once
+/// @file params.hpp
+/// Every parameter of the lane-free MDP in one aggregate, with units in the names.
+///
+/// Paper values (section 3, table 2, appendix C table 8): T = 0.25 s, visibility 50 m,
+/// D = 10, eps = 1, rollout depth 6. Everything else (alpha, beta, c, d_max and the shape of the
+/// potential field) the paper leaves open; our defaults and the reasons for them are in
+/// docs/mdp.md. Use designated initialisers: `MdpParams{.nudging = false}`.
+
+#include <cmath>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+namespace lfmcts::lanefree {
+
+/// Parameters of the MDP: time step, observation, rollout, reward and potential field.
+struct MdpParams {
+  // --- dynamics and observation -------------------------------------------------------------
+  /// Time step T of the double integrator (paper: 0.25 s).
+  double time_step_s = 0.25;
+  /// Longitudinal visibility d: neighbours with |dx| <= this at the root are observed (paper:
+  /// 50 m). Also the range of the network features.
+  double visibility_m = 50.0;
+  /// true: isotropic state, vehicles in front and behind ("MCTS (nudging)"); false: front only
+  /// (the paper's plain "MCTS"), see docs/mdp.md for what "front" means.
+  bool nudging = true;
+  /// Random steps of a rollout past the expanded leaf (paper: "Max Rollout Depth" 6).
+  std::uint32_t rollout_depth = 6;
+
+  // --- reward (paper equations 2-5) ---------------------------------------------------------
+  /// D: collision penalty constant, r_c = -D / n_s (paper: 10).
+  double collision_constant_d = 10.0;
+  /// eps: r_v = eps / (|vx - vd| + eps) (paper: 1 m/s).
+  double speed_epsilon_mps = 1.0;
+  /// alpha: weight of the potential-field term r_f (ours).
+  double field_weight_alpha = 1.0;
+  /// beta: weight of the collision term r_c (ours).
+  double collision_weight_beta = 1.0;
+  /// c: weight of the desired-speed term r_v (ours).
+  double speed_weight_c = 1.0;
+  /// d_max: only neighbours with |dx| <= d_max contribute to r_f (ours).
+  double field_range_dmax_m = 50.0;
+
+  // --- potential field f_ij (ours, see field.hpp) -------------------------------------------
+  /// s0: standstill gap added to the longitudinal half-axis.
+  double field_standstill_gap_m = 2.0;
+  /// h: time headway; the half-axis grows by h times the following vehicle's speed.
+  double field_time_headway_s = 0.5;
+  /// tc: closing time; the half-axis grows by tc times the closing speed.
+  double field_closing_time_s = 1.0;
+  /// m: lateral margin added to the lateral half-axis (w_i + w_j) / 2.
+  double field_lateral_margin_m = 0.5;
+
+  /// Throws std::invalid_argument naming the first bad field, its value and the allowed range.
+  void validate() const {
+    positive("time_step_s", time_step_s, 10.0, "(0, 10] s");
+    positive("visibility_m", visibility_m, 1.0e4, "(0, 10000] m");
+    if (rollout_depth > 10000)
+      fail("rollout_depth", std::to_string(rollout_depth), "0 .. 10000 steps");
+    positive("collision_constant_d", collision_constant_d, 1.0e9, "(0, 1e9]");
+    positive("speed_epsilon_mps", speed_epsilon_mps, 1.0e9, "(0, 1e9] m/s");
+    non_negative("field_weight_alpha", field_weight_alpha, "a finite number >= 0");
+    non_negative("collision_weight_beta", collision_weight_beta, "a finite number >= 0");
+    non_negative("speed_weight_c", speed_weight_c, "a finite number >= 0");
+    non_negative("field_range_dmax_m", field_range_dmax_m, "a finite number >= 0 m");
+    non_negative("field_standstill_gap_m", field_standstill_gap_m, "a finite number >= 0 m");
+    non_negative("field_time_headway_s", field_time_headway_s, "a finite number >= 0 s");
+    non_negative("field_closing_time_s", field_closing_time_s, "a finite number >= 0 s");
+    non_negative("field_lateral_margin_m", field_lateral_margin_m, "a finite number >= 0 m");
+  }
+
+ private:
+  [[noreturn]] static void fail(const char* field, const std::string& value, const char* allowed) {
+    throw std::invalid_argument(std::string("MdpParams.") + field + " = " + value + ": allowed " +
+                                allowed);
+  }
+  static void positive(const char* field, double v, double max, const char* allowed) {
+    if (!(std::isfinite(v) && v > 0.0 && v <= max)) fail(field, std::to_string(v), allowed);
+  }
+  static void non_negative(const char* field, double v, const char* allowed) {
+    if (!(std::isfinite(v) && v >= 0.0)) fail(field, std::to_string(v), allowed);
+  }
+};
+
+}  // namespace lfmcts::lanefree
