@@ -1,0 +1,271 @@
+#pragma once
+/// @file mlp.hpp
+/// Dense multilayer perceptron and its inference (paper appendix A, table 6: 62 -> 512 -> 256
+/// -> 128 -> 15, ReLU hidden layers, softmax output).
+///
+/// Forward pass for a batch X (n_0 x B, one column per sample):
+///   A_0 = (X - mean) .* scale                       (input normalisation, per feature)
+///   A_l = relu(W_l A_{l-1} + b_l),  l = 1..L-1     (W_l is n_l x n_{l-1})
+///   P   = softmax(W_L A_{L-1} + b_L)               (per column, max-subtracted)
+///
+/// Layout: every matrix is column-major, activations are (features x batch), so a sample is one
+/// contiguous column and a caller's buffer of B samples, sample after sample, maps onto it
+/// without a copy. The cost per sample is FLOPs = 2 * sum_l n_{l-1} n_l.
+///
+/// Thread safety: a BasicMlp is immutable once built; its const member functions may be called
+/// from any number of threads at once. A BasicWorkspace is the mutable scratch memory of one
+/// forward call: use one workspace per thread (never share one between concurrent calls).
+///
+/// Allocation: a workspace holds one buffer per layer, sized for the largest batch it has seen
+/// (or reserved with reserve()). Once warm, forward() allocates nothing: the GEMMs write into
+/// the buffers with noalias(), and batch 1 takes the matrix-vector path.
+
+#include <lfmcts/nn/detail/gemm.hpp>
+
+#include <Eigen/Core>
+
+#include <algorithm>
+#include <cstddef>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace lfmcts::nn {
+
+/// Activation of a layer's output.
+enum class Activation {
+  relu,    ///< max(0, z), element-wise (hidden layers)
+  softmax  ///< exp(z_k - max z) / sum_j exp(z_j - max z), per column (output layer)
+};
+
+/// Name of an activation as written in model files ("relu", "softmax").
+inline const char* to_string(Activation activation) noexcept {
+  return activation == Activation::relu ? "relu" : "softmax";
+}
+
+/// One dense layer: output = activation(weights * input + bias).
+template <class Scalar>
+struct BasicDenseLayer {
+  using Matrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
+  using Vector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
+
+  Matrix weights;                            ///< out x in
+  Vector bias;                               ///< out
+  Activation activation = Activation::relu;  ///< applied after the affine map
+
+  /// Number of inputs (columns of weights).
+  Eigen::Index inputs() const noexcept { return weights.cols(); }
+  /// Number of outputs (rows of weights).
+  Eigen::Index outputs() const noexcept { return weights.rows(); }
+};
+
+template <class Scalar>
+class BasicMlp;
+
+/// Per-thread scratch memory of BasicMlp::forward(): one activation buffer and one set of GEMM
+/// packing blocks per layer. Movable, not copyable.
+template <class Scalar>
+class BasicWorkspace {
+ public:
+  using Matrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
+
+  BasicWorkspace() = default;
+  /// Workspace sized for `net` and batches of up to `max_batch` samples.
+  BasicWorkspace(const BasicMlp<Scalar>& net, Eigen::Index max_batch) { reserve(net, max_batch); }
+
+  /// Sizes the buffers for `net` and `max_batch` samples; allocates only when they grow.
+  void reserve(const BasicMlp<Scalar>& net, Eigen::Index max_batch);
+
+  /// Largest batch the buffers hold without reallocation.
+  Eigen::Index capacity() const noexcept { return capacity_; }
+
+ private:
+  friend class BasicMlp<Scalar>;
+  std::vector<Matrix> buffers_;                    // [0] normalised input, [l] output of layer l
+  std::vector<detail::GemmBuffers<Scalar>> gemm_;  // [l] packing blocks of layer l's product
+  Eigen::Index capacity_ = 0;
+};
+
+/// A dense MLP: input normalisation, ReLU hidden layers, softmax output.
+template <class Scalar>
+class BasicMlp {
+ public:
+  using Matrix = Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>;
+  using Vector = Eigen::Matrix<Scalar, Eigen::Dynamic, 1>;
+  using Layer = BasicDenseLayer<Scalar>;
+  using Workspace = BasicWorkspace<Scalar>;
+  /// Read-only view of a (features x batch) block of workspace memory.
+  using ConstMatrixMap = Eigen::Map<const Matrix>;
+
+  BasicMlp() = default;
+
+  /// Builds a network from its layers and input normalisation; throws std::invalid_argument
+  /// when sizes do not chain or the activations are not relu..., softmax.
+  BasicMlp(std::vector<Layer> layers, Vector input_mean, Vector input_scale)
+      : layers_(std::move(layers)), mean_(std::move(input_mean)), scale_(std::move(input_scale)) {
+    check();
+  }
+
+  /// Layer sizes n_0, n_1, ..., n_L (input size first, output size last).
+  std::vector<Eigen::Index> layer_sizes() const {
+    std::vector<Eigen::Index> sizes;
+    if (layers_.empty()) return sizes;
+    sizes.push_back(layers_.front().inputs());
+    for (const auto& layer : layers_) sizes.push_back(layer.outputs());
+    return sizes;
+  }
+  /// Number of input features n_0 (0 for an empty network).
+  Eigen::Index input_size() const noexcept {
+    return layers_.empty() ? 0 : layers_.front().inputs();
+  }
+  /// Number of outputs n_L (0 for an empty network).
+  Eigen::Index output_size() const noexcept {
+    return layers_.empty() ? 0 : layers_.back().outputs();
+  }
+  /// FLOPs of one sample's forward pass, 2 * sum_l n_{l-1} n_l (normalisation not counted).
+  double flops_per_sample() const noexcept {
+    double flops = 0;
+    for (const auto& layer : layers_)
+      flops += 2.0 * static_cast<double>(layer.inputs()) * static_cast<double>(layer.outputs());
+    return flops;
+  }
+  /// True when the network has no layers (default constructed).
+  bool empty() const noexcept { return layers_.empty(); }
+
+  /// The layers, first to last.
+  const std::vector<Layer>& layers() const noexcept { return layers_; }
+  /// Per-feature input mean (x_norm = (x - mean) * scale).
+  const Vector& input_mean() const noexcept { return mean_; }
+  /// Per-feature input scale (x_norm = (x - mean) * scale).
+  const Vector& input_scale() const noexcept { return scale_; }
+
+  /// Forward pass of the columns of `inputs` (n_0 x B). Returns a view of the probabilities
+  /// (n_L x B) in `workspace`, valid until its next use. No allocation when warm.
+  ConstMatrixMap forward(const Eigen::Ref<const Matrix>& inputs, Workspace& workspace) const {
+    if (inputs.rows() != input_size())
+      throw std::invalid_argument("BasicMlp::forward: inputs have " +
+                                  std::to_string(inputs.rows()) + " rows, the network expects " +
+                                  std::to_string(input_size()));
+    const Eigen::Index batch = inputs.cols();
+    workspace.reserve(*this, batch);
+    auto& buffers = workspace.buffers_;
+
+    // Normalisation writes straight into the first buffer: no copy of the caller's data.
+    auto a0 = buffers[0].leftCols(batch);
+    a0.array() = (inputs.array().colwise() - mean_.array()).colwise() * scale_.array();
+
+    for (std::size_t l = 0; l < layers_.size(); ++l) {
+      const Layer& layer = layers_[l];
+      auto in = buffers[l].leftCols(batch);
+      auto out = buffers[l + 1].leftCols(batch);
+      // The bias is written first and the product accumulated onto it, so the bias add costs
+      // no extra pass; ReLU is then one pass over the output.
+      out.colwise() = layer.bias;
+      if (batch == 1) {
+        out.col(0).noalias() += layer.weights * in.col(0);  // matrix-vector for a single sample
+      } else {
+        workspace.gemm_[l].multiply_add(layer.weights, in, out);
+      }
+      if (layer.activation == Activation::relu) {
+        out = out.cwiseMax(Scalar(0));
+      } else {
+        softmax_columns(out);
+      }
+    }
+    return ConstMatrixMap(buffers[layers_.size()].data(), output_size(), batch);
+  }
+
+  /// Forward pass over a caller buffer: `features` holds B = features.size() / n_0 samples,
+  /// sample after sample (n_0 values each); the probabilities are written to `probabilities`
+  /// (B * n_L values, sample after sample). Throws std::invalid_argument on size mismatch.
+  void predict(std::span<const Scalar> features, std::span<Scalar> probabilities,
+               Workspace& workspace) const {
+    const auto n_in = static_cast<std::size_t>(input_size());
+    const auto n_out = static_cast<std::size_t>(output_size());
+    if (n_in == 0 || features.size() % n_in != 0)
+      throw std::invalid_argument("BasicMlp::predict: " + std::to_string(features.size()) +
+                                  " feature values is not a multiple of the input size " +
+                                  std::to_string(n_in));
+    const std::size_t batch = features.size() / n_in;
+    if (probabilities.size() != batch * n_out)
+      throw std::invalid_argument("BasicMlp::predict: probability buffer has " +
+                                  std::to_string(probabilities.size()) + " values, expected " +
+                                  std::to_string(batch * n_out) + " (" + std::to_string(batch) +
+                                  " samples x " + std::to_string(n_out) + ")");
+    const Eigen::Map<const Matrix> x(features.data(), input_size(),
+                                     static_cast<Eigen::Index>(batch));
+    const auto p = forward(x, workspace);
+    std::copy(p.data(), p.data() + p.size(), probabilities.data());
+  }
+
+  /// Softmax of every column of `z`, in place: exp(z - max) / sum, so no overflow.
+  template <class Derived>
+  static void softmax_columns(Eigen::MatrixBase<Derived>& z) {
+    for (Eigen::Index j = 0; j < z.cols(); ++j) {
+      auto column = z.col(j);
+      const Scalar max = column.maxCoeff();
+      column.array() = (column.array() - max).exp();
+      column /= column.sum();
+    }
+  }
+
+  /// Mutable access to the layers, for training; callers keep the shapes unchanged.
+  std::vector<Layer>& mutable_layers() noexcept { return layers_; }
+
+ private:
+  void check() const {
+    auto fail = [](const std::string& what) { throw std::invalid_argument("BasicMlp: " + what); };
+    if (layers_.empty()) fail("a network needs at least one layer");
+    for (std::size_t l = 0; l < layers_.size(); ++l) {
+      const Layer& layer = layers_[l];
+      const std::string name = "layer " + std::to_string(l);
+      if (layer.weights.rows() == 0 || layer.weights.cols() == 0)
+        fail(name + " has an empty weight matrix");
+      if (layer.bias.size() != layer.outputs())
+        fail(name + " bias has " + std::to_string(layer.bias.size()) + " entries, expected " +
+             std::to_string(layer.outputs()));
+      if (l > 0 && layer.inputs() != layers_[l - 1].outputs())
+        fail(name + " takes " + std::to_string(layer.inputs()) + " inputs but layer " +
+             std::to_string(l - 1) + " gives " + std::to_string(layers_[l - 1].outputs()));
+      const Activation expected = l + 1 == layers_.size() ? Activation::softmax : Activation::relu;
+      if (layer.activation != expected)
+        fail(name + " activation is " + to_string(layer.activation) + ", expected " +
+             to_string(expected));
+    }
+    if (mean_.size() != input_size() || scale_.size() != input_size())
+      fail("input normalisation has " + std::to_string(mean_.size()) + " means and " +
+           std::to_string(scale_.size()) + " scales, expected " + std::to_string(input_size()));
+  }
+
+  std::vector<Layer> layers_;
+  Vector mean_;
+  Vector scale_;
+};
+
+template <class Scalar>
+void BasicWorkspace<Scalar>::reserve(const BasicMlp<Scalar>& net, Eigen::Index max_batch) {
+  // Compares shapes without building a vector of sizes: this runs on every forward call and
+  // must not allocate once warm.
+  const auto& layers = net.layers();
+  auto rows_of = [&](std::size_t l) { return l == 0 ? net.input_size() : layers[l - 1].outputs(); };
+  bool same_shape = buffers_.size() == layers.size() + 1;
+  for (std::size_t l = 0; same_shape && l < buffers_.size(); ++l)
+    same_shape = buffers_[l].rows() == rows_of(l);
+  if (same_shape && max_batch <= capacity_) return;
+  // Exactly the requested batch (no geometric growth): callers repeat the same few sizes.
+  const Eigen::Index columns = std::max(max_batch, same_shape ? capacity_ : Eigen::Index{0});
+  buffers_.resize(layers.size() + 1);
+  for (std::size_t l = 0; l < buffers_.size(); ++l) buffers_[l].resize(rows_of(l), columns);
+  gemm_.resize(layers.size());
+  for (std::size_t l = 0; l < layers.size(); ++l)
+    gemm_[l].reset(layers[l].outputs(), columns, layers[l].inputs());
+  capacity_ = columns;
+}
+
+/// The float32 network used for inference.
+using Mlp = BasicMlp<float>;
+/// Workspace of the float32 network.
+using Workspace = BasicWorkspace<float>;
+
+}  // namespace lfmcts::nn

@@ -1,0 +1,140 @@
+// Tests of lanefree/nn_prior.hpp: the network as the search's prior in its three forms, and the
+// greedy network policy. The network is a small randomly initialised one (62 -> 32 -> 15):
+// these tests are about the plumbing, not about a trained model.
+#include <catch2/catch.hpp>
+#include <lfmcts/lanefree/nn_prior.hpp>
+#include <lfmcts/lanefree/planner.hpp>
+#include <lfmcts/nn/train.hpp>
+#include <vector>
+
+using namespace lfmcts::lanefree;
+
+namespace {
+/// A random 62 -> 32 -> 15 network whose inputs are scaled to about unit size, so that its
+/// outputs are spread probabilities rather than a saturated one-hot.
+lfmcts::nn::Mlp small_network(std::uint64_t seed = 5) {
+  lfmcts::nn::Rng rng(seed);
+  const lfmcts::nn::Mlp raw = lfmcts::nn::make_initialised_mlp({62, 32, 15}, rng);
+  Eigen::VectorXf mean = Eigen::VectorXf::Zero(62), scale = Eigen::VectorXf::Constant(62, 0.05f);
+  for (std::size_t s = 0; s < 9; ++s)
+    mean(static_cast<Eigen::Index>(s == 0 ? 1 : 7 * s + 1)) = 27.0f;  // speeds
+  return lfmcts::nn::Mlp(raw.layers(), mean, scale);
+}
+
+Vehicle car(double px, double py, double vx, double vd, std::uint32_t id) {
+  return Vehicle{.px_m = px, .py_m = py, .vx_mps = vx, .desired_speed_mps = vd, .id = id};
+}
+
+const std::vector<Vehicle>& neighbours() {
+  static const std::vector<Vehicle> v{car(120.0, 5.0, 24.0, 26.0, 1), car(85.0, 3.0, 31.0, 33.0, 2),
+                                      car(140.0, 8.0, 27.0, 28.0, 3)};
+  return v;
+}
+const Scene scene{car(100.0, 5.0, 27.0, 30.0, 0), neighbours(), Road{}};
+
+PlannerConfig nn_mcts_config(std::uint64_t iterations) {
+  return PlannerConfig{.mdp = {.nudging = true},
+                       .search = {.iterations = iterations},
+                       .policy = PolicyKind::puct_variant_4};
+}
+}  // namespace
+
+TEST_CASE("nn prior: single and batched predictions agree for tree states", "[lanefree][nn]") {
+  const auto net = small_network();
+  LaneFreeDomain domain(MdpParams{});
+  const NodeState root = domain.reset(scene);
+  std::vector<NodeState> states{root};
+  for (lfmcts::Action a = 0; a < action_count; ++a) states.push_back(domain.step(root, a));
+  states.push_back(domain.step(states[3], 11));
+  NetworkPredictor predictor(net, domain);
+  std::vector<float> batch(states.size() * action_count);
+  predictor.predict(states, batch);
+  for (std::size_t i = 0; i < states.size(); ++i) {
+    std::array<float, action_count> single{};
+    predictor.predict(states[i], single);
+    float sum = 0.0f;
+    for (std::size_t a = 0; a < action_count; ++a) {
+      CHECK(single[a] == Approx(batch[i * action_count + a]).epsilon(1e-5).margin(1e-7));
+      sum += single[a];
+    }
+    CHECK(sum == Approx(1.0f).epsilon(1e-5));
+  }
+  // States at different depths see the neighbours at different places: different inputs.
+  std::array<float, action_count> a{}, b{};
+  predictor.predict(states[1], a);
+  predictor.predict(states.back(), b);
+  CHECK(a != b);
+}
+
+TEST_CASE("nn prior: the three forms give the same search", "[lanefree][nn]") {
+  const auto net = small_network();
+  std::vector<std::vector<lfmcts::NodeStats>> trees;
+  std::vector<lfmcts::Action> actions;
+  for (PriorForm form : {PriorForm::memoized, PriorForm::batched, PriorForm::precomputed}) {
+    Planner planner(nn_mcts_config(300));
+    NetworkPrior prior(net, planner.domain(), form);
+    lfmcts::DefaultRng rng(17);
+    const Decision d = planner.decide(scene, rng, prior);
+    actions.push_back(d.action);
+    trees.emplace_back(planner.nodes().begin(), planner.nodes().end());
+    const auto& p = prior.predictor();
+    std::size_t expanded = 0, deep = 0;
+    for (const auto& n : trees.back()) {
+      expanded += n.child_count > 0;
+      deep += n.child_count > 0 && n.depth >= 3;
+    }
+    switch (form) {
+      case PriorForm::memoized:
+        CHECK(p.single_calls() == expanded);
+        CHECK(p.batch_calls() == 0);
+        break;
+      case PriorForm::batched:
+        CHECK(p.single_calls() == 1);
+        CHECK(p.batch_calls() == expanded);
+        CHECK(p.batch_states() == 15 * expanded);
+        break;
+      case PriorForm::precomputed:
+        CHECK(p.batch_calls() == 1);
+        CHECK(p.batch_states() == 241);
+        CHECK(p.single_calls() == deep);
+        break;
+    }
+  }
+  for (std::size_t f = 1; f < trees.size(); ++f) {
+    REQUIRE(trees[f].size() == trees[0].size());
+    CHECK(actions[f] == actions[0]);
+    for (std::size_t i = 0; i < trees[0].size(); ++i) {
+      // Batched and single forward passes may differ in the last bits of a float.
+      REQUIRE(trees[f][i].prior == Approx(trees[0][i].prior).epsilon(1e-5).margin(1e-7));
+      REQUIRE(trees[f][i].visits == trees[0][i].visits);
+    }
+  }
+}
+
+TEST_CASE("nn prior: the greedy policy takes the network's most probable action",
+          "[lanefree][nn]") {
+  const auto net = small_network(9);
+  GreedyNetworkPolicy greedy(net);
+  std::array<float, action_count> p{};
+  const lfmcts::Action a = greedy.decide(scene, p);
+  for (float x : p) CHECK(x <= p[a]);
+  // The same as encoding the root and predicting by hand.
+  std::array<float, feature_count> features{};
+  encode_scene_features(scene, MdpParams{}, features);
+  lfmcts::nn::Workspace ws;
+  std::array<float, action_count> q{};
+  net.predict(features, q, ws);
+  for (std::size_t i = 0; i < action_count; ++i) CHECK(q[i] == Approx(p[i]).epsilon(1e-6));
+}
+
+TEST_CASE("nn prior: a network of the wrong shape is rejected", "[lanefree][nn]") {
+  lfmcts::nn::Rng rng(1);
+  const auto wrong_in = lfmcts::nn::make_initialised_mlp({61, 8, 15}, rng);
+  const auto wrong_out = lfmcts::nn::make_initialised_mlp({62, 8, 14}, rng);
+  LaneFreeDomain domain(MdpParams{});
+  using Catch::Matchers::Contains;
+  CHECK_THROWS_WITH(NetworkPredictor(wrong_in, domain), Contains("61 inputs"));
+  CHECK_THROWS_WITH(GreedyNetworkPolicy(wrong_out), Contains("14 outputs"));
+  CHECK(parse_prior_form("batched") == PriorForm::batched);
+  CHECK_THROWS_WITH(parse_prior_form("eager"), Contains("allowed memoized, batched, precomputed"));
+}

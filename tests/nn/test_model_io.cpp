@@ -1,0 +1,196 @@
+// Tests of nn/model_io.hpp: exact round trip, and every kind of bad model file rejected with a
+// message that names the problem.
+#include <lfmcts/nn/model_io.hpp>
+#include <lfmcts/nn/rng.hpp>
+#include <lfmcts/nn/train.hpp>
+
+#include <catch2/catch.hpp>
+
+#include <bit>
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <string>
+
+using namespace lfmcts::nn;
+namespace fs = std::filesystem;
+
+namespace {
+
+fs::path scratch_dir() {
+  const fs::path dir = fs::temp_directory_path() / "lfmcts_nn_test_model_io";
+  fs::create_directories(dir);
+  return dir;
+}
+
+Mlp test_network(const std::vector<Eigen::Index>& sizes = {62, 20, 12, 15}) {
+  Rng rng(42);
+  Mlp net = make_initialised_mlp(sizes, rng);
+  // Awkward floats: tiny, huge, negative zero, non-round values, denormals.
+  auto& w = net.mutable_layers()[0].weights;
+  if (w.cols() < 6) return net;
+  w(0, 0) = 1e-38f;
+  w(0, 1) = -3.4e38f;
+  w(0, 2) = -0.0f;
+  w(0, 3) = 0.1f;
+  w(0, 4) = std::numeric_limits<float>::denorm_min();
+  w(0, 5) = 1.0f / 3.0f;
+  net.mutable_layers()[1].bias.setConstant(0.7f);
+  Eigen::VectorXf mean(sizes[0]), scale(sizes[0]);
+  for (Eigen::Index i = 0; i < sizes[0]; ++i) {
+    mean(i) = static_cast<float>(rng.uniform(-10, 10));
+    scale(i) = static_cast<float>(rng.uniform(0.01, 3));
+  }
+  return Mlp(net.layers(), mean, scale);
+}
+
+bool bitwise_equal(const Eigen::MatrixXf& a, const Eigen::MatrixXf& b) {
+  if (a.rows() != b.rows() || a.cols() != b.cols()) return false;
+  for (Eigen::Index k = 0; k < a.size(); ++k)
+    if (std::bit_cast<std::uint32_t>(a.data()[k]) != std::bit_cast<std::uint32_t>(b.data()[k]))
+      return false;
+  return true;
+}
+
+void write_text(const fs::path& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary) << text;
+}
+
+// Loading the model given as JSON must fail with a message containing `needle`.
+void expect_rejected(const nlohmann::json& doc, const std::string& needle,
+                     const ModelExpectations& expect = {}) {
+  const fs::path path = scratch_dir() / "bad.json";
+  write_text(path, doc.dump());
+  INFO("expected a message containing: " << needle);
+  CHECK_THROWS_AS(load(path, expect), ModelFormatError);
+  CHECK_THROWS_WITH(load(path, expect), Catch::Contains(needle));
+}
+
+}  // namespace
+
+TEST_CASE("model_io: save then load is bit-exact", "[nn][model_io]") {
+  const Mlp net = test_network();
+  const fs::path path = scratch_dir() / "model.json";
+  save(net, path, {{"note", "test"}});
+  const Mlp back = load(path, {.input_size = 62, .output_size = 15});
+  REQUIRE(back.layer_sizes() == net.layer_sizes());
+  CHECK(bitwise_equal(back.input_mean(), net.input_mean()));
+  CHECK(bitwise_equal(back.input_scale(), net.input_scale()));
+  for (std::size_t l = 0; l < net.layers().size(); ++l) {
+    CHECK(bitwise_equal(back.layers()[l].weights, net.layers()[l].weights));
+    CHECK(bitwise_equal(back.layers()[l].bias, net.layers()[l].bias));
+    CHECK(back.layers()[l].activation == net.layers()[l].activation);
+  }
+  Rng rng(1);
+  Eigen::MatrixXf x(62, 9);
+  for (Eigen::Index k = 0; k < x.size(); ++k) x.data()[k] = static_cast<float>(rng.uniform(-5, 5));
+  Workspace w1, w2;
+  const Eigen::MatrixXf p1 = net.forward(x, w1);
+  const Eigen::MatrixXf p2 = back.forward(x, w2);
+  CHECK(bitwise_equal(p1, p2));
+  // No temporary file is left next to the model.
+  for (const auto& entry : fs::directory_iterator(scratch_dir()))
+    CHECK(entry.path().filename().string().find(".tmp-") == std::string::npos);
+  // Metadata is kept.
+  std::ifstream in(path);
+  CHECK(nlohmann::json::parse(in)["metadata"]["note"] == "test");
+}
+
+TEST_CASE("model_io: bad model files are rejected with a message naming the problem",
+          "[nn][model_io]") {
+  const nlohmann::json good = to_json(test_network({4, 3, 2}));
+  REQUIRE_NOTHROW(from_json(good));
+
+  SECTION("unreadable, malformed or truncated") {
+    CHECK_THROWS_WITH(load(scratch_dir() / "does-not-exist.json"), Catch::Contains("cannot open"));
+    const fs::path path = scratch_dir() / "truncated.json";
+    const std::string text = good.dump();
+    write_text(path, text.substr(0, text.size() / 2));
+    CHECK_THROWS_WITH(load(path), Catch::Contains("malformed or truncated JSON"));
+    write_text(path, "");
+    CHECK_THROWS_WITH(load(path), Catch::Contains("malformed or truncated JSON"));
+    expect_rejected(nlohmann::json::array({1, 2}), "top level must be an object");
+  }
+  SECTION("format and version") {
+    auto doc = good;
+    doc["format"] = "keras";
+    expect_rejected(doc, "\"format\": expected \"lfmcts-mlp\", got \"keras\"");
+    doc = good;
+    doc["version"] = 2;
+    expect_rejected(doc, "\"version\": expected 1");
+    doc = good;
+    doc.erase("version");
+    expect_rejected(doc, "missing field \"version\"");
+  }
+  SECTION("missing fields") {
+    for (const char* key :
+         {"format", "layer_sizes", "activations", "input_normalization", "layers"}) {
+      auto doc = good;
+      doc.erase(key);
+      expect_rejected(doc, std::string("missing field \"") + key + "\"");
+    }
+    auto doc = good;
+    doc["input_normalization"].erase("scale");
+    expect_rejected(doc, "missing field \"input_normalization.scale\"");
+    doc = good;
+    doc["layers"][1].erase("bias");
+    expect_rejected(doc, "missing field \"layers[1].bias\"");
+  }
+  SECTION("wrong shapes and sizes that do not chain") {
+    auto doc = good;
+    doc["layers"][0]["weights"].erase(0);
+    expect_rejected(doc,
+                    "\"layers[0].weights\" (rows = layer_sizes[1]): expected 3 entries, got 2");
+    doc = good;
+    doc["layers"][1]["weights"][0].push_back(0.5);  // 4 columns where layer 0 gives 3
+    expect_rejected(
+        doc, "\"layers[1].weights[0]\" (columns = layer_sizes[1]): expected 3 entries, got 4");
+    doc = good;
+    doc["layers"][1]["bias"].push_back(0.0);
+    expect_rejected(doc, "\"layers[1].bias\": expected 2 entries, got 3");
+    doc = good;
+    doc["layer_sizes"] = {4, 5, 2};  // the weights say 3 hidden units
+    expect_rejected(doc,
+                    "\"layers[0].weights\" (rows = layer_sizes[1]): expected 5 entries, got 3");
+    doc = good;
+    doc["layers"].erase(1);
+    expect_rejected(doc, "\"layers\": expected 2 entries, got 1");
+    doc = good;
+    doc["layer_sizes"] = {4};
+    expect_rejected(doc, "\"layer_sizes\": expected an array of at least 2 sizes");
+    doc = good;
+    doc["layer_sizes"][1] = 0;
+    expect_rejected(doc, "\"layer_sizes[1]\": expected an integer in [1, 1048576], got 0");
+    doc = good;
+    doc["input_normalization"]["mean"].erase(0);
+    expect_rejected(doc, "\"input_normalization.mean\": expected 4 entries, got 3");
+    doc = good;
+    doc["activations"][0] = "tanh";
+    expect_rejected(doc, "\"activations[0]\": expected \"relu\"");
+  }
+  SECTION("expected input and output sizes") {
+    expect_rejected(good, "input size (\"layer_sizes[0]\") is 4, expected 62 features",
+                    {.input_size = 62});
+    expect_rejected(good, "output size (\"layer_sizes[2]\") is 2, expected 15 actions",
+                    {.output_size = 15});
+  }
+  SECTION("non-finite and non-numeric values") {
+    auto doc = good;
+    doc["layers"][0]["weights"][1][2] = std::numeric_limits<double>::quiet_NaN();  // dumps as null
+    expect_rejected(doc, "\"layers[0].weights[1]\"[2]: expected a number, got null");
+    doc = good;
+    doc["layers"][1]["bias"][0] = "x";
+    expect_rejected(doc, "\"layers[1].bias\"[0]: expected a number, got string");
+    doc = good;
+    doc["input_normalization"]["scale"][3] = 1e39;
+    expect_rejected(doc, "\"input_normalization.scale\"[3]: 1e+39 is out of the float32 range");
+    const fs::path path = scratch_dir() / "inf.json";
+    std::string text = good.dump();
+    const auto at = text.find("\"bias\":[") + 8;
+    text.replace(at, text.find_first_of(",]", at) - at, "1e999");
+    write_text(path, text);
+    CHECK_THROWS_WITH(load(path),
+                      Catch::Contains("malformed or truncated JSON") && Catch::Contains("1e999"));
+  }
+}
