@@ -1,0 +1,97 @@
+// Decision time of NN-MCTS (nudging state, PUCT variant 4, network prior) at 100 and 200
+// iterations with each of the paper's three prior forms, next to MCTS (nudging) with the
+// uniform prior in the same run. Scene: the ego at 27 m/s mid-road with 8 neighbours within
+// +-45 m; rollout depth 6; one thread.
+//
+// The network is the shipped model (models/default.json) when it loads, else a randomly
+// initialised network of the paper's shape (62 -> 512 -> 256 -> 128 -> 15): the cost of the
+// forward passes is the same, and that is what is measured.
+//
+// Run: build/release/bench/bench_nn_mcts_decision --benchmark_repetitions=5
+//      --benchmark_report_aggregates_only=true
+#if defined(__GNUC__) && !defined(__clang__) && __GNUC__ == 12
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"  // see bench/nn_inference.cpp
+#endif
+#include <benchmark/benchmark.h>
+
+#include <filesystem>
+#include <lfmcts/lanefree/nn_prior.hpp>
+#include <lfmcts/lanefree/planner.hpp>
+#include <lfmcts/nn/model_io.hpp>
+#include <lfmcts/nn/train.hpp>
+#include <vector>
+
+namespace {
+
+using namespace lfmcts::lanefree;
+
+const lfmcts::nn::Mlp& network() {
+  static const lfmcts::nn::Mlp net = [] {
+    const std::filesystem::path shipped = std::filesystem::path(LFMCTS_MODEL_DIR) / "default.json";
+    if (std::filesystem::exists(shipped))
+      return lfmcts::nn::load(shipped, {.input_size = 62, .output_size = 15});
+    lfmcts::nn::Rng rng(1);
+    return lfmcts::nn::make_initialised_mlp({62, 512, 256, 128, 15}, rng);
+  }();
+  return net;
+}
+
+std::vector<Vehicle> neighbours() {
+  std::vector<Vehicle> v;
+  lfmcts::DefaultRng rng(12345);
+  for (int i = 0; i < 8; ++i) {
+    const double side = (i % 2 == 0) ? 1.0 : -1.0;
+    v.push_back(Vehicle{.px_m = 200.0 + side * (6.0 + 39.0 * lfmcts::uniform_real01(rng)),
+                        .py_m = 0.9 + 8.4 * lfmcts::uniform_real01(rng),
+                        .vx_mps = lfmcts::uniform_real(rng, 22.0, 32.0),
+                        .desired_speed_mps = lfmcts::uniform_real(rng, 25.0, 35.0),
+                        .id = static_cast<std::uint32_t>(i + 1)});
+  }
+  return v;
+}
+
+/// form: 0 = uniform prior with UCT (MCTS (nudging)), 1 memoized, 2 batched, 3 precomputed.
+void decision(benchmark::State& state) {
+  const auto iterations = static_cast<std::uint64_t>(state.range(0));
+  const int form = static_cast<int>(state.range(1));
+  const std::vector<Vehicle> others = neighbours();
+  const Scene scene{
+      Vehicle{.px_m = 200.0, .py_m = 5.1, .vx_mps = 27.0, .desired_speed_mps = 30.0, .id = 0},
+      others, Road{}};
+  Planner planner(
+      PlannerConfig{.mdp = {.nudging = true},
+                    .search = {.iterations = iterations},
+                    .policy = form == 0 ? PolicyKind::uct : PolicyKind::puct_variant_4});
+  lfmcts::DefaultRng rng(1);
+  std::uint64_t decisions = 0;
+  if (form == 0) {
+    planner.decide(scene, rng);
+    for (auto _ : state) {
+      benchmark::DoNotOptimize(planner.decide(scene, rng).action);
+      ++decisions;
+    }
+    state.SetLabel("mcts-nudging (uniform prior)");
+  } else {
+    const PriorForm prior_form = form == 1   ? PriorForm::memoized
+                                 : form == 2 ? PriorForm::batched
+                                             : PriorForm::precomputed;
+    NetworkPrior prior(network(), planner.domain(), prior_form);
+    planner.decide(scene, rng, prior);
+    for (auto _ : state) {
+      benchmark::DoNotOptimize(planner.decide(scene, rng, prior).action);
+      ++decisions;
+    }
+    state.SetLabel(std::string("nn-mcts, ") + to_string(prior_form) + " prior");
+  }
+  state.counters["decisions_per_s"] =
+      benchmark::Counter(static_cast<double>(decisions), benchmark::Counter::kIsRate);
+}
+
+}  // namespace
+
+BENCHMARK(decision)
+    ->ArgNames({"iterations", "form"})
+    ->ArgsProduct({{100, 200}, {0, 1, 2, 3}})
+    ->Unit(benchmark::kMicrosecond);
+
+BENCHMARK_MAIN();
