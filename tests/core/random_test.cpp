@@ -23,7 +23,7 @@ TEST_CASE("SplitMix64 matches its reference output", "[random]") {
   CHECK(lfmcts::splitmix64(state) == 3203168211198807973ull);
 }
 
-TEST_CASE("uniform_index covers [0, n) evenly and never leaves it", "[random]") {
+TEST_CASE("uniform_index covers 0 .. n-1 evenly and never leaves it", "[random]") {
   lfmcts::Xoshiro256 rng(7);
   std::array<int, 15> counts{};
   const int draws = 150000;
@@ -37,7 +37,7 @@ TEST_CASE("uniform_index covers [0, n) evenly and never leaves it", "[random]") 
   CHECK(lfmcts::uniform_index(rng, 1) == 0);
 }
 
-TEST_CASE("uniform_real01 stays in [0, 1) and derive_seed separates its inputs", "[random]") {
+TEST_CASE("uniform_real01 stays below 1 and derive_seed separates its inputs", "[random]") {
   lfmcts::Xoshiro256 rng(9);
   double sum = 0.0;
   for (int i = 0; i < 10000; ++i) {

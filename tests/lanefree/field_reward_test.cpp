@@ -30,7 +30,7 @@ TEST_CASE("field: the ellipse by hand", "[lanefree][field]") {
   CHECK(potential_field(i, j, p) < 0.0);
 }
 
-TEST_CASE("field: zero at safe gaps, negative inside, bounded in [-1, 0]", "[lanefree][field]") {
+TEST_CASE("field: zero at safe gaps, negative inside, bounded to -1 .. 0", "[lanefree][field]") {
   const MdpParams p{};
   const Vehicle ego = car(100.0, 5.0, 30.0);
   CHECK(potential_field(ego, car(100.0, 5.0, 30.0), p) == -1.0);  // centres coincide
