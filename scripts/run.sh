@@ -1,8 +1,15 @@
 #!/usr/bin/env bash
-# The main job: installs what is missing, builds, and runs the core example.
+# The main job: installs what is missing, builds, and runs the highway simulator on a short
+# default: 9400 veh/h for 120 simulated seconds, every vehicle an MCTS (nudging) agent, on all
+# cores. Prints the summary and where the output files are (out/highway unless HIGHWAY_OUT is
+# set). Extra arguments go to the binary and override these (e.g. --flow 12000 --iterations 200).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
 scripts/install-deps.sh
 scripts/build.sh build/release -DCMAKE_BUILD_TYPE=Release >/dev/null
-build/release/examples/corridor "$@"
+out=${HIGHWAY_OUT:-out/highway}
+build/release/examples/highway --flow 9400 --duration 120 --planner mcts-nudging \
+  --threads "$(nproc)" --out "$out" "$@"
+echo "plot: /usr/bin/python3 scripts/plot_trajectories.py $out/trajectories.csv --ids 40 42 43" \
+  "(ids of your choice)"

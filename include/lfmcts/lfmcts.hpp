@@ -2,5 +2,8 @@
 /// @file lfmcts.hpp
 /// Umbrella header: every public header of the library.
 #include "core/core.hpp"
+#include "highway/highway.hpp"
 #include "lanefree/lanefree.hpp"
+#include "lanefree/nn_prior.hpp"
+#include "nn/nn.hpp"
 #include "version.hpp"

@@ -1,0 +1,83 @@
+// Real-time factor of the highway simulator with every vehicle an MCTS (nudging) agent.
+//
+// For each flow (5400, 9400, 12000 veh/h) and iteration count (200, 1000): a 20 s warm-up so
+// that the 500 m road is full (a vehicle needs about 17 s to cross it), then 60 s measured, on
+// 2 threads. Counters: realtime_factor (measured simulated s / wall s), collisions,
+// mean_speed_mps, mean_delay_s (whole run), vehicles on the road, decisions and the mean
+// decision time in the measured window.
+//
+//   build/release/bench/bench_highway_realtime --benchmark_repetitions=3
+//   LFMCTS_BENCH_THREADS=1 ... for one thread
+#include <benchmark/benchmark.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <lfmcts/highway/highway.hpp>
+
+namespace hw = lfmcts::highway;
+
+namespace {
+
+constexpr double warm_up_s = 20.0;
+constexpr double measured_s = 60.0;
+
+std::size_t bench_threads() {
+  const char* env = std::getenv("LFMCTS_BENCH_THREADS");
+  const long n = env ? std::atol(env) : 2;
+  return n >= 1 ? static_cast<std::size_t>(n) : 2;
+}
+
+void BM_HighwayRealtime(benchmark::State& state) {
+  const double flow = static_cast<double>(state.range(0));
+  const auto iterations = static_cast<std::uint64_t>(state.range(1));
+  for (auto _ : state) {
+    hw::HighwayConfig c;
+    c.planner.kind = "mcts-nudging";
+    c.planner.config.search.iterations = iterations;
+    c.simulation.demand.flow_veh_per_h = flow;
+    c.simulation.duration_s = warm_up_s + measured_s;
+    c.simulation.threads = bench_threads();
+    c.simulation.seed = 1;
+    hw::resolve(c, hw::planner_registry());
+    hw::Simulator sim(c.simulation, hw::planner_maker(hw::planner_registry(), c.planner));
+    while (sim.time_s() < warm_up_s) sim.step();
+    const hw::RunMetrics before = sim.metrics();
+    const auto start = std::chrono::steady_clock::now();
+    std::uint64_t vehicle_steps = 0;
+    std::uint64_t steps = 0;
+    while (!sim.done()) {
+      sim.step();
+      vehicle_steps += sim.agents().size();
+      ++steps;
+    }
+    const double wall_s =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    state.SetIterationTime(wall_s);
+    const hw::RunMetrics m = sim.metrics();
+    const double decisions = static_cast<double>(m.decisions() - before.decisions());
+    const double decision_us_sum =
+        m.decision_us.mean_us() * static_cast<double>(m.decisions()) -
+        before.decision_us.mean_us() * static_cast<double>(before.decisions());
+    state.counters["realtime_factor"] = measured_s / wall_s;
+    state.counters["collisions"] = static_cast<double>(m.collisions);
+    state.counters["mean_speed_mps"] = m.mean_speed_mps();
+    state.counters["mean_delay_s"] = m.mean_delay_s();
+    state.counters["vehicles_on_road"] =
+        static_cast<double>(vehicle_steps) / static_cast<double>(steps);
+    state.counters["decisions"] = decisions;
+    state.counters["mean_decision_us"] = decisions > 0 ? decision_us_sum / decisions : 0.0;
+    state.counters["p99_decision_us"] = m.decision_us.quantile_us(0.99);
+    state.counters["max_backlog"] = static_cast<double>(m.max_insertion_backlog);
+  }
+}
+
+BENCHMARK(BM_HighwayRealtime)
+    ->ArgNames({"flow_veh_per_h", "iterations"})
+    ->ArgsProduct({{5400, 9400, 12000}, {200, 1000}})
+    ->Iterations(1)
+    ->UseManualTime()
+    ->Unit(benchmark::kSecond);
+
+}  // namespace
+
+BENCHMARK_MAIN();

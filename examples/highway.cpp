@@ -1,0 +1,134 @@
+// The open-highway simulator (paper section 4): every vehicle an MCTS agent.
+//
+//   highway [--config FILE] [--planner NAME] [--iterations N] [--flow VEH_PER_H]
+//           [--duration S] [--seed N] [--threads N] [--model FILE] [--out DIR] [--quiet]
+//           [--print-config]
+//
+// Flags override the file. Exit status: 0 done, 2 bad input (one line on stderr naming the key
+// or flag), 1 a failure during the run. docs/highway.md describes the model, keys and files.
+#include <unistd.h>
+
+#include <CLI/CLI.hpp>
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <iostream>
+#include <lfmcts/highway/highway.hpp>
+#include <string>
+
+namespace hw = lfmcts::highway;
+
+namespace {
+
+void print_summary(const hw::RunMetrics& m, const hw::HighwayConfig& c,
+                   const std::string& out_dir) {
+  const auto& s = c.simulation;
+  std::printf(
+      "highway %s: planner %s (%llu iterations), %.0f veh/h, %.0f s simulated, seed %llu, "
+      "%zu thread%s\n",
+      lfmcts::version_string, c.planner.kind.c_str(),
+      static_cast<unsigned long long>(c.planner.config.search.iterations), s.demand.flow_veh_per_h,
+      m.simulated_time_s, static_cast<unsigned long long>(s.seed), s.threads,
+      s.threads == 1 ? "" : "s");
+  std::printf("  collisions          %llu\n", static_cast<unsigned long long>(m.collisions));
+  std::printf("  boundary events     %llu\n", static_cast<unsigned long long>(m.boundary_events));
+  std::printf("  mean speed          %.3f m/s\n", m.mean_speed_mps());
+  std::printf("  mean delay          %.3f s (over %llu exited vehicles)\n", m.mean_delay_s(),
+              static_cast<unsigned long long>(m.vehicles_exited));
+  std::printf("  vehicles            %llu entered, %llu scripted, %llu exited, %llu on the road\n",
+              static_cast<unsigned long long>(m.vehicles_entered),
+              static_cast<unsigned long long>(m.scripted_vehicles),
+              static_cast<unsigned long long>(m.vehicles_exited),
+              static_cast<unsigned long long>(m.vehicles_on_road));
+  std::printf("  insertion backlog   %llu at the end, %llu at most\n",
+              static_cast<unsigned long long>(m.insertion_backlog),
+              static_cast<unsigned long long>(m.max_insertion_backlog));
+  std::printf("  decisions           %llu, mean %.1f us, p99 %.1f us\n",
+              static_cast<unsigned long long>(m.decisions()), m.decision_us.mean_us(),
+              m.decision_us.quantile_us(0.99));
+  std::printf("  wall time           %.2f s, real-time factor %.2fx\n", m.wall_time_s,
+              m.realtime_factor());
+  if (!out_dir.empty()) {
+    const std::filesystem::path d(out_dir);
+    std::printf("  output              %s", (d / "summary.json").c_str());
+    std::printf(", %s", (d / "trips.csv").c_str());
+    if (c.output.trajectories) std::printf(", %s", (d / "trajectories.csv").c_str());
+    if (c.output.fcd) std::printf(", %s", (d / "fcd.xml").c_str());
+    std::printf("\n");
+  } else {
+    std::printf("  output              none (use --out DIR)\n");
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"Open-highway lane-free traffic simulator: every vehicle plans with MCTS"};
+  app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);  // last wins
+  std::string config_path, planner, model, out_dir;
+  std::uint64_t iterations = 0, seed = 0;
+  double flow = 0.0, duration = 0.0;
+  std::size_t threads = 1;
+  bool quiet = false, print_config = false;
+  app.add_option("--config", config_path, "JSON configuration file (docs/highway.md)");
+  auto* planner_opt =
+      app.add_option("--planner", planner, "planner kind: " + hw::planner_registry().names());
+  auto* iterations_opt = app.add_option("--iterations", iterations, "MCTS iterations per decision")
+                             ->check(CLI::Range(std::uint64_t{1}, std::uint64_t{1000000000}));
+  auto* flow_opt = app.add_option("--flow", flow, "demand flow (veh/h), 0 inserts nothing")
+                       ->check(CLI::Range(0.0, 1.0e6));
+  auto* duration_opt =
+      app.add_option("--duration", duration, "simulated time (s)")->check(CLI::PositiveNumber);
+  auto* seed_opt = app.add_option("--seed", seed, "run seed");
+  auto* threads_opt = app.add_option("--threads", threads, "planning threads (>= 1)")
+                          ->check(CLI::Range(std::size_t{1}, std::size_t{1024}));
+  auto* model_opt = app.add_option("--model", model, "network model file (NN planner kinds)");
+  app.add_option("--out", out_dir, "write summary.json, trips.csv, trajectories.csv, fcd.xml here");
+  app.add_flag("--quiet", quiet, "no progress line");
+  app.add_flag("--print-config", print_config, "print the effective configuration and exit");
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    if (e.get_exit_code() == 0) return app.exit(e);
+    std::fprintf(stderr, "highway: %s\n", e.what());
+    return 2;
+  }
+
+  hw::HighwayConfig config;
+  try {
+    if (!config_path.empty()) config = hw::load_config_file(config_path);
+    const hw::PlannerRegistry& registry = hw::planner_registry();
+    if (*planner_opt) {
+      registry.at(planner, "--planner");
+      config.planner.kind = planner;
+    }
+    if (*iterations_opt) config.planner.config.search.iterations = iterations;
+    if (*flow_opt) config.simulation.demand.flow_veh_per_h = flow;
+    if (*duration_opt) config.simulation.duration_s = duration;
+    if (*seed_opt) config.simulation.seed = seed;
+    if (*threads_opt) config.simulation.threads = threads;
+    if (*model_opt) config.planner.model_path = model;
+    hw::resolve(config, registry);
+    if (print_config) {
+      std::cout << hw::to_json(config).dump(2) << '\n';
+      return 0;
+    }
+    // Make one planner up front so that a bad model file is bad input, not a failed run.
+    (void)registry.at(config.planner.kind).make(config.planner);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "highway: %s\n", e.what());
+    return 2;
+  }
+
+  try {
+    hw::RunOptions options;
+    if (!out_dir.empty()) options.out_dir = out_dir;
+    if (!quiet && isatty(fileno(stderr))) options.progress = stderr;
+    const hw::RunResult result = hw::run_highway(config, hw::planner_registry(), options);
+    print_summary(result.metrics, config, out_dir);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "highway: run failed: %s\n", e.what());
+    return 1;
+  }
+  return 0;
+}

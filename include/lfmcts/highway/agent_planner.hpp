@@ -1,0 +1,34 @@
+#pragma once
+/// @file agent_planner.hpp
+/// The plug point between the highway simulator and whatever drives a vehicle.
+///
+/// Every step, for every planner-controlled vehicle, the simulator builds the vehicle's local
+/// Scene (ego, the vehicles within the view range on both sides, the road), seeds a DefaultRng
+/// from derive_seed(run seed, vehicle id, step) and calls decide(). An AgentPlanner is used by
+/// one thread at a time (the simulator keeps one per worker thread) and its decision must depend
+/// only on the scene and the engine, never on earlier calls, so that a run gives the same result
+/// on any number of threads.
+
+#include <cstdint>
+
+#include "../core/random.hpp"
+#include "../lanefree/vehicle.hpp"
+
+namespace lfmcts::highway {
+
+/// What a planner decided for one vehicle and one step.
+struct AgentDecision {
+  double ax_mps2 = 0.0;      ///< longitudinal acceleration for the next step
+  double ay_mps2 = 0.0;      ///< lateral acceleration (positive = leftward)
+  std::int32_t action = -1;  ///< index into lanefree::action_table, or -1 when not discrete
+};
+
+/// Drives one vehicle for one step from its local view. Not thread-safe: one per thread.
+class AgentPlanner {
+ public:
+  virtual ~AgentPlanner() = default;
+  /// Decides the accelerations of scene.ego for the next step.
+  virtual AgentDecision decide(const lanefree::Scene& scene, DefaultRng& rng) = 0;
+};
+
+}  // namespace lfmcts::highway

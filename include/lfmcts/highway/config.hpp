@@ -1,0 +1,421 @@
+#pragma once
+/// @file config.hpp
+/// The highway binary's JSON configuration <-> structs, with validation that names the key.
+///
+/// Sections: road, simulation, demand, planner, reward, output and an optional vehicles array
+/// (scripted scenarios); every key is optional and defaults to the library's struct defaults
+/// (SimulationConfig, DemandConfig, lanefree::PlannerConfig / MdpParams / SearchConfig), so no
+/// number is repeated here. Unknown keys, wrong types and out-of-range values throw ConfigError
+/// with a one-line message "<key> = <value>: allowed <what>". docs/highway.md lists every key.
+///
+/// Two keys feed two structs: simulation.time_step_s is both the simulator's step and the MDP's
+/// T, planner.visibility_m both the planner's visibility and the simulator's view range.
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <fstream>
+#include <initializer_list>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <span>
+#include <sstream>
+#include <string>
+#include <string_view>
+
+#include "planners.hpp"
+#include "simulator.hpp"
+
+namespace lfmcts::highway {
+
+/// What is written next to summary.json with --out.
+struct OutputConfig {
+  bool trajectories = true;  ///< trajectories.csv
+  bool fcd = true;           ///< fcd.xml (SUMO FCD export)
+};
+
+/// The whole configuration of one highway run.
+struct HighwayConfig {
+  SimulationConfig simulation{};
+  PlannerSettings planner{};
+  OutputConfig output{};
+  std::string description{};
+  /// planner.nudging as given in the file, if it was; it must agree with the kind.
+  std::optional<bool> requested_nudging{};
+};
+
+namespace detail {
+
+using json = nlohmann::ordered_json;
+
+inline std::string show(const json& v) {
+  std::string s = v.dump();
+  if (s.size() > 60) s = cat(std::string_view(s).substr(0, 57), "...");
+  return s;
+}
+
+inline std::string join(std::span<const std::string_view> names) {
+  std::string out;
+  for (std::string_view n : names) (out += out.empty() ? "" : ", ") += n;
+  return out;
+}
+
+inline void check_object(const json& obj, const std::string& path,
+                         std::span<const std::string_view> allowed) {
+  if (!obj.is_object()) config_fail(path, show(obj), cat("an object with keys ", join(allowed)));
+  for (auto it = obj.begin(); it != obj.end(); ++it)
+    if (std::find(allowed.begin(), allowed.end(), it.key()) == allowed.end())
+      throw ConfigError(cat("unknown key ", path, path.empty() ? "" : ".", it.key(),
+                            ": allowed keys", path.empty() ? "" : " in ", path, ": ",
+                            join(allowed)));
+}
+
+inline void check_object(const json& obj, const std::string& path,
+                         std::initializer_list<std::string_view> allowed) {
+  check_object(obj, path, std::span<const std::string_view>(allowed.begin(), allowed.size()));
+}
+
+inline const json* member(const json& obj, const char* key) {
+  const auto it = obj.find(key);
+  return it == obj.end() ? nullptr : &*it;
+}
+
+inline void read(const json& obj, const std::string& path, const char* key, double& out) {
+  if (const json* v = member(obj, key)) {
+    if (!v->is_number()) config_fail(path + "." + key, show(*v), "a number");
+    out = v->get<double>();
+  }
+}
+
+inline void read(const json& obj, const std::string& path, const char* key, bool& out) {
+  if (const json* v = member(obj, key)) {
+    if (!v->is_boolean()) config_fail(path + "." + key, show(*v), "true or false");
+    out = v->get<bool>();
+  }
+}
+
+inline void read(const json& obj, const std::string& path, const char* key, std::string& out) {
+  if (const json* v = member(obj, key)) {
+    if (!v->is_string()) config_fail(path + "." + key, show(*v), "a string");
+    out = v->get<std::string>();
+  }
+}
+
+template <class Unsigned>
+void read_unsigned(const json& obj, const std::string& path, const char* key, Unsigned& out) {
+  if (const json* v = member(obj, key)) {
+    const std::string what =
+        cat("an integer 0 .. ", std::to_string(std::numeric_limits<Unsigned>::max()));
+    if (!v->is_number_integer()) config_fail(path + "." + key, show(*v), what);
+    if (v->is_number_unsigned()) {
+      const auto u = v->get<std::uint64_t>();
+      if (u > std::numeric_limits<Unsigned>::max()) config_fail(path + "." + key, show(*v), what);
+      out = static_cast<Unsigned>(u);
+    } else {
+      if (v->get<std::int64_t>() < 0) config_fail(path + "." + key, show(*v), what);
+      out = static_cast<Unsigned>(v->get<std::int64_t>());
+    }
+  }
+}
+
+template <class Enum, std::size_t N>
+void read_enum(const json& obj, const std::string& path, const char* key, Enum& out,
+               const std::pair<const char*, Enum> (&names)[N]) {
+  const json* v = member(obj, key);
+  if (!v) return;
+  std::string allowed;
+  for (const auto& [name, value] : names) {
+    if (v->is_string() && v->get<std::string>() == name) {
+      out = value;
+      return;
+    }
+    allowed += cat(allowed.empty() ? "\"" : ", \"", name, "\"");
+  }
+  config_fail(path + "." + key, show(*v), "one of " + allowed);
+}
+
+template <class Enum, std::size_t N>
+const char* enum_name(Enum value, const std::pair<const char*, Enum> (&names)[N]) {
+  for (const auto& [name, v] : names)
+    if (v == value) return name;
+  return "?";
+}
+
+inline constexpr std::pair<const char*, ArrivalProcess> arrival_names[] = {
+    {"equally_spaced", ArrivalProcess::equally_spaced}, {"poisson", ArrivalProcess::poisson}};
+inline constexpr std::pair<const char*, Controller> controller_names[] = {
+    {"planner", Controller::planner}, {"constant", Controller::constant}};
+inline constexpr std::pair<const char*, RootActionRule> root_action_names[] = {
+    {"most_visits", RootActionRule::most_visits}, {"max_q", RootActionRule::max_q}};
+inline constexpr std::pair<const char*, lanefree::PolicyKind> policy_names[] = {
+    {"uct", lanefree::PolicyKind::uct}, {"puct_variant_4", lanefree::PolicyKind::puct_variant_4}};
+
+inline constexpr std::array<std::string_view, 10> reward_keys = {
+    "collision_constant_d",   "speed_epsilon_mps",    "field_weight_alpha",
+    "collision_weight_beta",  "speed_weight_c",       "field_range_dmax_m",
+    "field_standstill_gap_m", "field_time_headway_s", "field_closing_time_s",
+    "field_lateral_margin_m"};
+
+/// Rewrites a library validation message ("MdpParams.rollout_depth = ...") to the JSON key.
+inline std::string to_json_key(std::string message) {
+  for (const char* prefix : {"MdpParams.", "SearchConfig.", "PlannerConfig."}) {
+    if (message.rfind(prefix, 0) != 0) continue;
+    message.erase(0, std::string_view(prefix).size());
+    const std::string field = message.substr(0, message.find(' '));
+    std::string section = "planner.";
+    if (field == "time_step_s") section = "simulation.";
+    if (std::find(reward_keys.begin(), reward_keys.end(), field) != reward_keys.end())
+      section = "reward.";
+    return section + message;
+  }
+  return message;
+}
+
+inline lanefree::Vehicle default_vehicle() {
+  return lanefree::Vehicle{};
+}
+
+}  // namespace detail
+
+/// Builds a configuration from a parsed JSON document (ConfigError on bad keys, types, values;
+/// range checks happen in resolve()).
+inline HighwayConfig parse_config(const nlohmann::ordered_json& root) {
+  using namespace detail;
+  HighwayConfig c;
+  check_object(
+      root, "",
+      {"description", "road", "simulation", "demand", "planner", "reward", "output", "vehicles"});
+  read(root, "", "description", c.description);
+  SimulationConfig& sim = c.simulation;
+  if (const json* road = member(root, "road")) {
+    check_object(*road, "road", {"length_m", "width_m"});
+    read(*road, "road", "length_m", sim.road.length_m);
+    read(*road, "road", "width_m", sim.road.width_m);
+  }
+  if (const json* s = member(root, "simulation")) {
+    check_object(*s, "simulation", {"time_step_s", "duration_s", "seed", "capacity", "threads"});
+    read(*s, "simulation", "time_step_s", sim.time_step_s);
+    read(*s, "simulation", "duration_s", sim.duration_s);
+    read_unsigned(*s, "simulation", "seed", sim.seed);
+    read_unsigned(*s, "simulation", "capacity", sim.capacity);
+    read_unsigned(*s, "simulation", "threads", sim.threads);
+  }
+  if (const json* d = member(root, "demand")) {
+    DemandConfig& dm = sim.demand;
+    check_object(*d, "demand",
+                 {"flow_veh_per_h", "arrival", "departure_speed_mps", "desired_speed_range_mps",
+                  "longitudinal_gap_m", "lateral_gap_m", "vehicle_length_m", "vehicle_width_m"});
+    read(*d, "demand", "flow_veh_per_h", dm.flow_veh_per_h);
+    read_enum(*d, "demand", "arrival", dm.arrival, arrival_names);
+    read(*d, "demand", "departure_speed_mps", dm.departure_speed_mps);
+    if (const json* r = member(*d, "desired_speed_range_mps")) {
+      if (!r->is_array() || r->size() != 2 || !(*r)[0].is_number() || !(*r)[1].is_number())
+        config_fail("demand.desired_speed_range_mps", show(*r), "[lo, hi], two numbers (m/s)");
+      dm.desired_speed_min_mps = (*r)[0].get<double>();
+      dm.desired_speed_max_mps = (*r)[1].get<double>();
+    }
+    read(*d, "demand", "longitudinal_gap_m", dm.longitudinal_gap_m);
+    read(*d, "demand", "lateral_gap_m", dm.lateral_gap_m);
+    read(*d, "demand", "vehicle_length_m", dm.vehicle_length_m);
+    read(*d, "demand", "vehicle_width_m", dm.vehicle_width_m);
+  }
+  lanefree::PlannerConfig& pc = c.planner.config;
+  if (const json* p = member(root, "planner")) {
+    check_object(*p, "planner",
+                 {"kind", "model", "iterations", "time_budget_s", "expansion_threshold",
+                  "max_nodes", "root_action", "first_play_urgency", "policy", "uct_c", "puct_c_b",
+                  "puct_c_pb", "rollout_depth", "visibility_m", "nudging"});
+    read(*p, "planner", "kind", c.planner.kind);
+    read(*p, "planner", "model", c.planner.model_path);
+    read_unsigned(*p, "planner", "iterations", pc.search.iterations);
+    read(*p, "planner", "time_budget_s", pc.search.time_budget_s);
+    read_unsigned(*p, "planner", "expansion_threshold", pc.search.expansion_threshold);
+    read_unsigned(*p, "planner", "max_nodes", pc.search.max_nodes);
+    read_enum(*p, "planner", "root_action", pc.search.root_action, root_action_names);
+    if (const json* f = member(*p, "first_play_urgency")) {
+      if (f->is_null()) {
+        pc.search.first_play_urgency.reset();
+      } else {
+        double v = 0.0;
+        read(*p, "planner", "first_play_urgency", v);
+        pc.search.first_play_urgency = v;
+      }
+    }
+    read_enum(*p, "planner", "policy", pc.policy, policy_names);
+    read(*p, "planner", "uct_c", pc.uct_c);
+    read(*p, "planner", "puct_c_b", pc.puct_c_b);
+    read(*p, "planner", "puct_c_pb", pc.puct_c_pb);
+    read_unsigned(*p, "planner", "rollout_depth", pc.mdp.rollout_depth);
+    read(*p, "planner", "visibility_m", pc.mdp.visibility_m);
+    if (member(*p, "nudging")) {
+      bool nudging = false;
+      read(*p, "planner", "nudging", nudging);
+      c.requested_nudging = nudging;
+    }
+  }
+  if (const json* r = member(root, "reward")) {
+    check_object(*r, "reward", reward_keys);
+    lanefree::MdpParams& m = pc.mdp;
+    read(*r, "reward", "collision_constant_d", m.collision_constant_d);
+    read(*r, "reward", "speed_epsilon_mps", m.speed_epsilon_mps);
+    read(*r, "reward", "field_weight_alpha", m.field_weight_alpha);
+    read(*r, "reward", "collision_weight_beta", m.collision_weight_beta);
+    read(*r, "reward", "speed_weight_c", m.speed_weight_c);
+    read(*r, "reward", "field_range_dmax_m", m.field_range_dmax_m);
+    read(*r, "reward", "field_standstill_gap_m", m.field_standstill_gap_m);
+    read(*r, "reward", "field_time_headway_s", m.field_time_headway_s);
+    read(*r, "reward", "field_closing_time_s", m.field_closing_time_s);
+    read(*r, "reward", "field_lateral_margin_m", m.field_lateral_margin_m);
+  }
+  if (const json* o = member(root, "output")) {
+    check_object(*o, "output", {"trajectories", "fcd"});
+    read(*o, "output", "trajectories", c.output.trajectories);
+    read(*o, "output", "fcd", c.output.fcd);
+  }
+  if (const json* vs = member(root, "vehicles")) {
+    if (!vs->is_array()) config_fail("vehicles", show(*vs), "an array of vehicle objects");
+    for (std::size_t i = 0; i < vs->size(); ++i) {
+      const json& v = (*vs)[i];
+      const std::string path = cat("vehicles[", std::to_string(i), "]");
+      check_object(v, path,
+                   {"id", "x_m", "y_m", "vx_mps", "vy_mps", "desired_speed_mps", "length_m",
+                    "width_m", "controller"});
+      for (const char* required : {"id", "x_m", "y_m", "vx_mps"})
+        if (!member(v, required))
+          config_fail(path + "." + required, "(missing)",
+                      "a value: id, x_m, y_m and vx_mps are required for every vehicle");
+      ScriptedVehicle s;
+      s.vehicle = default_vehicle();
+      read_unsigned(v, path, "id", s.vehicle.id);
+      read(v, path, "x_m", s.vehicle.px_m);
+      read(v, path, "y_m", s.vehicle.py_m);
+      read(v, path, "vx_mps", s.vehicle.vx_mps);
+      read(v, path, "vy_mps", s.vehicle.vy_mps);
+      read(v, path, "desired_speed_mps", s.vehicle.desired_speed_mps);
+      read(v, path, "length_m", s.vehicle.length_m);
+      read(v, path, "width_m", s.vehicle.width_m);
+      read_enum(v, path, "controller", s.controller, controller_names);
+      sim.vehicles.push_back(s);
+    }
+  }
+  return c;
+}
+
+/// Parses JSON text; malformed JSON is a ConfigError with line and column.
+inline HighwayConfig parse_config_text(const std::string& text, const std::string& source) {
+  nlohmann::ordered_json root;
+  try {
+    root = nlohmann::ordered_json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    std::string what = e.what();
+    const auto pos = what.find("] ");  // drop nlohmann's "[json.exception.parse_error.101] "
+    if (pos != std::string::npos) what = what.substr(pos + 2);
+    throw ConfigError(source + ": malformed JSON: " + what);
+  }
+  return parse_config(root);
+}
+
+/// Reads and parses a configuration file.
+inline HighwayConfig load_config_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw ConfigError("--config = " + path + ": allowed a readable JSON file (cannot open)");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_config_text(text.str(), path);
+}
+
+/// Applies what the planner kind implies, keeps the shared keys in step and validates the
+/// whole configuration (ConfigError naming the JSON key).
+inline void resolve(HighwayConfig& c, const PlannerRegistry& registry) {
+  const PlannerEntry& entry = registry.at(c.planner.kind);
+  c.planner.config.mdp.time_step_s = c.simulation.time_step_s;
+  if (entry.prepare) entry.prepare(c.planner);
+  if (c.requested_nudging && *c.requested_nudging != c.planner.config.mdp.nudging)
+    detail::config_fail("planner.nudging", *c.requested_nudging ? "true" : "false",
+                        std::string(c.planner.config.mdp.nudging ? "true" : "false") +
+                            " with planner.kind = \"" + c.planner.kind +
+                            "\" (the kind decides; e.g. \"mcts\" is front only, "
+                            "\"mcts-nudging\" isotropic) or leave it out");
+  c.simulation.view_range_m = c.planner.config.mdp.visibility_m;
+  if (entry.needs_model && c.planner.model_path.empty())
+    detail::config_fail(
+        "planner.model", "\"\"",
+        "a model file: planner kind \"" + c.planner.kind + "\" needs one (--model FILE)");
+  c.simulation.validate();
+  try {
+    c.planner.config.validate();
+  } catch (const std::invalid_argument& e) {
+    throw ConfigError(detail::to_json_key(e.what()));
+  }
+}
+
+/// The configuration as JSON, every key present (the effective configuration).
+inline nlohmann::ordered_json to_json(const HighwayConfig& c) {
+  using detail::enum_name;
+  using json = nlohmann::ordered_json;
+  const SimulationConfig& s = c.simulation;
+  const DemandConfig& d = s.demand;
+  const lanefree::PlannerConfig& p = c.planner.config;
+  const lanefree::MdpParams& m = p.mdp;
+  json j;
+  if (!c.description.empty()) j["description"] = c.description;
+  j["road"] = {{"length_m", s.road.length_m}, {"width_m", s.road.width_m}};
+  j["simulation"] = {{"time_step_s", s.time_step_s},
+                     {"duration_s", s.duration_s},
+                     {"seed", s.seed},
+                     {"capacity", s.capacity},
+                     {"threads", s.threads}};
+  j["demand"] = {{"flow_veh_per_h", d.flow_veh_per_h},
+                 {"arrival", enum_name(d.arrival, detail::arrival_names)},
+                 {"departure_speed_mps", d.departure_speed_mps},
+                 {"desired_speed_range_mps", {d.desired_speed_min_mps, d.desired_speed_max_mps}},
+                 {"longitudinal_gap_m", d.longitudinal_gap_m},
+                 {"lateral_gap_m", d.lateral_gap_m},
+                 {"vehicle_length_m", d.vehicle_length_m},
+                 {"vehicle_width_m", d.vehicle_width_m}};
+  json planner = {{"kind", c.planner.kind},
+                  {"model", c.planner.model_path},
+                  {"iterations", p.search.iterations},
+                  {"time_budget_s", p.search.time_budget_s},
+                  {"expansion_threshold", p.search.expansion_threshold},
+                  {"max_nodes", p.search.max_nodes},
+                  {"root_action", enum_name(p.search.root_action, detail::root_action_names)},
+                  {"first_play_urgency", nullptr},
+                  {"policy", enum_name(p.policy, detail::policy_names)},
+                  {"uct_c", p.uct_c},
+                  {"puct_c_b", p.puct_c_b},
+                  {"puct_c_pb", p.puct_c_pb},
+                  {"rollout_depth", m.rollout_depth},
+                  {"visibility_m", m.visibility_m},
+                  {"nudging", m.nudging}};
+  if (p.search.first_play_urgency) planner["first_play_urgency"] = *p.search.first_play_urgency;
+  j["planner"] = planner;
+  j["reward"] = {{"collision_constant_d", m.collision_constant_d},
+                 {"speed_epsilon_mps", m.speed_epsilon_mps},
+                 {"field_weight_alpha", m.field_weight_alpha},
+                 {"collision_weight_beta", m.collision_weight_beta},
+                 {"speed_weight_c", m.speed_weight_c},
+                 {"field_range_dmax_m", m.field_range_dmax_m},
+                 {"field_standstill_gap_m", m.field_standstill_gap_m},
+                 {"field_time_headway_s", m.field_time_headway_s},
+                 {"field_closing_time_s", m.field_closing_time_s},
+                 {"field_lateral_margin_m", m.field_lateral_margin_m}};
+  j["output"] = {{"trajectories", c.output.trajectories}, {"fcd", c.output.fcd}};
+  json vehicles = json::array();
+  for (const ScriptedVehicle& v : s.vehicles)
+    vehicles.push_back({{"id", v.vehicle.id},
+                        {"x_m", v.vehicle.px_m},
+                        {"y_m", v.vehicle.py_m},
+                        {"vx_mps", v.vehicle.vx_mps},
+                        {"vy_mps", v.vehicle.vy_mps},
+                        {"desired_speed_mps", v.vehicle.desired_speed_mps},
+                        {"length_m", v.vehicle.length_m},
+                        {"width_m", v.vehicle.width_m},
+                        {"controller", enum_name(v.controller, detail::controller_names)}});
+  j["vehicles"] = vehicles;
+  return j;
+}
+
+}  // namespace lfmcts::highway

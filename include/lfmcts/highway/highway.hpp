@@ -1,0 +1,13 @@
+#pragma once
+/// @file highway.hpp
+/// Umbrella header of the open-highway simulator: everything in lfmcts/highway/.
+#include "agent_planner.hpp"
+#include "config.hpp"
+#include "insertion.hpp"
+#include "metrics.hpp"
+#include "planners.hpp"
+#include "ring_buffer.hpp"
+#include "runner.hpp"
+#include "simulator.hpp"
+#include "thread_pool.hpp"
+#include "writers.hpp"

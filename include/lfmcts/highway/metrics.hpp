@@ -1,0 +1,144 @@
+#pragma once
+/// @file metrics.hpp
+/// What the highway simulator measures, with exact definitions (docs/highway.md repeats them).
+///
+/// - collisions: pair events. A pair of vehicles whose rectangles overlap (strictly) after a step
+///   and did not overlap after the previous step counts once; both vehicles go on; a pair that
+///   separates and overlaps again counts again.
+/// - boundary_events: a vehicle whose rectangle leaves [0, W] laterally after a step and was
+///   inside after the previous one counts once (it is clamped back onto the road).
+/// - mean_speed_mps: the mean of vx over vehicle-steps: every vehicle on the road at the start of
+///   a step contributes its vx then.
+/// - mean_delay_s: over vehicles that left the road, travel time minus travelled distance over
+///   desired speed, (t_exit - t_entry) - (L - x_entry) / v_d; t_exit is interpolated within the
+///   step in which the centre passes x = L.
+/// - decision times: steady_clock around each planner call; p99 from a log histogram (bins 1%
+///   wide, so p99 is exact to within 1%).
+
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+
+namespace lfmcts::highway {
+
+/// Histogram of durations in microseconds with logarithmic bins 1% wide from 0.01 us to ~1e5 s,
+/// for percentiles without storing every sample. Fixed size, no allocation.
+class LatencyHistogram {
+ public:
+  static constexpr double min_us = 0.01;
+  static constexpr double growth = 1.01;
+  static constexpr std::size_t bin_count = 3000;
+
+  void add(double us) noexcept {
+    ++count_;
+    sum_us_ += us;
+    bins_[bin_of(us)] += 1;
+  }
+
+  void merge(const LatencyHistogram& other) noexcept {
+    count_ += other.count_;
+    sum_us_ += other.sum_us_;
+    for (std::size_t b = 0; b < bin_count; ++b) bins_[b] += other.bins_[b];
+  }
+
+  [[nodiscard]] std::uint64_t count() const noexcept { return count_; }
+  [[nodiscard]] double mean_us() const noexcept {
+    return count_ == 0 ? 0.0 : sum_us_ / static_cast<double>(count_);
+  }
+
+  /// The q-quantile (q in (0, 1]) as the upper edge of the bin that holds it; 0 when empty.
+  [[nodiscard]] double quantile_us(double q) const noexcept {
+    if (count_ == 0) return 0.0;
+    const auto rank = static_cast<std::uint64_t>(std::ceil(q * static_cast<double>(count_)));
+    std::uint64_t seen = 0;
+    for (std::size_t b = 0; b < bin_count; ++b) {
+      seen += bins_[b];
+      if (seen >= rank && seen > 0) return upper_edge(b);
+    }
+    return upper_edge(bin_count - 1);
+  }
+
+ private:
+  static std::size_t bin_of(double us) noexcept {
+    if (!(us > min_us)) return 0;
+    const double b = std::ceil(std::log(us / min_us) / std::log(growth));
+    return b >= static_cast<double>(bin_count - 1) ? bin_count - 1 : static_cast<std::size_t>(b);
+  }
+  static double upper_edge(std::size_t b) noexcept {
+    return min_us * std::pow(growth, static_cast<double>(b));
+  }
+
+  std::array<std::uint64_t, bin_count> bins_{};
+  std::uint64_t count_ = 0;
+  double sum_us_ = 0.0;
+};
+
+/// How a vehicle is driven.
+enum class Controller : std::uint8_t {
+  planner,   ///< plans every step with the run's planner
+  constant,  ///< keeps its initial velocity (scripted scenarios)
+};
+
+/// One vehicle's trip: from its entry (insertion, or t = 0 for a scripted vehicle) to its exit.
+struct Trip {
+  std::uint32_t id = 0;
+  Controller controller = Controller::planner;
+  double entry_time_s = 0.0;
+  double entry_x_m = 0.0;
+  double desired_speed_mps = 0.0;
+  double exit_time_s = std::numeric_limits<double>::quiet_NaN();  ///< NaN while on the road
+  double vx_sum_mps = 0.0;          ///< sum of vx over the steps sampled
+  std::uint64_t speed_samples = 0;  ///< steps sampled
+  std::uint32_t collisions = 0;     ///< collision events this vehicle took part in
+  std::uint32_t boundary_events = 0;
+
+  [[nodiscard]] bool exited() const noexcept { return !std::isnan(exit_time_s); }
+  /// Mean of vx over the trip's sampled steps (0 when none).
+  [[nodiscard]] double mean_speed_mps() const noexcept {
+    return speed_samples == 0 ? 0.0 : vx_sum_mps / static_cast<double>(speed_samples);
+  }
+  /// (t_exit - t_entry) - (road_length - x_entry) / v_d; NaN while on the road.
+  [[nodiscard]] double delay_s(double road_length_m) const noexcept {
+    return (exit_time_s - entry_time_s) - (road_length_m - entry_x_m) / desired_speed_mps;
+  }
+};
+
+/// Totals of one run (or of the run so far).
+struct RunMetrics {
+  std::uint64_t steps = 0;
+  double simulated_time_s = 0.0;
+  std::uint64_t collisions = 0;
+  std::uint64_t boundary_events = 0;
+  std::uint64_t vehicles_entered = 0;  ///< inserted at x = 0 (scripted vehicles not included)
+  std::uint64_t scripted_vehicles = 0;
+  std::uint64_t vehicles_exited = 0;  ///< all vehicles, scripted or inserted, that left the road
+  std::uint64_t vehicles_on_road = 0;
+  std::uint64_t arrivals = 0;               ///< demand arrivals so far
+  std::uint64_t insertion_backlog = 0;      ///< arrivals waiting at the entrance now
+  std::uint64_t max_insertion_backlog = 0;  ///< its maximum over the run
+  double vx_sum_mps = 0.0;                  ///< over vehicle-steps
+  std::uint64_t vehicle_steps = 0;
+  double delay_sum_s = 0.0;      ///< over exited trips
+  LatencyHistogram decision_us;  ///< one sample per planner call
+  double wall_time_s = 0.0;
+
+  [[nodiscard]] std::uint64_t decisions() const noexcept { return decision_us.count(); }
+  /// Mean vx over vehicle-steps; NaN when no vehicle was ever on the road.
+  [[nodiscard]] double mean_speed_mps() const noexcept {
+    return vehicle_steps == 0 ? std::numeric_limits<double>::quiet_NaN()
+                              : vx_sum_mps / static_cast<double>(vehicle_steps);
+  }
+  /// Mean delay over exited vehicles; NaN when none exited.
+  [[nodiscard]] double mean_delay_s() const noexcept {
+    return vehicles_exited == 0 ? std::numeric_limits<double>::quiet_NaN()
+                                : delay_sum_s / static_cast<double>(vehicles_exited);
+  }
+  /// Simulated seconds per wall-clock second (0 before any wall time was measured).
+  [[nodiscard]] double realtime_factor() const noexcept {
+    return wall_time_s > 0.0 ? simulated_time_s / wall_time_s : 0.0;
+  }
+};
+
+}  // namespace lfmcts::highway

@@ -1,0 +1,103 @@
+#pragma once
+/// @file runner.hpp
+/// One complete highway run from a resolved configuration: the simulator, its planners, the
+/// output files and a progress line; what the highway binary and the benchmark call.
+
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <optional>
+#include <string>
+#include <system_error>
+#include <vector>
+
+#include "../version.hpp"
+#include "config.hpp"
+#include "planners.hpp"
+#include "simulator.hpp"
+#include "writers.hpp"
+
+namespace lfmcts::highway {
+
+/// How a run reports and what it writes.
+struct RunOptions {
+  std::optional<std::filesystem::path> out_dir{};  ///< write the output files here
+  std::FILE* progress = nullptr;  ///< progress line ("\r"-updated) here every ~0.5 s wall
+};
+
+/// What a run returns.
+struct RunResult {
+  RunMetrics metrics{};
+  std::vector<Trip> trips{};
+};
+
+/// summary.json's content: metrics, planner kind, version, effective configuration.
+inline nlohmann::ordered_json summary_json(const RunMetrics& m, const HighwayConfig& c) {
+  nlohmann::ordered_json j = metrics_json(m);
+  j["planner"] = c.planner.kind;
+  j["version"] = lfmcts::version_string;
+  j["config"] = to_json(c);
+  return j;
+}
+
+/// Runs a resolved configuration (see resolve()) to its end. Throws on failure, and then leaves
+/// no output file that looks complete (a summary.json from an earlier run is removed first).
+inline RunResult run_highway(const HighwayConfig& c, const PlannerRegistry& registry,
+                             const RunOptions& options = {}) {
+  Simulator sim(c.simulation, planner_maker(registry, c.planner));
+  std::unique_ptr<TrajectoryCsvWriter> csv;
+  std::unique_ptr<FcdWriter> fcd;
+  if (options.out_dir) {
+    std::filesystem::create_directories(*options.out_dir);
+    std::error_code ec;
+    std::filesystem::remove(*options.out_dir / "summary.json", ec);
+    if (c.output.trajectories) {
+      csv = std::make_unique<TrajectoryCsvWriter>(*options.out_dir);
+      sim.add_observer(csv.get());
+    }
+    if (c.output.fcd) {
+      fcd = std::make_unique<FcdWriter>(*options.out_dir, c.planner.kind);
+      sim.add_observer(fcd.get());
+    }
+  }
+  using clock = std::chrono::steady_clock;
+  const auto start = clock::now();
+  auto last_report = start;
+  sim.run([&](const Simulator& s) {
+    if (!options.progress) return;
+    const auto now = clock::now();
+    if (now - last_report < std::chrono::milliseconds(500) && !s.done()) return;
+    last_report = now;
+    const double wall_s = std::chrono::duration<double>(now - start).count();
+    const double sim_s = s.time_s();
+    const double rtf = wall_s > 0.0 ? sim_s / wall_s : 0.0;
+    const double left_s =
+        static_cast<double>(s.total_steps() - s.steps_done()) * s.config().time_step_s;
+    const double eta_s = rtf > 0.0 ? left_s / rtf : 0.0;
+    const RunMetrics m = s.metrics();
+    std::fprintf(options.progress,
+                 "\rt = %7.1f / %.0f s  vehicles %4zu  collisions %5llu  RTF %6.2fx  ETA %5.0f s ",
+                 sim_s, static_cast<double>(s.total_steps()) * s.config().time_step_s,
+                 s.agents().size(), static_cast<unsigned long long>(m.collisions), rtf, eta_s);
+    if (s.done()) std::fputc('\n', options.progress);
+    std::fflush(options.progress);
+  });
+  RunResult result;
+  result.metrics = sim.metrics();
+  result.trips.assign(sim.trips().begin(), sim.trips().end());
+  if (options.out_dir) {
+    if (csv) csv->commit();
+    if (fcd) fcd->commit();
+    AtomicFile trips(*options.out_dir, "trips.csv");
+    write_trips_csv(trips, result.trips, c.simulation.road.length_m);
+    trips.commit();
+    AtomicFile summary(*options.out_dir, "summary.json");
+    summary.write(summary_json(result.metrics, c).dump(2));
+    summary.write("\n");
+    summary.commit();
+  }
+  return result;
+}
+
+}  // namespace lfmcts::highway

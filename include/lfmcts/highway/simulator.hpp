@@ -1,0 +1,520 @@
+#pragma once
+/// @file simulator.hpp
+/// The open-highway simulator (paper section 4): a straight road, vehicles inserted at x = 0 at
+/// a demand flow, every vehicle an agent that plans from its own local view, all in parallel.
+///
+/// One step of length T at time t = step * T, in this order:
+///   1. insertion: arrivals due by t join the entrance queue; queued vehicles are placed while
+///      a free lateral position exists (insertion.hpp);
+///   2. sampling: every vehicle on the road adds its vx to the speed metrics;
+///   3. planning: every planner-controlled vehicle decides from its Scene (itself, the vehicles
+///      with |dx| <= view_range_m on both sides, the road), with a DefaultRng seeded by
+///      derive_seed(seed, id, step), in parallel on the thread pool; constant-controlled ones
+///      keep their velocity (a = 0);
+///   4. observers see the state at t with the chosen accelerations (trajectory rows);
+///   5. motion: all vehicles move at once with lanefree::advance (the planner's own kinematics);
+///      a vehicle whose rectangle leaves [0, W] is clamped back (py to [w/2, W - w/2], vy = 0)
+///      and counts a boundary event when it was not clamped in the previous step;
+///   6. exits: vehicles whose centre reached x >= L leave, t_exit interpolated in the step;
+///   7. collisions: every overlapping pair that did not overlap after the previous step counts.
+/// Vehicles live in a RingBuffer ordered by x (front first), so neighbour queries and the
+/// collision sweep only look at vehicles within range; no allocation per step once warm.
+///
+/// Thread safety: a Simulator is driven by one thread; it runs planners on its own pool.
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdint>
+#include <cstdio>
+#include <functional>
+#include <memory>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "../core/random.hpp"
+#include "../lanefree/geometry.hpp"
+#include "../lanefree/kinematics.hpp"
+#include "../lanefree/params.hpp"
+#include "../lanefree/vehicle.hpp"
+#include "agent_planner.hpp"
+#include "insertion.hpp"
+#include "metrics.hpp"
+#include "ring_buffer.hpp"
+#include "thread_pool.hpp"
+
+namespace lfmcts::highway {
+
+/// A configuration error: names the key, the value and what is allowed.
+class ConfigError : public std::invalid_argument {
+ public:
+  using std::invalid_argument::invalid_argument;
+};
+
+/// A vehicle placed by hand at t = 0 (scripted scenarios).
+struct ScriptedVehicle {
+  lanefree::Vehicle vehicle{};
+  Controller controller = Controller::planner;
+};
+
+/// Everything the simulator needs besides the planner. Field names follow the JSON keys.
+struct SimulationConfig {
+  lanefree::Road road{};
+  double time_step_s = lanefree::MdpParams{}.time_step_s;  ///< T
+  double duration_s = 3600.0;                              ///< simulated time
+  std::uint64_t seed = 1;                                  ///< run seed
+  std::size_t capacity = 1024;                             ///< most vehicles on the road at once
+  std::size_t threads = 1;  ///< planning threads (results do not depend on it)
+  /// Neighbours with |dx| <= this go into each vehicle's Scene (the planner's visibility).
+  double view_range_m = lanefree::MdpParams{}.visibility_m;
+  DemandConfig demand{};
+  std::vector<ScriptedVehicle> vehicles{};
+
+  /// Throws ConfigError naming the first bad key (JSON path), its value and what is allowed.
+  void validate() const;
+};
+
+/// The state of one vehicle on the road.
+struct AgentState {
+  lanefree::Vehicle vehicle{};
+  double ax_mps2 = 0.0;  ///< accelerations chosen for the current step
+  double ay_mps2 = 0.0;
+  double exit_time_s = 0.0;       ///< set in the step in which the centre passes x = L
+  std::uint32_t trip = 0;         ///< index into Simulator::trips()
+  std::int32_t action = -1;       ///< the planner's action index, -1 if none
+  float last_decision_us = 0.0f;  ///< duration of its last decision (scheduling only)
+  Controller controller = Controller::planner;
+  bool clamped = false;  ///< was clamped back onto the road in the last step
+};
+
+/// What observers see at every step: the state at time_s and the accelerations chosen.
+struct StepView {
+  double time_s = 0.0;
+  std::uint64_t step = 0;
+  const RingBuffer<AgentState>* agents = nullptr;
+};
+
+/// Receives every step (e.g. the trajectory writers).
+class StepObserver {
+ public:
+  virtual ~StepObserver() = default;
+  virtual void on_step(const StepView& view) = 0;
+};
+
+namespace detail {
+/// Concatenates string pieces (avoids g++ 12's false -Wrestrict on "literal" + std::string).
+template <class... Parts>
+std::string cat(const Parts&... parts) {
+  std::string s;
+  (s.append(std::string_view(parts)), ...);
+  return s;
+}
+inline std::string num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.10g", v);
+  return buf;
+}
+[[noreturn]] inline void config_fail(const std::string& key, const std::string& value,
+                                     const std::string& allowed) {
+  throw ConfigError(cat(key, " = ", value, ": allowed ", allowed));
+}
+inline void require_positive(const std::string& key, double v, const char* unit) {
+  if (!(std::isfinite(v) && v > 0.0)) config_fail(key, num(v), cat("a finite number > 0", unit));
+}
+inline void require_non_negative(const std::string& key, double v, const char* unit) {
+  if (!(std::isfinite(v) && v >= 0.0)) config_fail(key, num(v), cat("a finite number >= 0", unit));
+}
+// Stream tags for derive_seed, above every 32-bit vehicle id so they never collide with one.
+inline constexpr std::uint64_t insertion_stream = 0x1'0000'0001ull;
+inline constexpr std::uint64_t arrival_stream = 0x1'0000'0002ull;
+}  // namespace detail
+
+inline void SimulationConfig::validate() const {
+  using detail::config_fail;
+  using detail::num;
+  detail::require_positive("road.length_m", road.length_m, " m");
+  detail::require_positive("road.width_m", road.width_m, " m");
+  detail::require_positive("simulation.time_step_s", time_step_s, " s");
+  detail::require_positive("simulation.duration_s", duration_s, " s");
+  if (duration_s / time_step_s > 1e9)
+    config_fail("simulation.duration_s", num(duration_s), "at most 1e9 time steps");
+  if (capacity == 0 || capacity > (std::size_t{1} << 24))
+    config_fail("simulation.capacity", std::to_string(capacity), "1 .. 16777216 vehicles");
+  if (threads == 0 || threads > 1024)
+    config_fail("simulation.threads", std::to_string(threads), "1 .. 1024");
+  detail::require_positive("planner.visibility_m", view_range_m, " m");
+  const DemandConfig& d = demand;
+  detail::require_non_negative("demand.flow_veh_per_h", d.flow_veh_per_h, " veh/h");
+  detail::require_non_negative("demand.departure_speed_mps", d.departure_speed_mps, " m/s");
+  detail::require_positive("demand.desired_speed_range_mps[0]", d.desired_speed_min_mps, " m/s");
+  detail::require_positive("demand.desired_speed_range_mps[1]", d.desired_speed_max_mps, " m/s");
+  if (d.desired_speed_max_mps < d.desired_speed_min_mps)
+    config_fail(
+        "demand.desired_speed_range_mps",
+        detail::cat("[", num(d.desired_speed_min_mps), ", ", num(d.desired_speed_max_mps), "]"),
+        "[lo, hi] with 0 < lo <= hi (m/s)");
+  detail::require_non_negative("demand.longitudinal_gap_m", d.longitudinal_gap_m, " m");
+  detail::require_non_negative("demand.lateral_gap_m", d.lateral_gap_m, " m");
+  detail::require_positive("demand.vehicle_length_m", d.vehicle_length_m, " m");
+  detail::require_positive("demand.vehicle_width_m", d.vehicle_width_m, " m");
+  if (d.flow_veh_per_h > 0.0 && d.vehicle_width_m > road.width_m)
+    config_fail("road.width_m", num(road.width_m),
+                detail::cat(">= demand.vehicle_width_m = ", num(d.vehicle_width_m),
+                            " m (the road must be wider than a vehicle)"));
+  for (std::size_t i = 0; i < vehicles.size(); ++i) {
+    const lanefree::Vehicle& v = vehicles[i].vehicle;
+    const std::string key = detail::cat("vehicles[", std::to_string(i), "]");
+    detail::require_positive(key + ".length_m", v.length_m, " m");
+    detail::require_positive(key + ".width_m", v.width_m, " m");
+    detail::require_positive(key + ".desired_speed_mps", v.desired_speed_mps, " m/s");
+    detail::require_non_negative(key + ".vx_mps", v.vx_mps, " m/s");
+    if (!std::isfinite(v.vy_mps)) config_fail(key + ".vy_mps", num(v.vy_mps), "a finite number");
+    if (v.width_m > road.width_m)
+      config_fail("road.width_m", num(road.width_m),
+                  detail::cat(">= ", key, ".width_m = ", num(v.width_m),
+                              " m (the road must be wider than a vehicle)"));
+    if (!(std::isfinite(v.px_m) && v.px_m >= 0.0 && v.px_m < road.length_m))
+      config_fail(
+          key + ".x_m", num(v.px_m),
+          detail::cat("0 <= x_m < road.length_m = ", num(road.length_m), " m (on the road)"));
+    if (!std::isfinite(v.py_m) || lanefree::leaves_road(v, road))
+      config_fail(key + ".y_m", num(v.py_m),
+                  detail::cat(num(0.5 * v.width_m), " .. ", num(road.width_m - 0.5 * v.width_m),
+                              " m (the whole vehicle on a road ", num(road.width_m), " m wide)"));
+    for (std::size_t j = 0; j < i; ++j) {
+      if (vehicles[j].vehicle.id == v.id)
+        config_fail(
+            key + ".id", std::to_string(v.id),
+            detail::cat("an id no other vehicle has (vehicles[", std::to_string(j), "] has it)"));
+      if (lanefree::vehicles_overlap(vehicles[j].vehicle, v))
+        config_fail(
+            key, detail::cat("{x_m: ", num(v.px_m), ", y_m: ", num(v.py_m), "}"),
+            detail::cat("a vehicle that does not overlap another at the start (it "
+                        "overlaps vehicles[",
+                        std::to_string(j), "], id ", std::to_string(vehicles[j].vehicle.id), ")"));
+    }
+  }
+  if (vehicles.size() > capacity)
+    config_fail(
+        "simulation.capacity", std::to_string(capacity),
+        detail::cat(">= the number of scripted vehicles, ", std::to_string(vehicles.size())));
+}
+
+/// The simulator. Construct, then call step() until done(), or run().
+class Simulator {
+ public:
+  /// Makes one planner; called once per worker thread.
+  using PlannerMaker = std::function<std::unique_ptr<AgentPlanner>()>;
+
+  /// Validates the configuration (ConfigError), creates the pool and one planner per worker,
+  /// and places the scripted vehicles. `make_planner` may be empty when no vehicle plans
+  /// (every scripted vehicle "constant" and no demand).
+  Simulator(SimulationConfig config, const PlannerMaker& make_planner)
+      : config_((config.validate(), std::move(config))),
+        pool_(config_.threads),
+        agents_(config_.capacity),
+        schedule_(config_.demand, derive_seed(config_.seed, detail::arrival_stream)),
+        total_steps_(
+            static_cast<std::uint64_t>(std::llround(config_.duration_s / config_.time_step_s))) {
+    bool needs_planner = config_.demand.flow_veh_per_h > 0.0;
+    for (const ScriptedVehicle& s : config_.vehicles)
+      needs_planner = needs_planner || s.controller == Controller::planner;
+    if (needs_planner) {
+      if (!make_planner) throw std::invalid_argument("Simulator: vehicles plan but no planner");
+      for (std::size_t w = 0; w < pool_.size(); ++w) planners_.push_back(make_planner());
+    }
+    scratch_.resize(pool_.size());
+    for (auto& s : scratch_) s.reserve(config_.capacity);
+    histograms_.resize(pool_.size());
+    blocked_.reserve(config_.capacity);
+    order_.reserve(config_.capacity);
+    free_.reserve(config_.capacity + 1);
+    pairs_.reserve(4 * config_.capacity);
+    previous_pairs_.reserve(4 * config_.capacity);
+    const double expected = config_.demand.flow_veh_per_h * config_.duration_s / 3600.0;
+    trips_.reserve(config_.vehicles.size() + static_cast<std::size_t>(expected * 1.05) + 16);
+
+    // Scripted vehicles, front first; inserted vehicles get ids above every scripted one.
+    std::vector<ScriptedVehicle> scripted = config_.vehicles;
+    std::stable_sort(scripted.begin(), scripted.end(),
+                     [](const auto& a, const auto& b) { return a.vehicle.px_m > b.vehicle.px_m; });
+    for (const ScriptedVehicle& s : scripted) {
+      next_id_ = std::max<std::uint64_t>(next_id_, std::uint64_t{s.vehicle.id} + 1);
+      add_vehicle(s.vehicle, s.controller, 0.0);
+    }
+    metrics_.scripted_vehicles = scripted.size();
+    metrics_.vehicles_on_road = agents_.size();
+  }
+
+  const SimulationConfig& config() const noexcept { return config_; }
+  /// Simulated time at the start of the next step (s).
+  double time_s() const noexcept { return static_cast<double>(step_) * config_.time_step_s; }
+  std::uint64_t steps_done() const noexcept { return step_; }
+  std::uint64_t total_steps() const noexcept { return total_steps_; }
+  bool done() const noexcept { return step_ >= total_steps_; }
+  const RingBuffer<AgentState>& agents() const noexcept { return agents_; }
+  /// Every trip so far, in order of entry (scripted vehicles first).
+  std::span<const Trip> trips() const noexcept { return trips_; }
+
+  /// Adds an observer (not owned; must outlive the simulator's steps).
+  void add_observer(StepObserver* observer) { observers_.push_back(observer); }
+
+  /// The run's metrics so far (wall time: the time spent inside step()).
+  RunMetrics metrics() const {
+    RunMetrics m = metrics_;
+    for (const LatencyHistogram& h : histograms_) m.decision_us.merge(h);
+    m.wall_time_s = wall_time_s_;
+    return m;
+  }
+
+  /// Advances by one time step (formulas in the file comment).
+  void step() {
+    const auto wall_start = std::chrono::steady_clock::now();
+    const double t = time_s();
+    insert(t);
+    sample_speeds();
+    plan();
+    const StepView view{t, step_, &agents_};
+    for (StepObserver* o : observers_) o->on_step(view);
+    move(t);
+    exit_vehicles();
+    detect_collisions();
+    ++step_;
+    metrics_.steps = step_;
+    metrics_.simulated_time_s = time_s();
+    metrics_.vehicles_on_road = agents_.size();
+    wall_time_s_ +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+  }
+
+  /// Steps until done(); `on_progress` (if any) is called after every step.
+  void run(const std::function<void(const Simulator&)>& on_progress = {}) {
+    while (!done()) {
+      step();
+      if (on_progress) on_progress(*this);
+    }
+  }
+
+ private:
+  void add_vehicle(const lanefree::Vehicle& v, Controller controller, double entry_time_s) {
+    if (agents_.full())
+      throw CapacityError(detail::cat("simulation.capacity = ", std::to_string(config_.capacity),
+                                      " exceeded at t = ", detail::num(entry_time_s), " s (",
+                                      std::to_string(agents_.size()),
+                                      " vehicles on the road): raise simulation.capacity"));
+    AgentState a;
+    a.vehicle = v;
+    a.controller = controller;
+    a.trip = static_cast<std::uint32_t>(trips_.size());
+    agents_.push_back(a);
+    Trip trip;
+    trip.id = v.id;
+    trip.controller = controller;
+    trip.entry_time_s = entry_time_s;
+    trip.entry_x_m = v.px_m;
+    trip.desired_speed_mps = v.desired_speed_mps;
+    trips_.push_back(trip);
+    max_length_m_ = std::max(max_length_m_, v.length_m);
+  }
+
+  void insert(double t) {
+    const std::uint64_t due = schedule_.arrivals_until(t);
+    metrics_.insertion_backlog += due - metrics_.arrivals;
+    metrics_.arrivals = due;
+    if (metrics_.insertion_backlog > 0) {
+      const DemandConfig& d = config_.demand;
+      DefaultRng rng(derive_seed(config_.seed, detail::insertion_stream, step_));
+      const double half_w = 0.5 * d.vehicle_width_m;
+      while (metrics_.insertion_backlog > 0) {
+        // Vehicles that can block the entrance are at the back of the x-ordered buffer.
+        blocked_.clear();
+        const double reach_m = 0.5 * (d.vehicle_length_m + max_length_m_) + d.longitudinal_gap_m;
+        for (std::size_t k = agents_.size(); k-- > 0;) {
+          const lanefree::Vehicle& o = agents_[k].vehicle;
+          if (o.px_m >= reach_m) break;
+          if (o.px_m >= 0.5 * (d.vehicle_length_m + o.length_m) + d.longitudinal_gap_m) continue;
+          const double half = 0.5 * (d.vehicle_width_m + o.width_m) + d.lateral_gap_m;
+          blocked_.push_back({o.py_m - half, o.py_m + half});
+        }
+        free_intervals(half_w, config_.road.width_m - half_w, blocked_, free_);
+        const auto y = pick_position(std::span<const Interval>(free_), rng);
+        if (!y) break;
+        lanefree::Vehicle v;
+        v.id = static_cast<std::uint32_t>(next_id_++);
+        v.px_m = 0.0;
+        v.py_m = *y;
+        v.vx_mps = d.departure_speed_mps;
+        v.vy_mps = 0.0;
+        v.length_m = d.vehicle_length_m;
+        v.width_m = d.vehicle_width_m;
+        v.desired_speed_mps = uniform_real(rng, d.desired_speed_min_mps, d.desired_speed_max_mps);
+        add_vehicle(v, Controller::planner, t);
+        --metrics_.insertion_backlog;
+        ++metrics_.vehicles_entered;
+      }
+    }
+    metrics_.max_insertion_backlog =
+        std::max(metrics_.max_insertion_backlog, metrics_.insertion_backlog);
+  }
+
+  void sample_speeds() {
+    for (std::size_t i = 0; i < agents_.size(); ++i) {
+      const double vx = agents_[i].vehicle.vx_mps;
+      Trip& trip = trips_[agents_[i].trip];
+      trip.vx_sum_mps += vx;
+      ++trip.speed_samples;
+      metrics_.vx_sum_mps += vx;
+    }
+    metrics_.vehicle_steps += agents_.size();
+  }
+
+  void plan() {
+    // Longest decisions first (by each vehicle's previous decision time): the step ends when
+    // the last worker finishes, so the short ones fill the gaps at the end. Only the order of
+    // work changes, never a result.
+    const std::size_t n = agents_.size();
+    order_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) order_[i] = static_cast<std::uint32_t>(i);
+    if (pool_.size() > 1)
+      std::sort(order_.begin(), order_.end(), [this](std::uint32_t a, std::uint32_t b) {
+        return agents_[a].last_decision_us > agents_[b].last_decision_us;
+      });
+    pool_.parallel_for(n,
+                       [this](std::size_t worker, std::size_t k) { plan_one(worker, order_[k]); });
+  }
+
+  void plan_one(std::size_t worker, std::size_t i) {
+    AgentState& a = agents_[i];
+    if (a.controller != Controller::planner) {
+      a.ax_mps2 = 0.0;
+      a.ay_mps2 = 0.0;
+      a.action = -1;
+      return;
+    }
+    // The buffer is ordered by x, front first: scan outwards from i while in range.
+    std::vector<lanefree::Vehicle>& view = scratch_[worker];
+    view.clear();
+    const double x = a.vehicle.px_m;
+    const double range = config_.view_range_m;
+    for (std::size_t j = i; j-- > 0;) {
+      if (agents_[j].vehicle.px_m - x > range) break;
+      view.push_back(agents_[j].vehicle);
+    }
+    for (std::size_t j = i + 1; j < agents_.size(); ++j) {
+      if (x - agents_[j].vehicle.px_m > range) break;
+      view.push_back(agents_[j].vehicle);
+    }
+    const lanefree::Scene scene{a.vehicle, std::span<const lanefree::Vehicle>(view), config_.road};
+    DefaultRng rng(derive_seed(config_.seed, a.vehicle.id, step_));
+    const auto start = std::chrono::steady_clock::now();
+    const AgentDecision d = planners_[worker]->decide(scene, rng);
+    const auto stop = std::chrono::steady_clock::now();
+    const double us = std::chrono::duration<double, std::micro>(stop - start).count();
+    histograms_[worker].add(us);
+    a.last_decision_us = static_cast<float>(us);
+    a.ax_mps2 = d.ax_mps2;
+    a.ay_mps2 = d.ay_mps2;
+    a.action = d.action;
+  }
+
+  void move(double t) {
+    const double dt = config_.time_step_s;
+    const double length_m = config_.road.length_m;
+    const double width_m = config_.road.width_m;
+    for (std::size_t i = 0; i < agents_.size(); ++i) {
+      AgentState& a = agents_[i];
+      lanefree::Vehicle& v = a.vehicle;
+      const double x0 = v.px_m;
+      lanefree::advance(v, a.ax_mps2, a.ay_mps2, dt);
+      if (x0 < length_m && v.px_m >= length_m)
+        a.exit_time_s = t + dt * (length_m - x0) / (v.px_m - x0);
+      const bool off = lanefree::leaves_road(v, config_.road);
+      if (off) {
+        const double half = 0.5 * v.width_m;
+        v.py_m = std::clamp(v.py_m, half, width_m - half);
+        v.vy_mps = 0.0;
+        if (!a.clamped) {
+          ++metrics_.boundary_events;
+          ++trips_[a.trip].boundary_events;
+        }
+      }
+      a.clamped = off;
+    }
+    agents_.sort_by(
+        [](const AgentState& p, const AgentState& q) { return p.vehicle.px_m > q.vehicle.px_m; });
+  }
+
+  void exit_vehicles() {
+    const double length_m = config_.road.length_m;
+    while (!agents_.empty() && agents_.front().vehicle.px_m >= length_m) {
+      Trip& trip = trips_[agents_.front().trip];
+      trip.exit_time_s = agents_.front().exit_time_s;
+      metrics_.delay_sum_s += trip.delay_s(length_m);
+      ++metrics_.vehicles_exited;
+      agents_.pop_front();
+    }
+  }
+
+  struct Pair {
+    std::uint64_t key;  // (smaller id << 32) | larger id
+    std::uint32_t trip_a;
+    std::uint32_t trip_b;
+  };
+
+  void detect_collisions() {
+    pairs_.clear();
+    const std::size_t n = agents_.size();
+    for (std::size_t i = 0; i < n; ++i) {
+      const lanefree::Vehicle& a = agents_[i].vehicle;
+      const double reach_m = 0.5 * (a.length_m + max_length_m_);
+      for (std::size_t j = i + 1; j < n; ++j) {
+        const lanefree::Vehicle& b = agents_[j].vehicle;
+        if (a.px_m - b.px_m >= reach_m) break;
+        if (!lanefree::vehicles_overlap(a, b)) continue;
+        const std::uint64_t lo = std::min(a.id, b.id);
+        const std::uint64_t hi = std::max(a.id, b.id);
+        pairs_.push_back({(lo << 32) | hi, agents_[i].trip, agents_[j].trip});
+      }
+    }
+    std::sort(pairs_.begin(), pairs_.end(),
+              [](const Pair& p, const Pair& q) { return p.key < q.key; });
+    // Onsets: pairs now that were not overlapping after the previous step (a sorted merge).
+    std::size_t k = 0;
+    for (const Pair& p : pairs_) {
+      while (k < previous_pairs_.size() && previous_pairs_[k] < p.key) ++k;
+      if (k < previous_pairs_.size() && previous_pairs_[k] == p.key) continue;
+      ++metrics_.collisions;
+      ++trips_[p.trip_a].collisions;
+      ++trips_[p.trip_b].collisions;
+    }
+    previous_pairs_.clear();
+    for (const Pair& p : pairs_) previous_pairs_.push_back(p.key);
+  }
+
+  SimulationConfig config_;
+  ThreadPool pool_;
+  std::vector<std::unique_ptr<AgentPlanner>> planners_;  // one per worker
+  std::vector<std::vector<lanefree::Vehicle>> scratch_;  // one Scene buffer per worker
+  std::vector<LatencyHistogram> histograms_;             // one per worker
+  RingBuffer<AgentState> agents_;
+  ArrivalSchedule schedule_;
+  std::vector<Trip> trips_;
+  std::vector<Interval> blocked_;
+  std::vector<Interval> free_;
+  std::vector<std::uint32_t> order_;  // planning order (indices into agents_)
+  std::vector<Pair> pairs_;
+  std::vector<std::uint64_t> previous_pairs_;
+  std::vector<StepObserver*> observers_;
+  RunMetrics metrics_;
+  std::uint64_t step_ = 0;
+  std::uint64_t total_steps_ = 0;
+  std::uint64_t next_id_ = 0;
+  double max_length_m_ = 0.0;
+  double wall_time_s_ = 0.0;
+};
+
+}  // namespace lfmcts::highway

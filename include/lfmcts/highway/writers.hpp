@@ -1,0 +1,276 @@
+#pragma once
+/// @file writers.hpp
+/// Output files of a highway run. Each is written whole under a temporary name in the output
+/// directory (".<name>.partial") and renamed to its final name only once complete, so a failed
+/// run leaves nothing that looks complete; summary.json is renamed last.
+///
+///   trajectories.csv  time_s,id,x_m,y_m,vx_mps,vy_mps,ax_mps2,ay_mps2,step,action,
+///                     desired_speed_mps: one row per vehicle and step (state at time_s, the
+///                     accelerations chosen then; action = lanefree action index, -1 if none)
+///   fcd.xml           SUMO FCD export: <timestep time> of <vehicle id x y angle type speed pos
+///                     lane slope/>; x, y of the front bumper centre (as SUMO writes them),
+///                     angle in degrees clockwise from north (+y), 90 = along the road
+///   trips.csv         one row per vehicle (see write_trips_csv)
+///   summary.json      metrics, effective configuration and library version
+///
+/// Rows are formatted with std::to_chars (locale-independent, exact) into large stdio buffers.
+
+#include <charconv>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <span>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+#include <system_error>
+
+#include "metrics.hpp"
+#include "simulator.hpp"
+
+namespace lfmcts::highway {
+
+/// A file written under a temporary name and renamed on commit(); removed if never committed.
+class AtomicFile {
+ public:
+  AtomicFile(std::filesystem::path dir, std::string name)
+      : final_(dir / name), temp_(dir / ("." + name + ".partial")) {
+    file_ = std::fopen(temp_.c_str(), "wb");
+    if (!file_)
+      throw std::runtime_error(
+          detail::cat("cannot create ", temp_.string(), ": ",
+                      std::error_code(errno, std::generic_category()).message()));
+    buffer_ = std::make_unique<char[]>(buffer_size);
+    std::setvbuf(file_, buffer_.get(), _IOFBF, buffer_size);
+  }
+  AtomicFile(const AtomicFile&) = delete;
+  AtomicFile& operator=(const AtomicFile&) = delete;
+  ~AtomicFile() {
+    if (file_) std::fclose(file_);
+    if (!committed_) {
+      std::error_code ec;
+      std::filesystem::remove(temp_, ec);
+    }
+  }
+
+  void write(std::string_view text) {
+    if (std::fwrite(text.data(), 1, text.size(), file_) != text.size()) fail("write");
+  }
+
+  /// Flushes, closes and renames to the final name.
+  void commit() {
+    if (std::fflush(file_) != 0) fail("flush");
+    const int rc = std::fclose(file_);
+    file_ = nullptr;
+    if (rc != 0) fail("close");
+    std::filesystem::rename(temp_, final_);
+    committed_ = true;
+  }
+
+  const std::filesystem::path& path() const noexcept { return final_; }
+
+ private:
+  static constexpr std::size_t buffer_size = std::size_t{1} << 20;
+  [[noreturn]] void fail(const char* what) {
+    throw std::runtime_error(
+        detail::cat("cannot ", what, " ", temp_.string(), ": ",
+                    std::error_code(errno, std::generic_category()).message()));
+  }
+  std::filesystem::path final_;
+  std::filesystem::path temp_;
+  std::FILE* file_ = nullptr;
+  std::unique_ptr<char[]> buffer_;
+  bool committed_ = false;
+};
+
+namespace detail {
+/// Appends fixed-point numbers and text to a line buffer without allocating.
+class LineBuilder {
+ public:
+  void fixed(double v, int precision) {
+    if (v == 0.0) v = 0.0;  // no "-0.000"
+    pos_ =
+        std::to_chars(buf_ + pos_, buf_ + sizeof buf_, v, std::chars_format::fixed, precision).ptr -
+        buf_;
+  }
+  void integer(long long v) { pos_ = std::to_chars(buf_ + pos_, buf_ + sizeof buf_, v).ptr - buf_; }
+  void text(std::string_view s) {
+    for (char c : s) buf_[pos_++] = c;
+  }
+  void clear() { pos_ = 0; }
+  std::string_view view() const { return {buf_, static_cast<std::size_t>(pos_)}; }
+
+ private:
+  char buf_[512];
+  long pos_ = 0;
+};
+}  // namespace detail
+
+/// Streams trajectories.csv during the run.
+class TrajectoryCsvWriter final : public StepObserver {
+ public:
+  explicit TrajectoryCsvWriter(const std::filesystem::path& dir) : file_(dir, "trajectories.csv") {
+    file_.write("time_s,id,x_m,y_m,vx_mps,vy_mps,ax_mps2,ay_mps2,step,action,desired_speed_mps\n");
+  }
+  void on_step(const StepView& view) override {
+    const RingBuffer<AgentState>& agents = *view.agents;
+    for (std::size_t i = 0; i < agents.size(); ++i) {
+      const AgentState& a = agents[i];
+      const lanefree::Vehicle& v = a.vehicle;
+      line_.clear();
+      line_.fixed(view.time_s, 2);
+      line_.text(",");
+      line_.integer(v.id);
+      line_.text(",");
+      line_.fixed(v.px_m, 4);
+      line_.text(",");
+      line_.fixed(v.py_m, 4);
+      line_.text(",");
+      line_.fixed(v.vx_mps, 4);
+      line_.text(",");
+      line_.fixed(v.vy_mps, 4);
+      line_.text(",");
+      line_.fixed(a.ax_mps2, 2);
+      line_.text(",");
+      line_.fixed(a.ay_mps2, 2);
+      line_.text(",");
+      line_.integer(static_cast<long long>(view.step));
+      line_.text(",");
+      line_.integer(a.action);
+      line_.text(",");
+      line_.fixed(v.desired_speed_mps, 4);
+      line_.text("\n");
+      file_.write(line_.view());
+    }
+  }
+  void commit() { file_.commit(); }
+
+ private:
+  AtomicFile file_;
+  detail::LineBuilder line_;
+};
+
+/// Streams fcd.xml (SUMO's FCD export format) during the run.
+class FcdWriter final : public StepObserver {
+ public:
+  /// `planner_type` is written as the type of planner-controlled vehicles.
+  FcdWriter(const std::filesystem::path& dir, std::string planner_type)
+      : file_(dir, "fcd.xml"), planner_type_(std::move(planner_type)) {
+    file_.write(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
+        "<fcd-export xmlns:xsi=\"http://www.w3.org/2001/XMLSchema-instance\" "
+        "xsi:noNamespaceSchemaLocation=\"http://sumo.dlr.de/xsd/fcd_file.xsd\">\n");
+  }
+  void on_step(const StepView& view) override {
+    line_.clear();
+    line_.text("    <timestep time=\"");
+    line_.fixed(view.time_s, 2);
+    line_.text("\">\n");
+    file_.write(line_.view());
+    const RingBuffer<AgentState>& agents = *view.agents;
+    for (std::size_t i = 0; i < agents.size(); ++i) {
+      const AgentState& a = agents[i];
+      const lanefree::Vehicle& v = a.vehicle;
+      const double speed = std::hypot(v.vx_mps, v.vy_mps);
+      // Heading from the velocity (along the road when standing still).
+      const double heading = speed > 0.0 ? std::atan2(v.vy_mps, v.vx_mps) : 0.0;
+      double angle_deg = 90.0 - heading * (180.0 / 3.14159265358979323846);
+      if (angle_deg < 0.0) angle_deg += 360.0;
+      const double front_x = v.px_m + 0.5 * v.length_m * std::cos(heading);
+      const double front_y = v.py_m + 0.5 * v.length_m * std::sin(heading);
+      line_.clear();
+      line_.text("        <vehicle id=\"");
+      line_.integer(v.id);
+      line_.text("\" x=\"");
+      line_.fixed(front_x, 2);
+      line_.text("\" y=\"");
+      line_.fixed(front_y, 2);
+      line_.text("\" angle=\"");
+      line_.fixed(angle_deg, 2);
+      line_.text("\" type=\"");
+      line_.text(a.controller == Controller::planner ? std::string_view(planner_type_)
+                                                     : std::string_view("constant"));
+      line_.text("\" speed=\"");
+      line_.fixed(speed, 2);
+      line_.text("\" pos=\"");
+      line_.fixed(v.px_m + 0.5 * v.length_m, 2);
+      line_.text("\" lane=\"highway_0\" slope=\"0.00\"/>\n");
+      file_.write(line_.view());
+    }
+    file_.write("    </timestep>\n");
+  }
+  void commit() {
+    file_.write("</fcd-export>\n");
+    file_.commit();
+  }
+
+ private:
+  AtomicFile file_;
+  std::string planner_type_;
+  detail::LineBuilder line_;
+};
+
+/// Writes trips.csv: id,controller,entry_time_s,entry_x_m,exit_time_s,desired_speed_mps,
+/// mean_speed_mps,travel_time_s,delay_s,collisions,boundary_events (exit, travel time and delay
+/// empty for vehicles still on the road at the end).
+inline void write_trips_csv(AtomicFile& file, std::span<const Trip> trips, double road_length_m) {
+  file.write(
+      "id,controller,entry_time_s,entry_x_m,exit_time_s,desired_speed_mps,mean_speed_mps,"
+      "travel_time_s,delay_s,collisions,boundary_events\n");
+  detail::LineBuilder line;
+  for (const Trip& t : trips) {
+    line.clear();
+    line.integer(t.id);
+    line.text(t.controller == Controller::planner ? ",planner," : ",constant,");
+    line.fixed(t.entry_time_s, 4);
+    line.text(",");
+    line.fixed(t.entry_x_m, 4);
+    line.text(",");
+    if (t.exited()) line.fixed(t.exit_time_s, 4);
+    line.text(",");
+    line.fixed(t.desired_speed_mps, 4);
+    line.text(",");
+    line.fixed(t.mean_speed_mps(), 4);
+    line.text(",");
+    if (t.exited()) line.fixed(t.exit_time_s - t.entry_time_s, 4);
+    line.text(",");
+    if (t.exited()) line.fixed(t.delay_s(road_length_m), 4);
+    line.text(",");
+    line.integer(t.collisions);
+    line.text(",");
+    line.integer(t.boundary_events);
+    line.text("\n");
+    file.write(line.view());
+  }
+}
+
+/// The metrics of a run as JSON (NaN, i.e. undefined, becomes null).
+inline nlohmann::ordered_json metrics_json(const RunMetrics& m) {
+  auto number = [](double v) -> nlohmann::ordered_json {
+    if (std::isfinite(v)) return v;
+    return nullptr;
+  };
+  return {{"collisions", m.collisions},
+          {"boundary_events", m.boundary_events},
+          {"mean_speed_mps", number(m.mean_speed_mps())},
+          {"mean_delay_s", number(m.mean_delay_s())},
+          {"vehicles_entered", m.vehicles_entered},
+          {"vehicles_exited", m.vehicles_exited},
+          {"scripted_vehicles", m.scripted_vehicles},
+          {"vehicles_on_road", m.vehicles_on_road},
+          {"arrivals", m.arrivals},
+          {"insertion_backlog", m.insertion_backlog},
+          {"max_insertion_backlog", m.max_insertion_backlog},
+          {"vehicle_steps", m.vehicle_steps},
+          {"steps", m.steps},
+          {"simulated_time_s", m.simulated_time_s},
+          {"decisions", m.decisions()},
+          {"mean_decision_us", m.decision_us.mean_us()},
+          {"p99_decision_us", m.decision_us.quantile_us(0.99)},
+          {"wall_time_s", m.wall_time_s},
+          {"realtime_factor", m.realtime_factor()}};
+}
+
+}  // namespace lfmcts::highway

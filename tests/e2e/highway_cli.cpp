@@ -1,0 +1,229 @@
+// End-to-end tests of the highway binary: short runs, its files, and every kind of bad input.
+#include <sys/wait.h>
+
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <system_error>
+#include <vector>
+
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string binary = LFMCTS_HIGHWAY_BINARY;
+const std::string scenarios = std::string(LFMCTS_SOURCE_DIR) + "/examples/scenarios/";
+
+struct Result {
+  int status = -1;
+  std::string out;
+  std::string err;
+};
+
+std::string slurp(const fs::path& p) {
+  std::ifstream in(p);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+/// Removes every scratch directory when the test program ends.
+struct Cleanup {
+  std::vector<fs::path> dirs;
+  ~Cleanup() {
+    std::error_code ec;
+    for (const auto& d : dirs) fs::remove_all(d, ec);
+  }
+} cleanup;
+
+fs::path scratch(const std::string& name) {
+  const fs::path d =
+      fs::temp_directory_path() / ("lfmcts_e2e_" + std::to_string(getpid()) + "_" + name);
+  fs::remove_all(d);
+  fs::create_directories(d);
+  cleanup.dirs.push_back(d);
+  return d;
+}
+
+/// Runs the binary with `args` (shell words), stdin closed.
+Result run(const std::string& args, const std::string& tag) {
+  const fs::path d = scratch("io_" + tag);
+  const std::string cmd =
+      binary + " " + args + " </dev/null >" + (d / "out").string() + " 2>" + (d / "err").string();
+  const int raw = std::system(cmd.c_str());
+  Result r;
+  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
+  r.out = slurp(d / "out");
+  r.err = slurp(d / "err");
+  return r;
+}
+
+fs::path write_config(const std::string& name, const std::string& text) {
+  const fs::path p = scratch("cfg_" + name) / "config.json";
+  std::ofstream(p) << text;
+  return p;
+}
+
+nlohmann::json summary_of(const fs::path& dir) {
+  return nlohmann::json::parse(slurp(dir / "summary.json"));
+}
+
+}  // namespace
+
+TEST_CASE("a short run writes summary.json, trips.csv, trajectories.csv and fcd.xml", "[e2e]") {
+  const fs::path out = scratch("short");
+  const Result r =
+      run("--flow 9400 --duration 4 --iterations 30 --threads 2 --quiet --out " + out.string(),
+          "short");
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  CHECK(r.err.empty());  // --quiet, and stderr is not a terminal anyway
+  CHECK(r.out.find("collisions") != std::string::npos);
+  CHECK(r.out.find((out / "summary.json").string()) != std::string::npos);
+  const auto s = summary_of(out);
+  for (const char* key :
+       {"collisions", "boundary_events", "mean_speed_mps", "mean_delay_s", "vehicles_entered",
+        "vehicles_exited", "insertion_backlog", "decisions", "mean_decision_us", "p99_decision_us",
+        "wall_time_s", "realtime_factor", "config", "version"})
+    CHECK(s.contains(key));
+  CHECK(s["vehicles_entered"].get<int>() == 10);  // arrivals at 0, 0.383, ... <= 3.75 s
+  CHECK(s["config"]["planner"]["iterations"] == 30);
+  CHECK(s["config"]["simulation"]["duration_s"] == 4.0);
+  CHECK(s["decisions"].get<int>() > 0);
+  CHECK(
+      slurp(out / "trajectories.csv").rfind("time_s,id,x_m,y_m,vx_mps,vy_mps,ax_mps2,ay_mps2", 0) ==
+      0);
+  CHECK(slurp(out / "trips.csv").rfind("id,", 0) == 0);
+  CHECK(slurp(out / "fcd.xml").find("</fcd-export>") != std::string::npos);
+}
+
+TEST_CASE("same seed on 1 and 2 threads: identical metrics and trajectories", "[e2e]") {
+  const fs::path one = scratch("threads1");
+  const fs::path two = scratch("threads2");
+  const std::string common = "--flow 12000 --duration 6 --iterations 40 --seed 7 --quiet ";
+  REQUIRE(run(common + "--threads 1 --out " + one.string(), "t1").status == 0);
+  REQUIRE(run(common + "--threads 2 --out " + two.string(), "t2").status == 0);
+  const auto a = summary_of(one);
+  const auto b = summary_of(two);
+  for (const char* key : {"collisions", "boundary_events", "mean_speed_mps", "mean_delay_s",
+                          "vehicles_entered", "vehicles_exited", "insertion_backlog",
+                          "max_insertion_backlog", "decisions", "vehicle_steps"})
+    CHECK(a[key] == b[key]);
+  CHECK(slurp(one / "trajectories.csv") == slurp(two / "trajectories.csv"));
+  CHECK(slurp(one / "trips.csv") == slurp(two / "trips.csv"));
+  CHECK(slurp(one / "fcd.xml") == slurp(two / "fcd.xml"));
+}
+
+TEST_CASE("print-config shows the effective configuration, flags override the file", "[e2e]") {
+  const fs::path cfg = write_config("print", R"({"demand": {"flow_veh_per_h": 5400},
+                                                 "planner": {"iterations": 10}})");
+  const Result r =
+      run("--config " + cfg.string() + " --iterations 77 --planner mcts --print-config", "print");
+  REQUIRE(r.status == 0);
+  const auto j = nlohmann::json::parse(r.out);
+  CHECK(j["demand"]["flow_veh_per_h"] == 5400.0);
+  CHECK(j["planner"]["iterations"] == 77);
+  CHECK(j["planner"]["kind"] == "mcts");
+  CHECK(j["planner"]["nudging"] == false);
+  // The printed configuration is itself a valid configuration file.
+  const fs::path again = write_config("print_again", r.out);
+  const Result r2 = run("--config " + again.string() + " --print-config", "print2");
+  REQUIRE(r2.status == 0);
+  CHECK(nlohmann::json::parse(r2.out) == j);
+}
+
+TEST_CASE("scripted scenarios run, nudging avoids the fast vehicle behind", "[e2e]") {
+  const fs::path out = scratch("fast_behind");
+  const Result r = run(
+      "--config " + scenarios + "fast_vehicle_behind.json --quiet --out " + out.string(), "fast");
+  REQUIRE(r.status == 0);
+  CHECK(summary_of(out)["collisions"] == 0);
+  const fs::path slow = scratch("slow_ahead");
+  REQUIRE(run("--config " + scenarios + "slow_vehicle_ahead.json --quiet --out " + slow.string(),
+              "slow")
+              .status == 0);
+  CHECK(summary_of(slow)["collisions"] == 0);
+  const fs::path paper = scratch("paper");
+  REQUIRE(run("--config " + scenarios +
+                  "paper_trajectories.json --duration 2 --iterations 50 --quiet --out " +
+                  paper.string(),
+              "paper")
+              .status == 0);
+  const std::string traj = slurp(paper / "trajectories.csv");
+  for (const char* row : {"\n0.00,40,", "\n0.00,42,", "\n0.00,43,"})
+    CHECK(traj.find(row) != std::string::npos);
+}
+
+TEST_CASE("bad input: exit 2, one line naming the key or flag, no summary.json", "[e2e]") {
+  struct Case {
+    const char* name;
+    std::string config;  // file content, or empty for none
+    std::string flags;
+    std::string expected;  // in the message
+  };
+  const std::string vehicle = R"({"id": 1, "x_m": 60, "y_m": 5, "vx_mps": 25})";
+  const Case cases[] = {
+      {"malformed", "{\n  \"road\": {\"length_m\": 500,\n}", "", "line 3, column 1"},
+      {"unknown_key", R"({"planner": {"iteration": 5}})", "", "unknown key planner.iteration"},
+      {"unknown_section", R"({"sim": {}})", "", "unknown key sim"},
+      {"wrong_type", R"({"simulation": {"seed": "one"}})", "", "simulation.seed = \"one\""},
+      {"negative", R"({"demand": {"flow_veh_per_h": -5}})", "", "demand.flow_veh_per_h = -5"},
+      {"zero_step", R"({"simulation": {"time_step_s": 0}})", "", "simulation.time_step_s = 0"},
+      {"zero_length", R"({"road": {"length_m": 0}})", "", "road.length_m = 0"},
+      {"outside", R"({"vehicles": [{"id": 1, "x_m": 60, "y_m": 9.9, "vx_mps": 25}]})", "",
+       "vehicles[0].y_m = 9.9"},
+      {"overlap",
+       R"({"vehicles": [)" + vehicle + R"(, {"id": 2, "x_m": 61, "y_m": 5, "vx_mps": 25}]})", "",
+       "overlaps vehicles[0]"},
+      {"narrow_road", R"({"road": {"width_m": 1.2}})", "", "road.width_m = 1.2"},
+      {"planner_key", R"({"planner": {"kind": "greedy"}})", "",
+       "planner.kind = \"greedy\": allowed mcts, mcts-nudging"},
+      {"planner_flag", "", "--planner greedy",
+       "--planner = \"greedy\": allowed mcts, mcts-nudging"},
+      {"threads_flag", "", "--threads 0", "--threads"},
+      {"threads_key", R"({"simulation": {"threads": 0}})", "", "simulation.threads = 0"},
+      {"iterations_flag", "", "--iterations -4", "--iterations"},
+      {"duration_flag", "", "--duration 0", "--duration"},
+      {"no_file", "", "--config /nonexistent/cfg.json", "--config = /nonexistent/cfg.json"},
+      {"unknown_flag", "", "--speed 3", "--speed"},
+  };
+  for (const Case& c : cases) {
+    INFO(c.name);
+    const fs::path out = scratch(std::string("bad_") + c.name);
+    std::string args = c.flags + " --duration 1 --out " + (out / "run").string();
+    if (std::string(c.name) == "duration_flag") args = c.flags + " --out " + (out / "run").string();
+    if (!c.config.empty())
+      args = "--config " + write_config(c.name, c.config).string() + " " + args;
+    const Result r = run(args, c.name);
+    INFO(r.err);
+    CHECK(r.status == 2);
+    CHECK(r.err.find(c.expected) != std::string::npos);
+    CHECK(std::count(r.err.begin(), r.err.end(), '\n') == 1);
+    CHECK_FALSE(fs::exists(out / "run" / "summary.json"));
+    CHECK(r.out.empty());
+  }
+}
+
+TEST_CASE("a failed run leaves nothing that looks complete", "[e2e]") {
+  const fs::path out = scratch("capacity");
+  std::ofstream(out / "summary.json") << "{\"stale\": true}\n";  // from an earlier run
+  const fs::path cfg = write_config("capacity", R"({"simulation": {"capacity": 4}})");
+  const Result r =
+      run("--config " + cfg.string() +
+              " --flow 12000 --duration 30 --iterations 10 --quiet --out " + out.string(),
+          "capacity");
+  CHECK(r.status == 1);
+  CHECK(r.err.find("simulation.capacity = 4 exceeded") != std::string::npos);
+  CHECK_FALSE(fs::exists(out / "summary.json"));
+  CHECK_FALSE(fs::exists(out / "trajectories.csv"));
+  CHECK_FALSE(fs::exists(out / "fcd.xml"));
+  CHECK_FALSE(fs::exists(out / "trips.csv"));
+  for (const auto& e : fs::directory_iterator(out))
+    CHECK(e.path().filename().string().front() != '.');  // temporaries removed
+}

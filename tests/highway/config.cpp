@@ -1,0 +1,183 @@
+#include <catch2/catch.hpp>
+#include <string>
+
+#include "helpers.hpp"
+
+using namespace hwtest;
+
+namespace {
+/// Parses and resolves; returns the error message ("" when valid).
+std::string error_of(const std::string& text) {
+  try {
+    hw::HighwayConfig c = hw::parse_config_text(text, "test.json");
+    hw::resolve(c, hw::planner_registry());
+  } catch (const hw::ConfigError& e) {
+    return e.what();
+  }
+  return "";
+}
+}  // namespace
+
+TEST_CASE("config: an empty file gives the library defaults", "[highway][config]") {
+  hw::HighwayConfig c = hw::parse_config_text("{}", "test.json");
+  hw::resolve(c, hw::planner_registry());
+  const lf::PlannerConfig defaults{};
+  CHECK(c.planner.kind == "mcts-nudging");
+  CHECK(c.planner.config.search.iterations == defaults.search.iterations);
+  CHECK(c.planner.config.search.expansion_threshold == defaults.search.expansion_threshold);
+  CHECK(c.planner.config.mdp.rollout_depth == defaults.mdp.rollout_depth);
+  CHECK(c.planner.config.mdp.visibility_m == defaults.mdp.visibility_m);
+  CHECK(c.planner.config.mdp.nudging);
+  CHECK(c.simulation.time_step_s == defaults.mdp.time_step_s);
+  CHECK(c.simulation.view_range_m == defaults.mdp.visibility_m);
+  CHECK(c.simulation.road.length_m == lf::Road{}.length_m);
+  CHECK(c.simulation.road.width_m == lf::Road{}.width_m);
+  CHECK(c.simulation.demand.vehicle_length_m == lf::Vehicle{}.length_m);
+  CHECK(c.simulation.vehicles.empty());
+}
+
+TEST_CASE("config: every key is read, and to_json round-trips", "[highway][config]") {
+  const std::string text = R"({
+    "description": "all keys",
+    "road": {"length_m": 400, "width_m": 12},
+    "simulation": {"time_step_s": 0.5, "duration_s": 60, "seed": 9, "capacity": 300, "threads": 2},
+    "demand": {"flow_veh_per_h": 5400, "arrival": "poisson", "departure_speed_mps": 20,
+               "desired_speed_range_mps": [26, 30], "longitudinal_gap_m": 3,
+               "lateral_gap_m": 0.2, "vehicle_length_m": 4, "vehicle_width_m": 1.8},
+    "planner": {"kind": "mcts", "model": "", "iterations": 77, "time_budget_s": 0.5,
+                "expansion_threshold": 3, "max_nodes": 5000, "root_action": "max_q",
+                "first_play_urgency": 0.5, "policy": "puct_variant_4", "uct_c": 2,
+                "puct_c_b": 3, "puct_c_pb": 4, "rollout_depth": 4, "visibility_m": 60,
+                "nudging": false},
+    "reward": {"collision_constant_d": 11, "speed_epsilon_mps": 2, "field_weight_alpha": 3,
+               "collision_weight_beta": 4, "speed_weight_c": 5, "field_range_dmax_m": 40,
+               "field_standstill_gap_m": 1, "field_time_headway_s": 0.7,
+               "field_closing_time_s": 0.9, "field_lateral_margin_m": 0.3},
+    "output": {"trajectories": false, "fcd": false},
+    "vehicles": [{"id": 40, "x_m": 10, "y_m": 3, "vx_mps": 25, "vy_mps": 0.1,
+                  "desired_speed_mps": 29, "length_m": 4, "width_m": 1.7,
+                  "controller": "constant"}]
+  })";
+  hw::HighwayConfig c = hw::parse_config_text(text, "test.json");
+  hw::resolve(c, hw::planner_registry());
+  CHECK(c.simulation.road.length_m == 400);
+  CHECK(c.simulation.time_step_s == 0.5);
+  CHECK(c.planner.config.mdp.time_step_s == 0.5);
+  CHECK(c.simulation.seed == 9);
+  CHECK(c.simulation.capacity == 300);
+  CHECK(c.simulation.threads == 2);
+  CHECK(c.simulation.demand.arrival == hw::ArrivalProcess::poisson);
+  CHECK(c.simulation.demand.desired_speed_min_mps == 26);
+  CHECK(c.simulation.demand.desired_speed_max_mps == 30);
+  CHECK(c.planner.kind == "mcts");
+  CHECK_FALSE(c.planner.config.mdp.nudging);
+  CHECK(c.planner.config.search.iterations == 77);
+  CHECK(c.planner.config.search.root_action == lfmcts::RootActionRule::max_q);
+  CHECK(c.planner.config.search.first_play_urgency == 0.5);
+  CHECK(c.planner.config.policy == lf::PolicyKind::puct_variant_4);
+  CHECK(c.planner.config.mdp.visibility_m == 60);
+  CHECK(c.simulation.view_range_m == 60);
+  CHECK(c.planner.config.mdp.field_lateral_margin_m == 0.3);
+  CHECK(c.planner.config.mdp.speed_weight_c == 5);
+  CHECK_FALSE(c.output.fcd);
+  REQUIRE(c.simulation.vehicles.size() == 1);
+  CHECK(c.simulation.vehicles[0].vehicle.id == 40);
+  CHECK(c.simulation.vehicles[0].vehicle.width_m == 1.7);
+  CHECK(c.simulation.vehicles[0].controller == hw::Controller::constant);
+
+  const auto j = hw::to_json(c);
+  hw::HighwayConfig back = hw::parse_config(j);
+  hw::resolve(back, hw::planner_registry());
+  CHECK(hw::to_json(back) == j);
+}
+
+TEST_CASE("config: each kind of bad input names the key, the value and what is allowed",
+          "[highway][config]") {
+  using Catch::Contains;
+  CHECK_THAT(error_of("{\n  \"road\": {\"length_m\": 5,,}\n}"),
+             Contains("test.json: malformed JSON") && Contains("line 2"));
+  CHECK_THAT(error_of(R"({"planner": {"iteratons": 5}})"),
+             Contains("unknown key planner.iteratons") && Contains("iterations"));
+  CHECK_THAT(error_of(R"({"roads": {}})"),
+             Contains("unknown key roads") && Contains("road, simulation"));
+  CHECK_THAT(error_of(R"({"planner": {"iterations": "many"}})"),
+             Contains("planner.iterations = \"many\"") && Contains("an integer"));
+  CHECK_THAT(error_of(R"({"planner": {"iterations": -3}})"), Contains("planner.iterations = -3"));
+  CHECK_THAT(error_of(R"({"road": {"length_m": true}})"),
+             Contains("road.length_m = true: allowed a number"));
+  CHECK_THAT(error_of(R"({"road": {"width_m": 0}})"),
+             Contains("road.width_m = 0") && Contains("> 0"));
+  CHECK_THAT(error_of(R"({"simulation": {"time_step_s": -0.25}})"),
+             Contains("simulation.time_step_s = -0.25"));
+  CHECK_THAT(error_of(R"({"simulation": {"duration_s": 0}})"),
+             Contains("simulation.duration_s = 0"));
+  CHECK_THAT(error_of(R"({"simulation": {"threads": 0}})"), Contains("simulation.threads = 0"));
+  CHECK_THAT(error_of(R"({"demand": {"flow_veh_per_h": -1}})"),
+             Contains("demand.flow_veh_per_h = -1"));
+  CHECK_THAT(error_of(R"({"demand": {"desired_speed_range_mps": [35, 25]}})"),
+             Contains("demand.desired_speed_range_mps = [35, 25]"));
+  CHECK_THAT(error_of(R"({"demand": {"arrival": "random"}})"),
+             Contains("demand.arrival = \"random\"") && Contains("poisson"));
+  CHECK_THAT(error_of(R"({"planner": {"kind": "alphazero"}})"),
+             Contains("planner.kind = \"alphazero\"") && Contains("mcts, mcts-nudging"));
+  CHECK_THAT(error_of(R"({"planner": {"kind": "mcts", "nudging": true}})"),
+             Contains("planner.nudging = true"));
+  CHECK_THAT(error_of(R"({"planner": {"visibility_m": 0}})"), Contains("planner.visibility_m"));
+  CHECK_THAT(error_of(R"({"planner": {"iterations": 0}})"), Contains("planner.iterations = 0"));
+  CHECK_THAT(error_of(R"({"reward": {"speed_epsilon_mps": 0}})"),
+             Contains("reward.speed_epsilon_mps"));
+  CHECK_THAT(error_of(R"({"road": {"width_m": 1.0}})"),
+             Contains("road.width_m = 1") && Contains("wider than a vehicle"));
+  CHECK_THAT(error_of(R"({"vehicles": [{"id": 1, "x_m": 600, "y_m": 5, "vx_mps": 25}]})"),
+             Contains("vehicles[0].x_m = 600"));
+  CHECK_THAT(error_of(R"({"vehicles": [{"id": 1, "x_m": 60, "y_m": 0.5, "vx_mps": 25}]})"),
+             Contains("vehicles[0].y_m = 0.5"));
+  CHECK_THAT(error_of(R"({"vehicles": [{"id": 1, "x_m": 60, "y_m": 5, "vx_mps": 25},
+                                       {"id": 2, "x_m": 62, "y_m": 5.5, "vx_mps": 25}]})"),
+             Contains("vehicles[1]") && Contains("overlaps vehicles[0]"));
+  CHECK_THAT(error_of(R"({"vehicles": [{"id": 1, "x_m": 60, "y_m": 5, "vx_mps": 25},
+                                       {"id": 1, "x_m": 90, "y_m": 5, "vx_mps": 25}]})"),
+             Contains("vehicles[1].id = 1"));
+  CHECK_THAT(error_of(R"({"vehicles": [{"id": 1, "x_m": 60, "y_m": 5}]})"),
+             Contains("vehicles[0].vx_mps"));
+  CHECK_THAT(error_of(R"({"vehicles": [{"id": 1, "x_m": 60, "y_m": 5, "vx_mps": 25,
+                                        "controller": "human"}]})"),
+             Contains("vehicles[0].controller = \"human\""));
+  CHECK_THAT(error_of(R"({"vehicles": [{"id": 1, "x_m": 60, "y_m": 5, "vx_mps": 25,
+                                        "colour": "red"}]})"),
+             Contains("unknown key vehicles[0].colour"));
+  CHECK_THAT(error_of(R"({"simulation": {"capacity": 1},
+                          "vehicles": [{"id": 1, "x_m": 60, "y_m": 5, "vx_mps": 25},
+                                       {"id": 2, "x_m": 90, "y_m": 5, "vx_mps": 25}]})"),
+             Contains("simulation.capacity = 1"));
+  CHECK(error_of("{}").empty());
+  REQUIRE_THROWS_WITH(hw::load_config_file("/nonexistent/x.json"),
+                      Contains("--config = /nonexistent/x.json"));
+}
+
+TEST_CASE("planner registry: names, unknown names, new kinds", "[highway][planners]") {
+  hw::PlannerRegistry r;
+  hw::register_builtin_planners(r);
+  CHECK(r.names() == "mcts, mcts-nudging");
+  REQUIRE_THROWS_WITH(r.at("nn", "--planner"),
+                      Catch::Contains("--planner = \"nn\": allowed mcts, mcts-nudging"));
+  r.add({.name = "keep",
+         .description = "test only",
+         .needs_model = true,
+         .prepare = {},
+         .make = [](const hw::PlannerSettings&) -> std::unique_ptr<hw::AgentPlanner> {
+           return std::make_unique<KeepVelocity>();
+         }});
+  REQUIRE_THROWS(r.add({.name = "keep",
+                        .description = "",
+                        .needs_model = false,
+                        .prepare = {},
+                        .make = r.at("keep").make}));
+  CHECK(r.names() == "mcts, mcts-nudging, keep");
+  hw::HighwayConfig c;
+  c.planner.kind = "keep";
+  REQUIRE_THROWS_WITH(hw::resolve(c, r), Catch::Contains("planner.model"));
+  c.planner.model_path = "model.json";
+  hw::resolve(c, r);
+  CHECK(hw::planner_maker(r, c.planner)() != nullptr);
+}

@@ -1,0 +1,58 @@
+#pragma once
+// Test-only planners and helpers for the highway tests (not shipped: nothing here is MCTS).
+#include <lfmcts/highway/highway.hpp>
+#include <memory>
+
+namespace hwtest {
+
+namespace hw = lfmcts::highway;
+namespace lf = lfmcts::lanefree;
+
+/// Keeps the current velocity (a = 0).
+class KeepVelocity final : public hw::AgentPlanner {
+ public:
+  hw::AgentDecision decide(const lf::Scene&, lfmcts::DefaultRng&) override { return {}; }
+};
+
+/// A uniformly random action from the engine: exercises the per-agent seeding.
+class RandomAction final : public hw::AgentPlanner {
+ public:
+  hw::AgentDecision decide(const lf::Scene& scene, lfmcts::DefaultRng& rng) override {
+    // Depends on the scene too, so a wrong neighbour set would show.
+    const auto a = static_cast<lfmcts::Action>(
+        (lfmcts::uniform_index(rng, lf::action_count) + scene.neighbours.size()) %
+        lf::action_count);
+    const lf::Acceleration acc = lf::acceleration(a);
+    return {acc.ax_mps2, acc.ay_mps2, static_cast<std::int32_t>(a)};
+  }
+};
+
+/// Bang-bang lateral control around a target y: oscillates across it.
+class LateralOscillator final : public hw::AgentPlanner {
+ public:
+  explicit LateralOscillator(double target_y_m) : target_y_m_(target_y_m) {}
+  hw::AgentDecision decide(const lf::Scene& scene, lfmcts::DefaultRng&) override {
+    return {0.0, scene.ego.py_m < target_y_m_ ? 1.0 : -1.0, -1};
+  }
+
+ private:
+  double target_y_m_;
+};
+
+template <class P, class... Args>
+hw::Simulator::PlannerMaker maker(Args... args) {
+  return [=] { return std::unique_ptr<hw::AgentPlanner>(std::make_unique<P>(args...)); };
+}
+
+inline lf::Vehicle vehicle(std::uint32_t id, double x_m, double y_m, double vx_mps,
+                           double desired_mps = 30.0) {
+  lf::Vehicle v;
+  v.id = id;
+  v.px_m = x_m;
+  v.py_m = y_m;
+  v.vx_mps = vx_mps;
+  v.desired_speed_mps = desired_mps;
+  return v;
+}
+
+}  // namespace hwtest

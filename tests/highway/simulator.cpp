@@ -1,0 +1,233 @@
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <vector>
+
+#include "helpers.hpp"
+
+using namespace hwtest;
+
+namespace {
+hw::SimulationConfig scripted(std::vector<hw::ScriptedVehicle> vehicles, double duration_s) {
+  hw::SimulationConfig c;
+  c.duration_s = duration_s;
+  c.demand.flow_veh_per_h = 0.0;
+  c.vehicles = std::move(vehicles);
+  return c;
+}
+constexpr auto constant = hw::Controller::constant;
+constexpr auto planner = hw::Controller::planner;
+}  // namespace
+
+TEST_CASE("simulator: constant-speed vehicles, metrics computed by hand", "[highway][metrics]") {
+  // A: x 0 -> 500 at 25 m/s: on the road at t = 0 .. 19.75 (80 samples), exits at t = 20.
+  // B: x 100 -> 500 at 32 m/s: 50 samples (t = 0 .. 12.25), exits at t = 12.5.
+  hw::Simulator sim(scripted({{vehicle(1, 0.0, 2.0, 25.0, 25.0), constant},
+                              {vehicle(2, 100.0, 6.0, 32.0, 25.0), constant}},
+                             30.0),
+                    {});
+  sim.run();
+  const hw::RunMetrics m = sim.metrics();
+  CHECK(m.steps == 120);
+  CHECK(m.simulated_time_s == 30.0);
+  CHECK(m.vehicles_exited == 2);
+  CHECK(m.vehicles_entered == 0);
+  CHECK(m.scripted_vehicles == 2);
+  CHECK(m.vehicles_on_road == 0);
+  CHECK(m.vehicle_steps == 130);
+  CHECK(m.mean_speed_mps() == Approx((80 * 25.0 + 50 * 32.0) / 130.0));
+  // Delays: A 20 - 500/25 = 0; B 12.5 - 400/25 = -3.5 (faster than desired).
+  CHECK(m.mean_delay_s() == Approx(-1.75));
+  CHECK(m.decisions() == 0);
+  CHECK(m.collisions == 0);
+  const auto trips = sim.trips();
+  REQUIRE(trips.size() == 2);
+  for (const hw::Trip& t : trips) {
+    REQUIRE(t.exited());
+    if (t.id == 1) {
+      CHECK(t.exit_time_s == Approx(20.0));
+      CHECK(t.delay_s(500.0) == Approx(0.0).margin(1e-9));
+      CHECK(t.mean_speed_mps() == Approx(25.0));
+      CHECK(t.speed_samples == 80);
+    } else {
+      CHECK(t.exit_time_s == Approx(12.5));
+      CHECK(t.delay_s(500.0) == Approx(-3.5));
+      CHECK(t.mean_speed_mps() == Approx(32.0));
+    }
+  }
+}
+
+TEST_CASE("simulator: exit time is interpolated inside the step", "[highway][exit]") {
+  // x 490 at 30 m/s: passes 500 after 1/3 s, in the step [0.25, 0.5).
+  hw::Simulator sim(scripted({{vehicle(7, 490.0, 5.0, 30.0, 30.0), constant}}, 1.0), {});
+  sim.step();
+  CHECK(sim.agents().size() == 1);
+  sim.step();
+  CHECK(sim.agents().empty());
+  CHECK(sim.metrics().vehicles_exited == 1);
+  REQUIRE(sim.trips()[0].exited());
+  CHECK(sim.trips()[0].exit_time_s == Approx(1.0 / 3.0));
+  CHECK(sim.trips()[0].delay_s(500.0) == Approx(0.0).margin(1e-12));
+}
+
+TEST_CASE("simulator: a pair overlapping for 3 steps counts one collision",
+          "[highway][collision]") {
+  // b 5 m ahead, a 10 m/s faster, same lane: dx = 5 - 2.5k overlaps for k = 1, 2, 3 only.
+  hw::Simulator sim(
+      scripted({{vehicle(1, 100.0, 5.0, 35.0), constant}, {vehicle(2, 105.0, 5.0, 25.0), constant}},
+               3.0),
+      {});
+  std::vector<std::uint64_t> counts;
+  int overlapping_steps = 0;
+  while (!sim.done()) {
+    sim.step();
+    counts.push_back(sim.metrics().collisions);
+    if (sim.agents().size() == 2 &&
+        lf::vehicles_overlap(sim.agents()[0].vehicle, sim.agents()[1].vehicle))
+      ++overlapping_steps;
+  }
+  CHECK(overlapping_steps == 3);
+  CHECK(counts.front() == 1);
+  CHECK(counts.back() == 1);
+  const auto trips = sim.trips();
+  CHECK(trips[0].collisions == 1);
+  CHECK(trips[1].collisions == 1);
+}
+
+TEST_CASE("simulator: a pair that separates and overlaps again counts again",
+          "[highway][collision]") {
+  // a oscillates laterally around y = 4 (amplitude ~0.5 m); b rides alongside at y = 5.9, so a
+  // overlaps b near each top of its swing. Count onsets independently from the states.
+  hw::SimulationConfig c = scripted(
+      {{vehicle(1, 100.0, 4.0, 25.0), planner}, {vehicle(2, 100.0, 5.9, 25.0), constant}}, 12.0);
+  c.vehicles[0].vehicle.vy_mps = 1.0;
+  hw::Simulator sim(c, maker<LateralOscillator>(4.0));
+  bool was = false;
+  std::uint64_t onsets = 0;
+  while (!sim.done()) {
+    sim.step();
+    const bool now = lf::vehicles_overlap(sim.agents()[0].vehicle, sim.agents()[1].vehicle);
+    onsets += now && !was;
+    was = now;
+    REQUIRE(sim.metrics().collisions == onsets);
+  }
+  CHECK(onsets >= 2);
+  CHECK(sim.metrics().decisions() == sim.metrics().steps);  // only a plans
+}
+
+TEST_CASE("simulator: leaving the road is a boundary event, the vehicle is clamped back",
+          "[highway][boundary]") {
+  // Drifts right at 1 m/s from y = 1.0: its edge passes y = 0 after 0.2 s.
+  hw::SimulationConfig c = scripted({{vehicle(1, 100.0, 1.0, 25.0), constant}}, 2.0);
+  c.vehicles[0].vehicle.vy_mps = -1.0;
+  hw::Simulator sim(c, {});
+  sim.run();
+  CHECK(sim.metrics().boundary_events == 1);  // once: clamped with vy = 0, it stays on the edge
+  CHECK(sim.agents()[0].vehicle.py_m == Approx(0.8));
+  CHECK(sim.agents()[0].vehicle.vy_mps == 0.0);
+  CHECK(sim.trips()[0].boundary_events == 1);
+}
+
+TEST_CASE("simulator: capacity exceeded during a run is a clear error", "[highway][ring]") {
+  hw::SimulationConfig c;
+  c.capacity = 5;
+  c.duration_s = 60.0;
+  c.demand.flow_veh_per_h = 12000.0;
+  hw::Simulator sim(c, maker<KeepVelocity>());
+  REQUIRE_THROWS_AS(sim.run(), hw::CapacityError);
+  hw::Simulator again(c, maker<KeepVelocity>());
+  REQUIRE_THROWS_WITH(again.run(), Catch::Contains("simulation.capacity = 5 exceeded"));
+}
+
+TEST_CASE("simulator: scenes hold the vehicles within the view range on both sides",
+          "[highway][scene]") {
+  struct Recorder final : hw::AgentPlanner {
+    std::vector<std::uint32_t>* seen;
+    explicit Recorder(std::vector<std::uint32_t>* s) : seen(s) {}
+    hw::AgentDecision decide(const lf::Scene& scene, lfmcts::DefaultRng&) override {
+      if (scene.ego.id == 3)
+        for (const lf::Vehicle& v : scene.neighbours) seen->push_back(v.id);
+      return {};
+    }
+  };
+  std::vector<std::uint32_t> seen;
+  hw::SimulationConfig c = scripted({{vehicle(1, 300.0, 2.0, 25.0), constant},
+                                     {vehicle(2, 240.0, 2.0, 25.0), constant},
+                                     {vehicle(3, 200.0, 2.0, 25.0), planner},
+                                     {vehicle(4, 151.0, 2.0, 25.0), constant},
+                                     {vehicle(5, 149.0, 5.0, 25.0), constant}},
+                                    0.25);
+  hw::Simulator sim(c, [&] { return std::make_unique<Recorder>(&seen); });
+  sim.step();
+  // view range 50 m (MdpParams default): 2 (40 m ahead) and 4 (49 m behind), not 1 nor 5.
+  std::sort(seen.begin(), seen.end());
+  CHECK(seen == std::vector<std::uint32_t>{2, 4});
+}
+
+TEST_CASE("simulator: same seed, same run on 1 and 3 threads", "[highway][determinism]") {
+  auto run = [](std::size_t threads) {
+    hw::SimulationConfig c;
+    c.duration_s = 30.0;
+    c.threads = threads;
+    c.seed = 42;
+    c.demand.flow_veh_per_h = 9400.0;
+    hw::Simulator sim(c, maker<RandomAction>());
+    std::vector<double> states;
+    while (!sim.done()) {
+      sim.step();
+      for (std::size_t i = 0; i < sim.agents().size(); ++i) {
+        const lf::Vehicle& v = sim.agents()[i].vehicle;
+        states.insert(states.end(), {double(v.id), v.px_m, v.py_m, v.vx_mps, v.vy_mps});
+      }
+    }
+    return std::pair{states, sim.metrics()};
+  };
+  const auto [s1, m1] = run(1);
+  const auto [s3, m3] = run(3);
+  CHECK(s1 == s3);
+  CHECK(m1.collisions == m3.collisions);
+  CHECK(m1.boundary_events == m3.boundary_events);
+  CHECK(m1.vx_sum_mps == m3.vx_sum_mps);
+  CHECK(m1.delay_sum_s == m3.delay_sum_s);
+  CHECK(m1.vehicles_entered == m3.vehicles_entered);
+  CHECK(m1.decisions() == m3.decisions());
+  const auto [s1b, m1b] = run(1);  // and again: reproducible
+  CHECK(s1 == s1b);
+}
+
+TEST_CASE("simulator: MCTS agents give the same run on 1 and 2 threads",
+          "[highway][determinism][mcts]") {
+  auto run = [](std::size_t threads) {
+    hw::HighwayConfig c;
+    c.simulation.duration_s = 5.0;
+    c.simulation.threads = threads;
+    c.simulation.demand.flow_veh_per_h = 9400.0;
+    c.planner.config.search.iterations = 30;
+    hw::resolve(c, hw::planner_registry());
+    hw::Simulator sim(c.simulation, hw::planner_maker(hw::planner_registry(), c.planner));
+    std::vector<double> states;
+    while (!sim.done()) {
+      sim.step();
+      for (std::size_t i = 0; i < sim.agents().size(); ++i) {
+        const auto& a = sim.agents()[i];
+        states.insert(states.end(), {a.vehicle.px_m, a.vehicle.py_m, double(a.action)});
+      }
+    }
+    return states;
+  };
+  CHECK(run(1) == run(2));
+}
+
+TEST_CASE("metrics: latency histogram mean and p99", "[highway][metrics]") {
+  hw::LatencyHistogram h;
+  CHECK(h.quantile_us(0.99) == 0.0);
+  for (int i = 1; i <= 1000; ++i) h.add(static_cast<double>(i));
+  CHECK(h.count() == 1000);
+  CHECK(h.mean_us() == Approx(500.5));
+  CHECK(h.quantile_us(0.99) == Approx(990.0).epsilon(0.011));
+  CHECK(h.quantile_us(0.5) == Approx(500.0).epsilon(0.011));
+  hw::LatencyHistogram g;
+  g.add(1e7);
+  h.merge(g);
+  CHECK(h.count() == 1001);
+  CHECK(h.quantile_us(1.0) == Approx(1e7).epsilon(0.011));
+}
