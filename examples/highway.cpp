@@ -1,8 +1,8 @@
 // The open-highway simulator (paper section 4): every vehicle an MCTS agent.
 //
 //   highway [--config FILE] [--planner NAME] [--iterations N] [--flow VEH_PER_H]
-//           [--duration S] [--seed N] [--threads N] [--model FILE] [--out DIR] [--quiet]
-//           [--print-config]
+//           [--duration S] [--seed N] [--threads N] [--model FILE] [--prior-form NAME]
+//           [--record FILE] [--out DIR] [--quiet] [--print-config]
 //
 // Flags override the file. Exit status: 0 done, 2 bad input (one line on stderr naming the key
 // or flag), 1 a failure during the run. docs/highway.md describes the model, keys and files.
@@ -65,7 +65,7 @@ void print_summary(const hw::RunMetrics& m, const hw::HighwayConfig& c,
 int main(int argc, char** argv) {
   CLI::App app{"Open-highway lane-free traffic simulator: every vehicle plans with MCTS"};
   app.option_defaults()->multi_option_policy(CLI::MultiOptionPolicy::TakeLast);  // last wins
-  std::string config_path, planner, model, out_dir;
+  std::string config_path, planner, model, out_dir, prior_form, record;
   std::uint64_t iterations = 0, seed = 0;
   double flow = 0.0, duration = 0.0;
   std::size_t threads = 1;
@@ -82,7 +82,14 @@ int main(int argc, char** argv) {
   auto* seed_opt = app.add_option("--seed", seed, "run seed");
   auto* threads_opt = app.add_option("--threads", threads, "planning threads (>= 1)")
                           ->check(CLI::Range(std::size_t{1}, std::size_t{1024}));
-  auto* model_opt = app.add_option("--model", model, "network model file (NN planner kinds)");
+  auto* model_opt = app.add_option(
+      "--model", model, "network model file for nn-mcts and nn (default: the shipped model)");
+  auto* prior_opt = app.add_option("--prior-form", prior_form,
+                                   "how nn-mcts feeds the network to the search: memoized "
+                                   "(default), batched, precomputed");
+  app.add_option("--record", record,
+                 "record every searched decision (62 features, action, root visits) into this "
+                 "dataset file, for training");
   app.add_option("--out", out_dir, "write summary.json, trips.csv, trajectories.csv, fcd.xml here");
   app.add_flag("--quiet", quiet, "no progress line");
   app.add_flag("--print-config", print_config, "print the effective configuration and exit");
@@ -108,6 +115,14 @@ int main(int argc, char** argv) {
     if (*seed_opt) config.simulation.seed = seed;
     if (*threads_opt) config.simulation.threads = threads;
     if (*model_opt) config.planner.model_path = model;
+    if (*prior_opt) {
+      try {
+        config.planner.prior_form = lfmcts::lanefree::parse_prior_form(prior_form);
+      } catch (const std::invalid_argument&) {
+        throw std::invalid_argument("--prior-form = \"" + prior_form +
+                                    "\": allowed memoized, batched, precomputed");
+      }
+    }
     hw::resolve(config, registry);
     if (print_config) {
       std::cout << hw::to_json(config).dump(2) << '\n';
@@ -123,9 +138,13 @@ int main(int argc, char** argv) {
   try {
     hw::RunOptions options;
     if (!out_dir.empty()) options.out_dir = out_dir;
+    if (!record.empty()) options.record_dataset = record;
     if (!quiet && isatty(fileno(stderr))) options.progress = stderr;
     const hw::RunResult result = hw::run_highway(config, hw::planner_registry(), options);
     print_summary(result.metrics, config, out_dir);
+    if (!record.empty())
+      std::printf("  dataset             %s (%llu decisions)\n", record.c_str(),
+                  static_cast<unsigned long long>(result.recorded_decisions));
   } catch (const std::exception& e) {
     std::fprintf(stderr, "highway: run failed: %s\n", e.what());
     return 1;

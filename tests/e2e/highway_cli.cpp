@@ -13,68 +13,7 @@
 #include <system_error>
 #include <vector>
 
-namespace fs = std::filesystem;
-
-namespace {
-
-const std::string binary = LFMCTS_HIGHWAY_BINARY;
-const std::string scenarios = std::string(LFMCTS_SOURCE_DIR) + "/examples/scenarios/";
-
-struct Result {
-  int status = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string slurp(const fs::path& p) {
-  std::ifstream in(p);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-/// Removes every scratch directory when the test program ends.
-struct Cleanup {
-  std::vector<fs::path> dirs;
-  ~Cleanup() {
-    std::error_code ec;
-    for (const auto& d : dirs) fs::remove_all(d, ec);
-  }
-} cleanup;
-
-fs::path scratch(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("lfmcts_e2e_" + std::to_string(getpid()) + "_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  cleanup.dirs.push_back(d);
-  return d;
-}
-
-/// Runs the binary with `args` (shell words), stdin closed.
-Result run(const std::string& args, const std::string& tag) {
-  const fs::path d = scratch("io_" + tag);
-  const std::string cmd =
-      binary + " " + args + " </dev/null >" + (d / "out").string() + " 2>" + (d / "err").string();
-  const int raw = std::system(cmd.c_str());
-  Result r;
-  r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-  r.out = slurp(d / "out");
-  r.err = slurp(d / "err");
-  return r;
-}
-
-fs::path write_config(const std::string& name, const std::string& text) {
-  const fs::path p = scratch("cfg_" + name) / "config.json";
-  std::ofstream(p) << text;
-  return p;
-}
-
-nlohmann::json summary_of(const fs::path& dir) {
-  return nlohmann::json::parse(slurp(dir / "summary.json"));
-}
-
-}  // namespace
+#include "e2e_support.hpp"
 
 TEST_CASE("a short run writes summary.json, trips.csv, trajectories.csv and fcd.xml", "[e2e]") {
   const fs::path out = scratch("short");

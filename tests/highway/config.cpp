@@ -158,9 +158,10 @@ TEST_CASE("config: each kind of bad input names the key, the value and what is a
 TEST_CASE("planner registry: names, unknown names, new kinds", "[highway][planners]") {
   hw::PlannerRegistry r;
   hw::register_builtin_planners(r);
-  CHECK(r.names() == "mcts, mcts-nudging");
-  REQUIRE_THROWS_WITH(r.at("nn", "--planner"),
-                      Catch::Contains("--planner = \"nn\": allowed mcts, mcts-nudging"));
+  CHECK(r.names() == "mcts, mcts-nudging, nn-mcts, nn");
+  REQUIRE_THROWS_WITH(
+      r.at("alphazero", "--planner"),
+      Catch::Contains("--planner = \"alphazero\": allowed mcts, mcts-nudging, nn-mcts, nn"));
   r.add({.name = "keep",
          .description = "test only",
          .needs_model = true,
@@ -173,7 +174,7 @@ TEST_CASE("planner registry: names, unknown names, new kinds", "[highway][planne
                         .needs_model = false,
                         .prepare = {},
                         .make = r.at("keep").make}));
-  CHECK(r.names() == "mcts, mcts-nudging, keep");
+  CHECK(r.names() == "mcts, mcts-nudging, nn-mcts, nn, keep");
   hw::HighwayConfig c;
   c.planner.kind = "keep";
   REQUIRE_THROWS_WITH(hw::resolve(c, r), Catch::Contains("planner.model"));

@@ -12,6 +12,7 @@
 #include <cstdint>
 
 #include "../core/random.hpp"
+#include "../core/search.hpp"
 #include "../lanefree/vehicle.hpp"
 
 namespace lfmcts::highway {
@@ -21,6 +22,18 @@ struct AgentDecision {
   double ax_mps2 = 0.0;      ///< longitudinal acceleration for the next step
   double ay_mps2 = 0.0;      ///< lateral acceleration (positive = leftward)
   std::int32_t action = -1;  ///< index into lanefree::action_table, or -1 when not discrete
+  /// The search behind the decision (root visits, Q), for recorders; null for planners that do
+  /// not search. Owned by the planner, valid until its next decide().
+  const SearchResult* search = nullptr;
+};
+
+/// Sees every decision as it is made (e.g. a self-play recorder). Called on the worker thread
+/// that made the decision, with that worker's index, so an observer keeps one buffer per worker.
+class DecisionObserver {
+ public:
+  virtual ~DecisionObserver() = default;
+  virtual void on_decision(std::size_t worker, std::uint64_t step, const lanefree::Scene& scene,
+                           const AgentDecision& decision) = 0;
 };
 
 /// Drives one vehicle for one step from its local view. Not thread-safe: one per thread.

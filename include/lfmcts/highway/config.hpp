@@ -151,6 +151,10 @@ inline constexpr std::pair<const char*, RootActionRule> root_action_names[] = {
     {"most_visits", RootActionRule::most_visits}, {"max_q", RootActionRule::max_q}};
 inline constexpr std::pair<const char*, lanefree::PolicyKind> policy_names[] = {
     {"uct", lanefree::PolicyKind::uct}, {"puct_variant_4", lanefree::PolicyKind::puct_variant_4}};
+inline constexpr std::pair<const char*, lanefree::PriorForm> prior_form_names[] = {
+    {"memoized", lanefree::PriorForm::memoized},
+    {"batched", lanefree::PriorForm::batched},
+    {"precomputed", lanefree::PriorForm::precomputed}};
 
 inline constexpr std::array<std::string_view, 10> reward_keys = {
     "collision_constant_d",   "speed_epsilon_mps",    "field_weight_alpha",
@@ -223,10 +227,11 @@ inline HighwayConfig parse_config(const nlohmann::ordered_json& root) {
   }
   lanefree::PlannerConfig& pc = c.planner.config;
   if (const json* p = member(root, "planner")) {
-    check_object(*p, "planner",
-                 {"kind", "model", "iterations", "time_budget_s", "expansion_threshold",
-                  "max_nodes", "root_action", "first_play_urgency", "policy", "uct_c", "puct_c_b",
-                  "puct_c_pb", "rollout_depth", "visibility_m", "nudging"});
+    check_object(
+        *p, "planner",
+        {"kind", "model", "iterations", "time_budget_s", "expansion_threshold", "max_nodes",
+         "root_action", "first_play_urgency", "policy", "uct_c", "puct_c_b", "puct_c_pb",
+         "rollout_depth", "visibility_m", "nudging", "prior_form", "prior_depth"});
     read(*p, "planner", "kind", c.planner.kind);
     read(*p, "planner", "model", c.planner.model_path);
     read_unsigned(*p, "planner", "iterations", pc.search.iterations);
@@ -248,6 +253,8 @@ inline HighwayConfig parse_config(const nlohmann::ordered_json& root) {
     read(*p, "planner", "puct_c_b", pc.puct_c_b);
     read(*p, "planner", "puct_c_pb", pc.puct_c_pb);
     read_unsigned(*p, "planner", "rollout_depth", pc.mdp.rollout_depth);
+    read_enum(*p, "planner", "prior_form", c.planner.prior_form, prior_form_names);
+    read_unsigned(*p, "planner", "prior_depth", c.planner.prior_depth);
     read(*p, "planner", "visibility_m", pc.mdp.visibility_m);
     if (member(*p, "nudging")) {
       bool nudging = false;
@@ -343,6 +350,9 @@ inline void resolve(HighwayConfig& c, const PlannerRegistry& registry) {
     detail::config_fail(
         "planner.model", "\"\"",
         "a model file: planner kind \"" + c.planner.kind + "\" needs one (--model FILE)");
+  if (c.planner.prior_depth > 8)
+    detail::config_fail("planner.prior_depth", std::to_string(c.planner.prior_depth),
+                        "0 .. 8 (the precomputed batch has 15^K states at depth K)");
   c.simulation.validate();
   try {
     c.planner.config.validate();
@@ -389,7 +399,9 @@ inline nlohmann::ordered_json to_json(const HighwayConfig& c) {
                   {"puct_c_pb", p.puct_c_pb},
                   {"rollout_depth", m.rollout_depth},
                   {"visibility_m", m.visibility_m},
-                  {"nudging", m.nudging}};
+                  {"nudging", m.nudging},
+                  {"prior_form", enum_name(c.planner.prior_form, detail::prior_form_names)},
+                  {"prior_depth", c.planner.prior_depth}};
   if (p.search.first_play_urgency) planner["first_play_urgency"] = *p.search.first_play_urgency;
   j["planner"] = planner;
   j["reward"] = {{"collision_constant_d", m.collision_constant_d},

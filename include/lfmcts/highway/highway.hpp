@@ -6,6 +6,7 @@
 #include "insertion.hpp"
 #include "metrics.hpp"
 #include "planners.hpp"
+#include "recorder.hpp"
 #include "ring_buffer.hpp"
 #include "runner.hpp"
 #include "simulator.hpp"

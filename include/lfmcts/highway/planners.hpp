@@ -6,7 +6,9 @@
 /// a model file, a `prepare` hook that fixes what the kind implies in the settings (mcts turns
 /// nudging off, mcts-nudging on) and a `make` factory that the simulator calls once per worker
 /// thread. The binary resolves --planner / planner.kind here; an unknown name is an error that
-/// lists the known ones. Built in: "mcts" (front-only MCTS) and "mcts-nudging" (isotropic).
+/// lists the known ones. Built in, the paper's four algorithms: "mcts" (front-only MCTS),
+/// "mcts-nudging" (isotropic), "nn-mcts" (isotropic, PUCT variant 4 with the network prior)
+/// and "nn" (the network's most probable action, no search).
 ///
 /// Adding a kind (e.g. in the binary before the config is resolved):
 ///
@@ -18,13 +20,17 @@
 /// Thread safety: register at start-up, before any simulation runs; lookups are read-only.
 
 #include <functional>
+#include <map>
 #include <memory>
+#include <mutex>
 #include <string>
 #include <string_view>
 #include <utility>
 #include <vector>
 
+#include "../lanefree/nn_prior.hpp"
 #include "../lanefree/planner.hpp"
+#include "../nn/model_io.hpp"
 #include "agent_planner.hpp"
 #include "simulator.hpp"
 
@@ -35,7 +41,35 @@ struct PlannerSettings {
   std::string kind = "mcts-nudging";  ///< registry name
   lanefree::PlannerConfig config{};   ///< MDP, search and policy parameters
   std::string model_path{};           ///< network model file, for kinds that need one
+  /// How nn-mcts feeds the network to the search (lanefree/nn_prior.hpp). Memoized is the
+  /// default: natively, one prediction per expanded node costs less than predicting children
+  /// or whole tree levels that the search never expands (docs/nn.md has the measurements).
+  lanefree::PriorForm prior_form = lanefree::PriorForm::memoized;
+  std::size_t prior_depth = 3;  ///< K of the precomputed form: 241 states for K = 3
 };
+
+/// The network model shipped with the library (models/default.json).
+inline std::string default_model_path() {
+#ifdef LFMCTS_MODEL_DIR
+  return std::string(LFMCTS_MODEL_DIR) + "/default.json";
+#else
+  return "models/default.json";
+#endif
+}
+
+/// Loads a lane-free network model once per path and process, shared read-only by every
+/// worker's planner. Throws nn::ModelFormatError (a std::runtime_error) naming the problem.
+inline std::shared_ptr<const nn::Mlp> shared_model(const std::string& path) {
+  static std::mutex mutex;
+  static std::map<std::string, std::shared_ptr<const nn::Mlp>> cache;
+  const std::lock_guard<std::mutex> lock(mutex);
+  auto& slot = cache[path];
+  if (!slot)
+    slot = std::make_shared<const nn::Mlp>(
+        nn::load(path, {.input_size = static_cast<Eigen::Index>(lanefree::feature_count),
+                        .output_size = static_cast<Eigen::Index>(lanefree::action_count)}));
+  return slot;
+}
 
 /// One registered planner kind.
 struct PlannerEntry {
@@ -94,11 +128,45 @@ class MctsAgentPlanner final : public AgentPlanner {
   explicit MctsAgentPlanner(const lanefree::PlannerConfig& config) : planner_(config) {}
   AgentDecision decide(const lanefree::Scene& scene, DefaultRng& rng) override {
     const lanefree::Decision d = planner_.decide(scene, rng);
-    return {d.ax_mps2, d.ay_mps2, static_cast<std::int32_t>(d.action)};
+    return {d.ax_mps2, d.ay_mps2, static_cast<std::int32_t>(d.action), d.search};
   }
 
  private:
   lanefree::Planner planner_;
+};
+
+/// NN-MCTS: the lane-free planner (PUCT variant 4) with the network as its prior.
+class NnMctsAgentPlanner final : public AgentPlanner {
+ public:
+  NnMctsAgentPlanner(const PlannerSettings& s, std::shared_ptr<const nn::Mlp> model)
+      : model_(std::move(model)),
+        planner_(s.config),
+        prior_(*model_, planner_.domain(), s.prior_form, s.prior_depth) {}
+  AgentDecision decide(const lanefree::Scene& scene, DefaultRng& rng) override {
+    const lanefree::Decision d = planner_.decide(scene, rng, prior_);
+    return {d.ax_mps2, d.ay_mps2, static_cast<std::int32_t>(d.action), d.search};
+  }
+
+ private:
+  std::shared_ptr<const nn::Mlp> model_;
+  lanefree::Planner planner_;
+  lanefree::NetworkPrior prior_;
+};
+
+/// NN: the network's most probable action for the scene, no search (ignores the engine).
+class NnAgentPlanner final : public AgentPlanner {
+ public:
+  NnAgentPlanner(const PlannerSettings& s, std::shared_ptr<const nn::Mlp> model)
+      : model_(std::move(model)), policy_(*model_, s.config.mdp) {}
+  AgentDecision decide(const lanefree::Scene& scene, DefaultRng&) override {
+    const Action a = policy_.decide(scene);
+    const lanefree::Acceleration acc = lanefree::acceleration(a);
+    return {acc.ax_mps2, acc.ay_mps2, static_cast<std::int32_t>(a), nullptr};
+  }
+
+ private:
+  std::shared_ptr<const nn::Mlp> model_;
+  lanefree::GreedyNetworkPolicy policy_;
 };
 
 /// Registers "mcts" and "mcts-nudging".
@@ -118,6 +186,36 @@ inline void register_builtin_planners(PlannerRegistry& registry) {
        .needs_model = false,
        .prepare = [](PlannerSettings& s) { s.config.mdp.nudging = true; },
        .make = make_mcts});
+  auto default_model = [](PlannerSettings& s) {
+    if (s.model_path.empty()) s.model_path = default_model_path();
+  };
+  registry.add({.name = "nn-mcts",
+                .description =
+                    "NN-guided MCTS: isotropic state, PUCT variant 4 with the network prior "
+                    "(paper's NN-MCTS; --model, default the shipped model)",
+                .needs_model = true,
+                .prepare =
+                    [default_model](PlannerSettings& s) {
+                      s.config.mdp.nudging = true;
+                      s.config.policy = lanefree::PolicyKind::puct_variant_4;
+                      default_model(s);
+                    },
+                .make = [](const PlannerSettings& s) -> std::unique_ptr<AgentPlanner> {
+                  return std::make_unique<NnMctsAgentPlanner>(s, shared_model(s.model_path));
+                }});
+  registry.add({.name = "nn",
+                .description =
+                    "the network alone: its most probable action, no search (paper's NN; "
+                    "--model, default the shipped model)",
+                .needs_model = true,
+                .prepare =
+                    [default_model](PlannerSettings& s) {
+                      s.config.mdp.nudging = true;
+                      default_model(s);
+                    },
+                .make = [](const PlannerSettings& s) -> std::unique_ptr<AgentPlanner> {
+                  return std::make_unique<NnAgentPlanner>(s, shared_model(s.model_path));
+                }});
 }
 
 /// The process-wide registry, with the built-in kinds registered on first use.

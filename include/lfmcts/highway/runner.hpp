@@ -15,6 +15,7 @@
 #include "../version.hpp"
 #include "config.hpp"
 #include "planners.hpp"
+#include "recorder.hpp"
 #include "simulator.hpp"
 #include "writers.hpp"
 
@@ -24,12 +25,15 @@ namespace lfmcts::highway {
 struct RunOptions {
   std::optional<std::filesystem::path> out_dir{};  ///< write the output files here
   std::FILE* progress = nullptr;  ///< progress line ("\r"-updated) here every ~0.5 s wall
+  /// Record every searched decision (features, action, root visits) into this dataset file.
+  std::optional<std::filesystem::path> record_dataset{};
 };
 
 /// What a run returns.
 struct RunResult {
   RunMetrics metrics{};
   std::vector<Trip> trips{};
+  std::uint64_t recorded_decisions = 0;  ///< records written to RunOptions::record_dataset
 };
 
 /// summary.json's content: metrics, planner kind, version, effective configuration.
@@ -61,6 +65,13 @@ inline RunResult run_highway(const HighwayConfig& c, const PlannerRegistry& regi
       sim.add_observer(fcd.get());
     }
   }
+  std::unique_ptr<DatasetRecorder> recorder;
+  if (options.record_dataset) {
+    recorder = std::make_unique<DatasetRecorder>(*options.record_dataset, c.planner.config.mdp,
+                                                 sim.workers());
+    sim.set_decision_observer(recorder.get());
+    sim.add_observer(recorder.get());
+  }
   using clock = std::chrono::steady_clock;
   const auto start = clock::now();
   auto last_report = start;
@@ -86,6 +97,10 @@ inline RunResult run_highway(const HighwayConfig& c, const PlannerRegistry& regi
   RunResult result;
   result.metrics = sim.metrics();
   result.trips.assign(sim.trips().begin(), sim.trips().end());
+  if (recorder) {
+    recorder->commit();
+    result.recorded_decisions = recorder->records();
+  }
   if (options.out_dir) {
     if (csv) csv->commit();
     if (fcd) fcd->commit();

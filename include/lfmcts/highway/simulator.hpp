@@ -262,6 +262,11 @@ class Simulator {
 
   /// Adds an observer (not owned; must outlive the simulator's steps).
   void add_observer(StepObserver* observer) { observers_.push_back(observer); }
+  /// Sets the decision observer (not owned; null for none). It is called from the worker
+  /// threads during planning; StepObservers run afterwards on the calling thread.
+  void set_decision_observer(DecisionObserver* observer) { decision_observer_ = observer; }
+  /// Number of worker threads (and of planners).
+  std::size_t workers() const noexcept { return pool_.size(); }
 
   /// The run's metrics so far (wall time: the time spent inside step()).
   RunMetrics metrics() const {
@@ -419,6 +424,7 @@ class Simulator {
     a.ax_mps2 = d.ax_mps2;
     a.ay_mps2 = d.ay_mps2;
     a.action = d.action;
+    if (decision_observer_) decision_observer_->on_decision(worker, step_, scene, d);
   }
 
   void move(double t) {
@@ -509,6 +515,7 @@ class Simulator {
   std::vector<Pair> pairs_;
   std::vector<std::uint64_t> previous_pairs_;
   std::vector<StepObserver*> observers_;
+  DecisionObserver* decision_observer_ = nullptr;
   RunMetrics metrics_;
   std::uint64_t step_ = 0;
   std::uint64_t total_steps_ = 0;

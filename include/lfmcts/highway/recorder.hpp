@@ -1,0 +1,84 @@
+#pragma once
+/// @file recorder.hpp
+/// Self-play data for the network (paper appendix A.1): for every decision of a searching
+/// planner, the 62 features of the ego's scene, the chosen action and the root visit
+/// distribution, written as an nn dataset file (nn/dataset.hpp).
+///
+/// Decisions arrive on the worker threads (one buffer per worker, no locks); at the end of each
+/// step's planning the buffers are merged in vehicle-id order and appended, so the file is the
+/// same whatever the thread count. The file appears under its name only when the run completes
+/// (commit()); an interrupted run leaves no dataset behind.
+
+#include <algorithm>
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <vector>
+
+#include "../lanefree/features.hpp"
+#include "../nn/dataset.hpp"
+#include "agent_planner.hpp"
+#include "simulator.hpp"
+
+namespace lfmcts::highway {
+
+/// Records (features, action, visit distribution) for each searched decision.
+class DatasetRecorder final : public DecisionObserver, public StepObserver {
+ public:
+  /// `params` observes the scene for the features (its visibility); `workers` is the
+  /// simulator's worker count.
+  DatasetRecorder(const std::filesystem::path& path, const lanefree::MdpParams& params,
+                  std::size_t workers)
+      : writer_(path, static_cast<Eigen::Index>(lanefree::feature_count),
+                static_cast<Eigen::Index>(lanefree::action_count)),
+        buffers_(workers) {
+    for (std::size_t w = 0; w < workers; ++w)
+      domains_.push_back(std::make_unique<lanefree::LaneFreeDomain>(params));
+  }
+
+  void on_decision(std::size_t worker, std::uint64_t, const lanefree::Scene& scene,
+                   const AgentDecision& decision) override {
+    if (!decision.search || decision.action < 0) return;  // only searched decisions
+    Record r;
+    r.id = scene.ego.id;
+    r.action = decision.action;
+    lanefree::LaneFreeDomain& domain = *domains_[worker];
+    const lanefree::NodeState root = domain.reset(scene);
+    lanefree::encode_features(domain, root, r.features);
+    const auto& visits = decision.search->visit_distribution;
+    std::copy_n(visits.begin(), std::min(visits.size(), r.visits.size()), r.visits.begin());
+    buffers_[worker].push_back(r);
+  }
+
+  void on_step(const StepView&) override {
+    merged_.clear();
+    for (auto& b : buffers_) {
+      merged_.insert(merged_.end(), b.begin(), b.end());
+      b.clear();
+    }
+    std::sort(merged_.begin(), merged_.end(),
+              [](const Record& a, const Record& b) { return a.id < b.id; });
+    for (const Record& r : merged_) writer_.append(r.features, r.action, r.visits);
+    records_ += merged_.size();
+  }
+
+  /// Finishes the file under its name.
+  void commit() { writer_.close(); }
+  std::uint64_t records() const noexcept { return records_; }
+
+ private:
+  struct Record {
+    std::uint32_t id = 0;
+    std::int32_t action = 0;
+    std::array<float, lanefree::feature_count> features{};
+    std::array<float, lanefree::action_count> visits{};
+  };
+  nn::DatasetWriter writer_;
+  std::vector<std::unique_ptr<lanefree::LaneFreeDomain>> domains_;  // one per worker
+  std::vector<std::vector<Record>> buffers_;                        // one per worker
+  std::vector<Record> merged_;
+  std::uint64_t records_ = 0;
+};
+
+}  // namespace lfmcts::highway
