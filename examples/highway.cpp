@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <iostream>
 #include <lfmcts/highway/highway.hpp>
+#include <stdexcept>
 #include <string>
 
 namespace hw = lfmcts::highway;
@@ -129,7 +130,15 @@ int main(int argc, char** argv) {
       return 0;
     }
     // Make one planner up front so that a bad model file is bad input, not a failed run.
-    (void)registry.at(config.planner.kind).make(config.planner);
+    const hw::PlannerEntry& entry = registry.at(config.planner.kind);
+    try {
+      (void)entry.make(config.planner);
+    } catch (const std::exception& e) {
+      if (!entry.needs_model) throw;
+      throw std::runtime_error("planner.model (--model) = " + config.planner.model_path + ": " +
+                               e.what() + "; allowed: an lfmcts-mlp model file of 62 inputs and " +
+                               "15 outputs");
+    }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "highway: %s\n", e.what());
     return 2;
