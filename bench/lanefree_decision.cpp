@@ -10,36 +10,18 @@
 #include <lfmcts/lanefree/lanefree.hpp>
 #include <vector>
 
+#include "bench_scenes.hpp"
+
 namespace {
 
 using namespace lfmcts::lanefree;
-
-/// A fixed scene: the ego at 27 m/s mid-road and `n` neighbours spread over +-45 m, at several
-/// lateral positions and speeds (deterministic, none overlapping the ego).
-std::vector<Vehicle> neighbours(int n) {
-  std::vector<Vehicle> v;
-  lfmcts::DefaultRng rng(12345);
-  for (int i = 0; i < n; ++i) {
-    const double side = (i % 2 == 0) ? 1.0 : -1.0;
-    const double dx = side * (6.0 + 39.0 * lfmcts::uniform_real01(rng));
-    const double py = 0.9 + 8.4 * lfmcts::uniform_real01(rng);
-    v.push_back(Vehicle{.px_m = 200.0 + dx,
-                        .py_m = py,
-                        .vx_mps = lfmcts::uniform_real(rng, 22.0, 32.0),
-                        .desired_speed_mps = lfmcts::uniform_real(rng, 25.0, 35.0),
-                        .id = static_cast<std::uint32_t>(i + 1)});
-  }
-  return v;
-}
 
 void decision(benchmark::State& state) {
   const auto iterations = static_cast<std::uint64_t>(state.range(0));
   const int n = static_cast<int>(state.range(1));
   const bool nudging = state.range(2) != 0;
-  const std::vector<Vehicle> others = neighbours(n);
-  const Scene scene{
-      Vehicle{.px_m = 200.0, .py_m = 5.1, .vx_mps = 27.0, .desired_speed_mps = 30.0, .id = 0},
-      others, Road{}};
+  const std::vector<Vehicle> others = bench::neighbours(n);
+  const Scene scene{bench::ego(), others, Road{}};
   Planner planner(PlannerConfig{.mdp = {.nudging = nudging}, .search = {.iterations = iterations}});
   lfmcts::DefaultRng rng(1);
   planner.decide(scene, rng);  // warm: the tree pool reaches its size
@@ -70,7 +52,7 @@ BENCHMARK(decision)->Apply(arguments);
 
 /// The rollout alone (evaluate of a root child), 8 neighbours: the hot path.
 void rollout(benchmark::State& state) {
-  const std::vector<Vehicle> others = neighbours(8);
+  const std::vector<Vehicle> others = bench::neighbours(8);
   LaneFreeDomain domain(MdpParams{.nudging = state.range(0) != 0});
   const NodeState root = domain.reset(
       Scene{Vehicle{.px_m = 200.0, .py_m = 5.1, .vx_mps = 27.0, .desired_speed_mps = 30.0, .id = 0},
@@ -84,7 +66,7 @@ BENCHMARK(rollout)->Arg(0)->Arg(1)->ArgName("nudging");
 
 /// The 62 features of one state, 8 neighbours.
 void features(benchmark::State& state) {
-  const std::vector<Vehicle> others = neighbours(8);
+  const std::vector<Vehicle> others = bench::neighbours(8);
   LaneFreeDomain domain;
   const NodeState root = domain.reset(
       Scene{Vehicle{.px_m = 200.0, .py_m = 5.1, .vx_mps = 27.0, .desired_speed_mps = 30.0, .id = 0},

@@ -21,6 +21,8 @@
 #include <lfmcts/nn/train.hpp>
 #include <vector>
 
+#include "bench_scenes.hpp"
+
 namespace {
 
 using namespace lfmcts::lanefree;
@@ -36,28 +38,12 @@ const lfmcts::nn::Mlp& network() {
   return net;
 }
 
-std::vector<Vehicle> neighbours() {
-  std::vector<Vehicle> v;
-  lfmcts::DefaultRng rng(12345);
-  for (int i = 0; i < 8; ++i) {
-    const double side = (i % 2 == 0) ? 1.0 : -1.0;
-    v.push_back(Vehicle{.px_m = 200.0 + side * (6.0 + 39.0 * lfmcts::uniform_real01(rng)),
-                        .py_m = 0.9 + 8.4 * lfmcts::uniform_real01(rng),
-                        .vx_mps = lfmcts::uniform_real(rng, 22.0, 32.0),
-                        .desired_speed_mps = lfmcts::uniform_real(rng, 25.0, 35.0),
-                        .id = static_cast<std::uint32_t>(i + 1)});
-  }
-  return v;
-}
-
 /// form: 0 = uniform prior with UCT (MCTS (nudging)), 1 memoized, 2 batched, 3 precomputed.
 void decision(benchmark::State& state) {
   const auto iterations = static_cast<std::uint64_t>(state.range(0));
   const int form = static_cast<int>(state.range(1));
-  const std::vector<Vehicle> others = neighbours();
-  const Scene scene{
-      Vehicle{.px_m = 200.0, .py_m = 5.1, .vx_mps = 27.0, .desired_speed_mps = 30.0, .id = 0},
-      others, Road{}};
+  const std::vector<Vehicle> others = bench::neighbours(8);
+  const Scene scene{bench::ego(), others, Road{}};
   Planner planner(
       PlannerConfig{.mdp = {.nudging = true},
                     .search = {.iterations = iterations},

@@ -224,7 +224,7 @@ TEST_CASE("train: the engine's draws are fixed", "[nn][train]") {
   CHECK(rng() == 0x99ec5f36cb75f2b4ULL);
   CHECK(rng.index(10) < 10);
   std::uint64_t s = 0;
-  CHECK(splitmix64(s) == 0xe220a8397b1dcdafULL);
+  CHECK(lfmcts::splitmix64(s) == 0xe220a8397b1dcdafULL);
 }
 
 TEST_CASE("train: config validation names the field, value and range", "[nn][train]") {
