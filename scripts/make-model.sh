@@ -29,7 +29,8 @@ while [ $# -gt 0 ]; do
 done
 
 scripts/install-deps.sh
-scripts/build.sh build/release -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build build/release -j "$(nproc)" --target highway nn_train
 bin=build/release/examples
 data=build/selfplay
 mkdir -p "$data" models docs/img
