@@ -1,8 +1,8 @@
 #pragma once
 /// @file rng.hpp
 /// The network module's random engine: the core's xoshiro256** (Blackman and Vigna 2018) seeded
-/// through SplitMix64. Every draw is specified here, bit for bit, so that training with the same seed
-/// gives identical weights on every standard library (std:: distributions are not specified
+/// through SplitMix64. Every draw is specified here, bit for bit, so that training with the same
+/// seed gives identical weights on every standard library (std:: distributions are not specified
 /// that way, so they are never used in nn/).
 
 #include <cstdint>
