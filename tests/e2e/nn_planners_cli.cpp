@@ -46,7 +46,7 @@ TEST_CASE("nn-mcts gives the same run with every prior form and on 1 or 2 thread
   }
 }
 
-TEST_CASE("--record writes a dataset of every searched decision, the same on 1 or 2 threads",
+TEST_CASE("recording writes a dataset of every searched decision, the same on 1 or 2 threads",
           "[e2e][nn]") {
   std::string reference;
   for (const std::string threads : {"1", "2"}) {
