@@ -8,4 +8,5 @@
 #include <lfmcts/nn/mlp.hpp>
 #include <lfmcts/nn/model_io.hpp>
 #include <lfmcts/nn/rng.hpp>
+#include <lfmcts/nn/simd.hpp>
 #include <lfmcts/nn/train.hpp>
