@@ -19,8 +19,13 @@
 /// Allocation: a workspace holds one buffer per layer, sized for the largest batch it has seen
 /// (or reserved with reserve()). Once warm, forward() allocates nothing: the GEMMs write into
 /// the buffers with noalias(), and batch 1 takes the matrix-vector path.
+///
+/// Instruction set: the float products run on the path simd::active() names (simd.hpp): the
+/// AVX2 or AVX-512 kernels of detail/simd_gemm.hpp, chosen at run time, or Eigen ("generic").
 
 #include <lfmcts/nn/detail/gemm.hpp>
+#include <lfmcts/nn/detail/simd_gemm.hpp>
+#include <lfmcts/nn/simd.hpp>
 
 #include <Eigen/Core>
 
@@ -29,6 +34,7 @@
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace lfmcts::nn {
@@ -84,6 +90,7 @@ class BasicWorkspace {
   friend class BasicMlp<Scalar>;
   std::vector<Matrix> buffers_;                    // [0] normalised input, [l] output of layer l
   std::vector<detail::GemmBuffers<Scalar>> gemm_;  // [l] packing blocks of layer l's product
+  detail::PackBuffer pack_;                        // packing blocks of the SIMD paths (float)
   Eigen::Index capacity_ = 0;
 };
 
@@ -141,12 +148,15 @@ class BasicMlp {
   const Vector& input_scale() const noexcept { return scale_; }
 
   /// Forward pass of the columns of `inputs` (n_0 x B). Returns a view of the probabilities
-  /// (n_L x B) in `workspace`, valid until its next use. No allocation when warm.
+  /// (n_L x B) in `workspace`, valid until its next use. No allocation when warm. Float
+  /// networks run their products on simd::active() (which throws std::invalid_argument on a
+  /// bad LFMCTS_NN_ISA); double ones on Eigen.
   ConstMatrixMap forward(const Eigen::Ref<const Matrix>& inputs, Workspace& workspace) const {
     if (inputs.rows() != input_size())
       throw std::invalid_argument("BasicMlp::forward: inputs have " +
                                   std::to_string(inputs.rows()) + " rows, the network expects " +
                                   std::to_string(input_size()));
+    const simd::Path path = std::is_same_v<Scalar, float> ? simd::active() : simd::Path::generic;
     const Eigen::Index batch = inputs.cols();
     workspace.reserve(*this, batch);
     auto& buffers = workspace.buffers_;
@@ -159,6 +169,17 @@ class BasicMlp {
       const Layer& layer = layers_[l];
       auto in = buffers[l].leftCols(batch);
       auto out = buffers[l + 1].leftCols(batch);
+      if constexpr (std::is_same_v<Scalar, float>) {
+        // One pass: bias, product and ReLU in the kernel's store.
+        const bool relu = layer.activation == Activation::relu;
+        if (detail::simd_gemm(path, layer.outputs(), batch, layer.inputs(),
+                              {layer.weights.data(), layer.weights.rows(), false},
+                              {in.data(), in.outerStride(), false}, out.data(), out.outerStride(),
+                              layer.bias.data(), relu, workspace.pack_.data())) {
+          if (!relu) softmax_columns(out);
+          continue;
+        }
+      }
       // The bias is written first and the product accumulated onto it, so the bias add costs
       // no extra pass; ReLU is then one pass over the output.
       out.colwise() = layer.bias;
@@ -260,6 +281,7 @@ void BasicWorkspace<Scalar>::reserve(const BasicMlp<Scalar>& net, Eigen::Index m
   gemm_.resize(layers.size());
   for (std::size_t l = 0; l < layers.size(); ++l)
     gemm_[l].reset(layers[l].outputs(), columns, layers[l].inputs());
+  if constexpr (std::is_same_v<Scalar, float>) pack_.reserve(detail::simd_pack_floats(columns));
   capacity_ = columns;
 }
 
