@@ -1,20 +1,30 @@
 // Inference of the paper's network (62 -> 512 -> 256 -> 128 -> 15) at the batch sizes of the
-// paper's table (1, 16, 241, 3616 = tree depth 1..4), single thread, plus a square float GEMM
-// for the machine's achieved peak in the same run.
+// paper's table (1, 16, 241, 3616 = tree depth 1..4), single thread, on every instruction-set
+// path this machine supports (nn/simd.hpp), so that the paths compare in one process; plus a
+// smaller network (62 -> 128 -> 64 -> 15) and a square float GEMM for the achieved peak.
+//   names: BM_NnForward/<path>/<batch>, BM_NnForwardSmall/<path>/<batch>,
+//          BM_SquareGemm/<path>/1024 (generic = Eigen's product)
 //   counters: items_per_second = samples/s; GFLOPS = 2 * sum(in*out) * samples / s / 1e9
+// The path the program uses without being told (the widest, or LFMCTS_NN_ISA) is labelled
+// "default".
 // GCC 12 with -march=native on AVX-512 machines reports -Wmaybe-uninitialized inside its own
 // avx512fintrin.h (the _mm512_undefined_* idiom) when Eigen's kernels inline here: a compiler
 // false positive, silenced for this file only.
 #if defined(__GNUC__) && !defined(__clang__) && __GNUC__ == 12
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #endif
+#include <lfmcts/nn/detail/simd_gemm.hpp>
 #include <lfmcts/nn/mlp.hpp>
 #include <lfmcts/nn/rng.hpp>
+#include <lfmcts/nn/simd.hpp>
 #include <lfmcts/nn/train.hpp>
 
 #include <benchmark/benchmark.h>
 
 #include <Eigen/Core>
+
+#include <string>
+#include <vector>
 
 namespace {
 
@@ -28,8 +38,16 @@ const nn::Mlp& paper_network() {
   return net;
 }
 
-void BM_NnForward(benchmark::State& state) {
-  const nn::Mlp& net = paper_network();
+const nn::Mlp& small_network() {
+  static const nn::Mlp net = [] {
+    nn::Rng rng(1);
+    return nn::make_initialised_mlp({62, 128, 64, 15}, rng);
+  }();
+  return net;
+}
+
+void forward(benchmark::State& state, const nn::Mlp& net, nn::simd::Path path) {
+  nn::simd::set_path(path);
   const auto batch = static_cast<Eigen::Index>(state.range(0));
   nn::Rng rng(2);
   Eigen::MatrixXf x(62, batch);
@@ -46,14 +64,17 @@ void BM_NnForward(benchmark::State& state) {
       benchmark::Counter(samples * net.flops_per_sample() / 1e9, benchmark::Counter::kIsRate);
   state.counters["batch"] = double(batch);
 }
-BENCHMARK(BM_NnForward)->Arg(1)->Arg(16)->Arg(241)->Arg(3616)->Unit(benchmark::kMicrosecond);
 
-void BM_SquareGemm(benchmark::State& state) {
+void square_gemm(benchmark::State& state, nn::simd::Path path) {
   const auto n = static_cast<Eigen::Index>(state.range(0));
   const Eigen::MatrixXf a = Eigen::MatrixXf::Random(n, n), b = Eigen::MatrixXf::Random(n, n);
   Eigen::MatrixXf c(n, n);
+  nn::detail::PackBuffer pack;
+  pack.reserve(nn::detail::simd_pack_floats(n));
   for (auto _ : state) {
-    c.noalias() = a * b;
+    if (!nn::detail::simd_gemm(path, n, n, n, {a.data(), n, false}, {b.data(), n, false}, c.data(),
+                               n, nullptr, false, pack.data()))
+      c.noalias() = a * b;
     benchmark::DoNotOptimize(c.data());
     benchmark::ClobberMemory();
   }
@@ -61,8 +82,44 @@ void BM_SquareGemm(benchmark::State& state) {
       benchmark::Counter(double(state.iterations()) * 2.0 * double(n) * double(n) * double(n) / 1e9,
                          benchmark::Counter::kIsRate);
 }
-BENCHMARK(BM_SquareGemm)->Arg(1024)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  const nn::simd::Path chosen = nn::simd::active();  // before any set_path: the default rule
+  for (const nn::simd::Path path : nn::simd::available()) {
+    const std::string name = nn::simd::to_string(path);
+    const std::string label = path == chosen ? "default" : "";
+    benchmark::RegisterBenchmark(("BM_NnForward/" + name).c_str(),
+                                 [path, label](benchmark::State& state) {
+                                   forward(state, paper_network(), path);
+                                   state.SetLabel(label);
+                                 })
+        ->Arg(1)
+        ->Arg(16)
+        ->Arg(241)
+        ->Arg(3616)
+        ->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark(("BM_NnForwardSmall/" + name).c_str(),
+                                 [path, label](benchmark::State& state) {
+                                   forward(state, small_network(), path);
+                                   state.SetLabel(label);
+                                 })
+        ->Arg(1)
+        ->Arg(16)
+        ->Arg(241)
+        ->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark(("BM_SquareGemm/" + name).c_str(),
+                                 [path, label](benchmark::State& state) {
+                                   square_gemm(state, path);
+                                   state.SetLabel(label);
+                                 })
+        ->Arg(1024)
+        ->Unit(benchmark::kMillisecond);
+  }
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
