@@ -13,6 +13,8 @@
 /// blocks and the ReLU are applied when the tile is stored. Row and column tails are handled in
 /// the kernels (masks, a kernel per column count), so no work is padded but the row vectors.
 ///
+/// Also here: the Adam update of training on the same paths (adam_step()).
+///
 /// The kernels are inline functions with GCC / Clang `target` attributes: they compile
 /// without any -m flag and run only when simd::supported() says so. Every sum is taken in a
 /// fixed order, so results are deterministic for a given path.
@@ -22,8 +24,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
-#include <memory>
-#include <new>
+#include <vector>
 
 #if LFMCTS_NN_X86_KERNELS
 #include <immintrin.h>
@@ -42,8 +43,9 @@ struct GemmOperand {
   bool transposed = false;
 };
 
-/// A 64-byte aligned float buffer that grows on request only. Copies get a buffer of the same
-/// size (the contents are scratch and are not copied).
+/// A 64-byte aligned float buffer that grows on request only (a std::vector, so that its
+/// allocations are the ordinary operator new ones). Copies get a buffer of the same size (the
+/// contents are scratch and are not copied).
 class PackBuffer {
  public:
   PackBuffer() = default;
@@ -59,17 +61,17 @@ class PackBuffer {
   /// Makes room for `floats` values; allocates only when that is more than it holds.
   void reserve(std::size_t floats) {
     if (floats <= size_) return;
-    data_.reset(static_cast<float*>(::operator new (floats * sizeof(float), std::align_val_t{64})));
+    storage_.assign(floats + 16, 0.0f);
+    const auto address = reinterpret_cast<std::uintptr_t>(storage_.data());
+    offset_ = ((64 - address % 64) % 64) / sizeof(float);
     size_ = floats;
   }
-  float* data() noexcept { return data_.get(); }
+  float* data() noexcept { return size_ == 0 ? nullptr : storage_.data() + offset_; }
   std::size_t size() const noexcept { return size_; }
 
  private:
-  struct Free {
-    void operator()(float* p) const noexcept { ::operator delete (p, std::align_val_t{64}); }
-  };
-  std::unique_ptr<float, Free> data_;
+  std::vector<float> storage_;
+  std::size_t offset_ = 0;
   std::size_t size_ = 0;
 };
 
@@ -274,6 +276,108 @@ LFMCTS_NN_TARGET_AVX512 inline void matvec(SimdIndex m, SimdIndex depth, const f
   }
 }
 
+/// sqrt(v), in the zero-masked form for the reason given at max0().
+LFMCTS_NN_TARGET_AVX512 inline __m512 sqrt(__m512 v) {
+  return _mm512_maskz_sqrt_ps(static_cast<__mmask16>(0xFFFF), v);
+}
+
+/// C (rows <= 16 V, N columns) = W B [+ bias], then ReLU, for few columns: V vectors of rows
+/// per column, so that N <= 6 columns still keep 8 to 24 independent sums (the 32-row tile
+/// would keep 2 N and wait on the FMA latency). W is read in place; element (p, j) of B is
+/// b[p * bp + j * bj] (so N = 1 with a strided B is here, a contiguous one is matvec()).
+template <int V, int N>
+LFMCTS_NN_TARGET_AVX512 inline void skinny_block(SimdIndex rows, SimdIndex depth, const float* w,
+                                                 SimdIndex ldw, const float* b, SimdIndex bp,
+                                                 SimdIndex bj, float* c, SimdIndex ldc,
+                                                 const float* bias, bool relu) {
+  __mmask16 mask[V];
+  __m512 acc[N][V];
+#pragma GCC unroll 8
+  for (int v = 0; v < V; ++v) {
+    mask[v] = lanes(rows - 16 * v);
+#pragma GCC unroll 8
+    for (int j = 0; j < N; ++j) acc[j][v] = _mm512_setzero_ps();
+  }
+  for (SimdIndex p = 0; p < depth; ++p) {
+    const float* col = w + p * ldw;
+    __m512 wv[V];
+#pragma GCC unroll 8
+    for (int v = 0; v < V; ++v) wv[v] = _mm512_maskz_loadu_ps(mask[v], col + 16 * v);
+#pragma GCC unroll 8
+    for (int j = 0; j < N; ++j) {
+      const __m512 bjp = _mm512_set1_ps(b[p * bp + j * bj]);
+#pragma GCC unroll 8
+      for (int v = 0; v < V; ++v) acc[j][v] = _mm512_fmadd_ps(wv[v], bjp, acc[j][v]);
+    }
+  }
+#pragma GCC unroll 8
+  for (int v = 0; v < V; ++v) {
+    if (mask[v] == 0) break;
+    const __m512 bv =
+        bias != nullptr ? _mm512_maskz_loadu_ps(mask[v], bias + 16 * v) : _mm512_setzero_ps();
+#pragma GCC unroll 8
+    for (int j = 0; j < N; ++j) {
+      __m512 r = _mm512_add_ps(acc[j][v], bv);
+      if (relu) r = max0(r);
+      _mm512_mask_storeu_ps(c + j * ldc + 16 * v, mask[v], r);
+    }
+  }
+}
+
+/// skinny_block() over all rows (n <= 6): 128-row blocks for 1 or 2 columns, 64 for 3 to 6.
+LFMCTS_NN_TARGET_AVX512 inline void skinny(SimdIndex m, SimdIndex n, SimdIndex depth,
+                                           const float* w, SimdIndex ldw, const float* b,
+                                           SimdIndex bp, SimdIndex bj, float* c, SimdIndex ldc,
+                                           const float* bias, bool relu) {
+  const SimdIndex block = n <= 2 ? 128 : 64;
+  for (SimdIndex i = 0; i < m; i += block) {
+    const SimdIndex rows = std::min(block, m - i);
+    const float* bi = bias != nullptr ? bias + i : nullptr;
+    switch (n) {
+      case 1:
+        skinny_block<8, 1>(rows, depth, w + i, ldw, b, bp, bj, c + i, ldc, bi, relu);
+        break;
+      case 2:
+        skinny_block<8, 2>(rows, depth, w + i, ldw, b, bp, bj, c + i, ldc, bi, relu);
+        break;
+      case 3:
+        skinny_block<4, 3>(rows, depth, w + i, ldw, b, bp, bj, c + i, ldc, bi, relu);
+        break;
+      case 4:
+        skinny_block<4, 4>(rows, depth, w + i, ldw, b, bp, bj, c + i, ldc, bi, relu);
+        break;
+      case 5:
+        skinny_block<4, 5>(rows, depth, w + i, ldw, b, bp, bj, c + i, ldc, bi, relu);
+        break;
+      default:
+        skinny_block<4, 6>(rows, depth, w + i, ldw, b, bp, bj, c + i, ldc, bi, relu);
+    }
+  }
+}
+
+/// One Adam step over n parameters (see adam_step()), 16 at a time.
+LFMCTS_NN_TARGET_AVX512 inline void adam(SimdIndex n, float* w, float* m, float* v, const float* g,
+                                         float b1, float b2, float c1, float c2, float lr,
+                                         float eps) {
+  const __m512 vb1 = _mm512_set1_ps(b1), vb1c = _mm512_set1_ps(1.0f - b1);
+  const __m512 vb2 = _mm512_set1_ps(b2), vb2c = _mm512_set1_ps(1.0f - b2);
+  const __m512 vc1 = _mm512_set1_ps(c1), vc2 = _mm512_set1_ps(c2);
+  const __m512 vlr = _mm512_set1_ps(lr), veps = _mm512_set1_ps(eps);
+  for (SimdIndex k = 0; k < n; k += 16) {
+    const __mmask16 mask = lanes(n - k);
+    const __m512 gk = _mm512_maskz_loadu_ps(mask, g + k);
+    const __m512 mk = _mm512_add_ps(_mm512_mul_ps(vb1, _mm512_maskz_loadu_ps(mask, m + k)),
+                                    _mm512_mul_ps(vb1c, gk));
+    const __m512 vk = _mm512_add_ps(_mm512_mul_ps(vb2, _mm512_maskz_loadu_ps(mask, v + k)),
+                                    _mm512_mul_ps(vb2c, _mm512_mul_ps(gk, gk)));
+    const __m512 step = _mm512_div_ps(_mm512_mul_ps(vlr, _mm512_mul_ps(mk, vc1)),
+                                      _mm512_add_ps(sqrt(_mm512_mul_ps(vk, vc2)), veps));
+    _mm512_mask_storeu_ps(m + k, mask, mk);
+    _mm512_mask_storeu_ps(v + k, mask, vk);
+    _mm512_mask_storeu_ps(w + k, mask, _mm512_sub_ps(_mm512_maskz_loadu_ps(mask, w + k), step));
+  }
+}
+
 struct Isa {
   static constexpr SimdIndex mr = avx512::mr, nr = avx512::nr, kc = avx512::kc, nc = avx512::nc;
   static void kernel(SimdIndex cols, SimdIndex depth, const float* a, SimdIndex astep,
@@ -285,6 +389,14 @@ struct Isa {
                      float* y, const float* bias, bool relu) {
     avx512::matvec(m, depth, w, ldw, x, y, bias, relu);
   }
+  static constexpr SimdIndex skinny_cols = 6;
+  static void skinny(SimdIndex m, SimdIndex n, SimdIndex depth, const float* w, SimdIndex ldw,
+                     const float* b, SimdIndex bp, SimdIndex bj, float* c, SimdIndex ldc,
+                     const float* bias, bool relu) {
+    avx512::skinny(m, n, depth, w, ldw, b, bp, bj, c, ldc, bias, relu);
+  }
+  static void pack(const float* src, SimdIndex ld, bool contiguous, SimdIndex count,
+                   SimdIndex depth, SimdIndex w, float* dst);
 };
 
 }  // namespace avx512
@@ -315,6 +427,71 @@ LFMCTS_NN_TARGET_AVX2 inline void store_rows(float* p, SimdIndex rows, __m256 v)
   } else {
     _mm256_maskstore_ps(p, lanes(rows), v);
   }
+}
+
+/// dst[p * w + i] = src[p + i * ld] for i, p < 8: an 8 x 8 transpose in registers.
+LFMCTS_NN_TARGET_AVX2 inline void transpose8(const float* src, SimdIndex ld, float* dst,
+                                             SimdIndex w) {
+  const __m256 r0 = _mm256_loadu_ps(src), r1 = _mm256_loadu_ps(src + ld);
+  const __m256 r2 = _mm256_loadu_ps(src + 2 * ld), r3 = _mm256_loadu_ps(src + 3 * ld);
+  const __m256 r4 = _mm256_loadu_ps(src + 4 * ld), r5 = _mm256_loadu_ps(src + 5 * ld);
+  const __m256 r6 = _mm256_loadu_ps(src + 6 * ld), r7 = _mm256_loadu_ps(src + 7 * ld);
+  const __m256 t0 = _mm256_unpacklo_ps(r0, r1), t1 = _mm256_unpackhi_ps(r0, r1);
+  const __m256 t2 = _mm256_unpacklo_ps(r2, r3), t3 = _mm256_unpackhi_ps(r2, r3);
+  const __m256 t4 = _mm256_unpacklo_ps(r4, r5), t5 = _mm256_unpackhi_ps(r4, r5);
+  const __m256 t6 = _mm256_unpacklo_ps(r6, r7), t7 = _mm256_unpackhi_ps(r6, r7);
+  const __m256 u0 = _mm256_shuffle_ps(t0, t2, 0x44), u1 = _mm256_shuffle_ps(t0, t2, 0xEE);
+  const __m256 u2 = _mm256_shuffle_ps(t1, t3, 0x44), u3 = _mm256_shuffle_ps(t1, t3, 0xEE);
+  const __m256 u4 = _mm256_shuffle_ps(t4, t6, 0x44), u5 = _mm256_shuffle_ps(t4, t6, 0xEE);
+  const __m256 u6 = _mm256_shuffle_ps(t5, t7, 0x44), u7 = _mm256_shuffle_ps(t5, t7, 0xEE);
+  _mm256_storeu_ps(dst, _mm256_permute2f128_ps(u0, u4, 0x20));
+  _mm256_storeu_ps(dst + w, _mm256_permute2f128_ps(u1, u5, 0x20));
+  _mm256_storeu_ps(dst + 2 * w, _mm256_permute2f128_ps(u2, u6, 0x20));
+  _mm256_storeu_ps(dst + 3 * w, _mm256_permute2f128_ps(u3, u7, 0x20));
+  _mm256_storeu_ps(dst + 4 * w, _mm256_permute2f128_ps(u0, u4, 0x31));
+  _mm256_storeu_ps(dst + 5 * w, _mm256_permute2f128_ps(u1, u5, 0x31));
+  _mm256_storeu_ps(dst + 6 * w, _mm256_permute2f128_ps(u2, u6, 0x31));
+  _mm256_storeu_ps(dst + 7 * w, _mm256_permute2f128_ps(u3, u7, 0x31));
+}
+
+/// dst[p * w + i] = src[p + i * ld] for i, p < 4.
+LFMCTS_NN_TARGET_AVX2 inline void transpose4(const float* src, SimdIndex ld, float* dst,
+                                             SimdIndex w) {
+  const __m128 r0 = _mm_loadu_ps(src), r1 = _mm_loadu_ps(src + ld);
+  const __m128 r2 = _mm_loadu_ps(src + 2 * ld), r3 = _mm_loadu_ps(src + 3 * ld);
+  const __m128 t0 = _mm_unpacklo_ps(r0, r1), t1 = _mm_unpackhi_ps(r0, r1);
+  const __m128 t2 = _mm_unpacklo_ps(r2, r3), t3 = _mm_unpackhi_ps(r2, r3);
+  _mm_storeu_ps(dst, _mm_movelh_ps(t0, t2));
+  _mm_storeu_ps(dst + w, _mm_movehl_ps(t2, t0));
+  _mm_storeu_ps(dst + 2 * w, _mm_movelh_ps(t1, t3));
+  _mm_storeu_ps(dst + 3 * w, _mm_movehl_ps(t3, t1));
+}
+
+/// pack_panel() with the strided (transposing) case in 8 x 8 and 4 x 4 register blocks; used
+/// by the AVX-512 path too.
+LFMCTS_NN_TARGET_AVX2 inline void pack(const float* src, SimdIndex ld, bool contiguous,
+                                       SimdIndex count, SimdIndex depth, SimdIndex w, float* dst) {
+  if (contiguous) {
+    pack_panel(src, ld, true, count, depth, w, dst);
+    return;
+  }
+  SimdIndex r = 0;
+  for (; r + 8 <= count; r += 8) {
+    SimdIndex p = 0;
+    for (; p + 8 <= depth; p += 8) transpose8(src + p + r * ld, ld, dst + p * w + r, w);
+    for (; p < depth; ++p)
+      for (SimdIndex i = 0; i < 8; ++i) dst[p * w + r + i] = src[p + (r + i) * ld];
+  }
+  for (; r + 4 <= count; r += 4) {
+    SimdIndex p = 0;
+    for (; p + 4 <= depth; p += 4) transpose4(src + p + r * ld, ld, dst + p * w + r, w);
+    for (; p < depth; ++p)
+      for (SimdIndex i = 0; i < 4; ++i) dst[p * w + r + i] = src[p + (r + i) * ld];
+  }
+  for (; r < count; ++r)
+    for (SimdIndex p = 0; p < depth; ++p) dst[p * w + r] = src[p + r * ld];
+  for (; r < w; ++r)
+    for (SimdIndex p = 0; p < depth; ++p) dst[p * w + r] = 0.0f;
 }
 
 template <int N>
@@ -452,6 +629,91 @@ LFMCTS_NN_TARGET_AVX2 inline void matvec(SimdIndex m, SimdIndex depth, const flo
   }
 }
 
+/// As avx512::skinny_block(), 8 lanes per vector.
+template <int V, int N>
+LFMCTS_NN_TARGET_AVX2 inline void skinny_block(SimdIndex rows, SimdIndex depth, const float* w,
+                                               SimdIndex ldw, const float* b, SimdIndex bp,
+                                               SimdIndex bj, float* c, SimdIndex ldc,
+                                               const float* bias, bool relu) {
+  __m256 acc[N][V];
+#pragma GCC unroll 8
+  for (int v = 0; v < V; ++v)
+#pragma GCC unroll 8
+    for (int j = 0; j < N; ++j) acc[j][v] = _mm256_setzero_ps();
+  const bool full = rows == 8 * V;
+  for (SimdIndex p = 0; p < depth; ++p) {
+    const float* col = w + p * ldw;
+    __m256 wv[V];
+    if (full) {
+#pragma GCC unroll 8
+      for (int v = 0; v < V; ++v) wv[v] = _mm256_loadu_ps(col + 8 * v);
+    } else {
+#pragma GCC unroll 8
+      for (int v = 0; v < V; ++v) wv[v] = load_rows(col + 8 * v, rows - 8 * v);
+    }
+#pragma GCC unroll 8
+    for (int j = 0; j < N; ++j) {
+      const __m256 bjp = _mm256_broadcast_ss(b + p * bp + j * bj);
+#pragma GCC unroll 8
+      for (int v = 0; v < V; ++v) acc[j][v] = _mm256_fmadd_ps(wv[v], bjp, acc[j][v]);
+    }
+  }
+  const __m256 zero = _mm256_setzero_ps();
+#pragma GCC unroll 8
+  for (int v = 0; v < V; ++v) {
+    const SimdIndex left = rows - 8 * v;
+    if (left <= 0) break;
+    const __m256 bv = bias != nullptr ? load_rows(bias + 8 * v, left) : zero;
+#pragma GCC unroll 8
+    for (int j = 0; j < N; ++j) {
+      __m256 r = _mm256_add_ps(acc[j][v], bv);
+      if (relu) r = _mm256_max_ps(r, zero);
+      store_rows(c + j * ldc + 8 * v, left, r);
+    }
+  }
+}
+
+/// skinny_block() over all rows (n <= 3): 32-row blocks for 1 or 2 columns, 24 for 3.
+LFMCTS_NN_TARGET_AVX2 inline void skinny(SimdIndex m, SimdIndex n, SimdIndex depth, const float* w,
+                                         SimdIndex ldw, const float* b, SimdIndex bp, SimdIndex bj,
+                                         float* c, SimdIndex ldc, const float* bias, bool relu) {
+  const SimdIndex block = n <= 2 ? 32 : 24;
+  for (SimdIndex i = 0; i < m; i += block) {
+    const SimdIndex rows = std::min(block, m - i);
+    const float* bi = bias != nullptr ? bias + i : nullptr;
+    if (n == 1) {
+      skinny_block<4, 1>(rows, depth, w + i, ldw, b, bp, bj, c + i, ldc, bi, relu);
+    } else if (n == 2) {
+      skinny_block<4, 2>(rows, depth, w + i, ldw, b, bp, bj, c + i, ldc, bi, relu);
+    } else {
+      skinny_block<3, 3>(rows, depth, w + i, ldw, b, bp, bj, c + i, ldc, bi, relu);
+    }
+  }
+}
+
+/// One Adam step over n parameters (see adam_step()), 8 at a time.
+LFMCTS_NN_TARGET_AVX2 inline void adam(SimdIndex n, float* w, float* m, float* v, const float* g,
+                                       float b1, float b2, float c1, float c2, float lr,
+                                       float eps) {
+  const __m256 vb1 = _mm256_set1_ps(b1), vb1c = _mm256_set1_ps(1.0f - b1);
+  const __m256 vb2 = _mm256_set1_ps(b2), vb2c = _mm256_set1_ps(1.0f - b2);
+  const __m256 vc1 = _mm256_set1_ps(c1), vc2 = _mm256_set1_ps(c2);
+  const __m256 vlr = _mm256_set1_ps(lr), veps = _mm256_set1_ps(eps);
+  for (SimdIndex k = 0; k < n; k += 8) {
+    const SimdIndex rows = n - k;
+    const __m256 gk = load_rows(g + k, rows);
+    const __m256 mk =
+        _mm256_add_ps(_mm256_mul_ps(vb1, load_rows(m + k, rows)), _mm256_mul_ps(vb1c, gk));
+    const __m256 vk = _mm256_add_ps(_mm256_mul_ps(vb2, load_rows(v + k, rows)),
+                                    _mm256_mul_ps(vb2c, _mm256_mul_ps(gk, gk)));
+    const __m256 step = _mm256_div_ps(_mm256_mul_ps(vlr, _mm256_mul_ps(mk, vc1)),
+                                      _mm256_add_ps(_mm256_sqrt_ps(_mm256_mul_ps(vk, vc2)), veps));
+    store_rows(m + k, rows, mk);
+    store_rows(v + k, rows, vk);
+    store_rows(w + k, rows, _mm256_sub_ps(load_rows(w + k, rows), step));
+  }
+}
+
 struct Isa {
   static constexpr SimdIndex mr = avx2::mr, nr = avx2::nr, kc = avx2::kc, nc = avx2::nc;
   static void kernel(SimdIndex cols, SimdIndex depth, const float* a, SimdIndex astep,
@@ -463,9 +725,25 @@ struct Isa {
                      float* y, const float* bias, bool relu) {
     avx2::matvec(m, depth, w, ldw, x, y, bias, relu);
   }
+  static constexpr SimdIndex skinny_cols = 3;
+  static void skinny(SimdIndex m, SimdIndex n, SimdIndex depth, const float* w, SimdIndex ldw,
+                     const float* b, SimdIndex bp, SimdIndex bj, float* c, SimdIndex ldc,
+                     const float* bias, bool relu) {
+    avx2::skinny(m, n, depth, w, ldw, b, bp, bj, c, ldc, bias, relu);
+  }
+  static void pack(const float* src, SimdIndex ld, bool contiguous, SimdIndex count,
+                   SimdIndex depth, SimdIndex w, float* dst) {
+    avx2::pack(src, ld, contiguous, count, depth, w, dst);
+  }
 };
 
 }  // namespace avx2
+
+// The AVX-512 path packs with the AVX2 routine (AVX-512F implies AVX2).
+inline void avx512::Isa::pack(const float* src, SimdIndex ld, bool contiguous, SimdIndex count,
+                              SimdIndex depth, SimdIndex w, float* dst) {
+  avx2::pack(src, ld, contiguous, count, depth, w, dst);
+}
 
 /// Floats of packing space one product with at most `max_cols` columns needs on path Isa.
 template <class Isa>
@@ -484,6 +762,11 @@ void gemm_blocked(SimdIndex m, SimdIndex n, SimdIndex k, const GemmOperand& a, c
     Isa::matvec(m, k, a.data, a.ld, b.data, c, bias, relu);
     return;
   }
+  if (n <= Isa::skinny_cols && !a.transposed) {
+    Isa::skinny(m, n, k, a.data, a.ld, b.data, b.transposed ? b.ld : 1, b.transposed ? 1 : b.ld, c,
+                ldc, bias, relu);
+    return;
+  }
   float* a_pack = pack;                      // Isa::mr x Isa::kc
   float* b_pack = pack + Isa::mr * Isa::kc;  // panels of Isa::nr x Isa::kc
   for (SimdIndex jc = 0; jc < n; jc += Isa::nc) {
@@ -494,10 +777,9 @@ void gemm_blocked(SimdIndex m, SimdIndex n, SimdIndex k, const GemmOperand& a, c
         const SimdIndex cols = std::min(Isa::nr, ncols - jr);
         const SimdIndex j = jc + jr;
         if (b.transposed) {
-          pack_panel(b.data + j + pc * b.ld, b.ld, true, cols, depth, Isa::nr, b_pack + jr * depth);
+          Isa::pack(b.data + j + pc * b.ld, b.ld, true, cols, depth, Isa::nr, b_pack + jr * depth);
         } else {
-          pack_panel(b.data + pc + j * b.ld, b.ld, false, cols, depth, Isa::nr,
-                     b_pack + jr * depth);
+          Isa::pack(b.data + pc + j * b.ld, b.ld, false, cols, depth, Isa::nr, b_pack + jr * depth);
         }
       }
       const bool accumulate = pc > 0;
@@ -506,14 +788,15 @@ void gemm_blocked(SimdIndex m, SimdIndex n, SimdIndex k, const GemmOperand& a, c
         const SimdIndex rows = std::min(Isa::mr, m - ir);
         const float* panel = a_pack;
         SimdIndex step = Isa::mr;
-        if (!a.transposed && rows == Isa::mr && ncols <= Isa::nr) {
-          // Used by one tile only: read in place (no packing pass).
+        if (!a.transposed && rows == Isa::mr && ncols <= 8 * Isa::nr) {
+          // Used by at most 8 tiles: read in place, no packing pass (measured on Zen 5 at
+          // batches 16 to 241: as fast as packed or faster, up to 30% at batch 16).
           panel = a.data + ir + pc * a.ld;
           step = a.ld;
         } else if (a.transposed) {
-          pack_panel(a.data + pc + ir * a.ld, a.ld, false, rows, depth, Isa::mr, a_pack);
+          Isa::pack(a.data + pc + ir * a.ld, a.ld, false, rows, depth, Isa::mr, a_pack);
         } else {
-          pack_panel(a.data + ir + pc * a.ld, a.ld, true, rows, depth, Isa::mr, a_pack);
+          Isa::pack(a.data + ir + pc * a.ld, a.ld, true, rows, depth, Isa::mr, a_pack);
         }
         const float* bias_rows = bias != nullptr ? bias + ir : nullptr;
         for (SimdIndex jr = 0; jr < ncols; jr += Isa::nr) {
@@ -568,6 +851,30 @@ inline bool simd_gemm(simd::Path path, SimdIndex m, SimdIndex n, SimdIndex k, co
 #else
   (void)path, (void)m, (void)n, (void)k, (void)a, (void)b, (void)c, (void)ldc, (void)bias,
       (void)relu, (void)pack;
+#endif
+  return false;
+}
+
+/// One Adam step on a SIMD path (not generic), element by element:
+///   m = b1 m + (1 - b1) g;  v = b2 v + (1 - b2) g^2;  w -= lr (m c1) / (sqrt(v c2) + eps)
+/// with the operations of train()'s Eigen form, in the same order, in one pass. Returns false,
+/// doing nothing, when `path` has no kernels in this build.
+inline bool adam_step(simd::Path path, SimdIndex n, float* w, float* m, float* v, const float* g,
+                      float b1, float b2, float c1, float c2, float lr, float eps) {
+#if LFMCTS_NN_X86_KERNELS
+  switch (path) {
+    case simd::Path::avx512:
+      avx512::adam(n, w, m, v, g, b1, b2, c1, c2, lr, eps);
+      return true;
+    case simd::Path::avx2:
+      avx2::adam(n, w, m, v, g, b1, b2, c1, c2, lr, eps);
+      return true;
+    case simd::Path::generic:
+      break;
+  }
+#else
+  (void)path, (void)n, (void)w, (void)m, (void)v, (void)g, (void)b1, (void)b2, (void)c1, (void)c2,
+      (void)lr, (void)eps;
 #endif
   return false;
 }
