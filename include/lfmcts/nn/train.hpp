@@ -17,26 +17,32 @@
 /// Input normalisation fitted on the training split: mean and population std per feature,
 /// scale = 1/std (1 where std == 0).
 ///
-/// Determinism: every random draw comes from nn::Rng with seeds derived from config.seed, the
-/// products are single-threaded Eigen, so the same seed, data and build give bit-identical
-/// weights. Thread safety: train() uses only its arguments; concurrent calls are independent.
+/// Determinism: every random draw comes from nn::Rng with seeds derived from config.seed and
+/// the products are single-threaded with a fixed summation order, so the same seed, data, build
+/// and instruction-set path (simd.hpp: the float products run on simd::active()) give
+/// bit-identical weights; different paths may differ in the last bits. Thread safety: train()
+/// uses only its arguments; concurrent calls are independent.
 
 #include <lfmcts/nn/dataset.hpp>
 #include <lfmcts/nn/mlp.hpp>
 #include <lfmcts/nn/rng.hpp>
+#include <lfmcts/nn/simd.hpp>
 
 #include <Eigen/Core>
 
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <functional>
 #include <limits>
 #include <numeric>
+#include <optional>
 #include <span>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace lfmcts::nn {
@@ -138,45 +144,120 @@ struct BackpropScratch {
   std::vector<Matrix> masks;        ///< dropout factor per hidden layer (empty when p = 0)
   Matrix logits;                    ///< Z_L
   Matrix delta, delta_prev;         ///< dL/dZ of the current and previous layer
+  detail::PackBuffer pack;          ///< packing blocks of the SIMD products (float)
 };
+
+namespace detail {
+
+/// d[k] = a[k] > 0 ? g[k] * m[k] : 0 (m null: g[k]), for a >= 0 as ReLU outputs are. The test
+/// is on the bits (a positive, non-zero float has a positive signed integer image), and the
+/// choice a bit mask, so that compilers vectorise the loop: GCC 12 keeps a branch for any
+/// floating-point form of it (Eigen 3.4's select included).
+template <class Scalar>
+void relu_backward(Eigen::Index size, const Scalar* a, const Scalar* g, const Scalar* m,
+                   Scalar* d) {
+  using Bits = std::conditional_t<sizeof(Scalar) == 4, std::int32_t, std::int64_t>;
+  static_assert(sizeof(Bits) == sizeof(Scalar));
+  auto pick = [](Scalar a_k, Scalar v) {
+    const Bits on = -static_cast<Bits>(std::bit_cast<Bits>(a_k) > 0);
+    return std::bit_cast<Scalar>(static_cast<Bits>(std::bit_cast<Bits>(v) & on));
+  };
+  if (m != nullptr) {
+    for (Eigen::Index k = 0; k < size; ++k) d[k] = pick(a[k], g[k] * m[k]);
+  } else {
+    for (Eigen::Index k = 0; k < size; ++k) d[k] = pick(a[k], g[k]);
+  }
+}
+
+/// c = op(a) op(b) [+ bias per row] [then ReLU], with c resized to rows x cols: the SIMD path
+/// for float when `path` has kernels, else Eigen (identical up to rounding).
+template <class Scalar, class A, class B>
+void train_product(simd::Path path, const A& a, bool a_transposed, const B& b, bool b_transposed,
+                   Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>& c,
+                   const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>* bias, bool relu,
+                   PackBuffer& pack) {
+  const Eigen::Index rows = a_transposed ? a.cols() : a.rows();
+  const Eigen::Index depth = a_transposed ? a.rows() : a.cols();
+  const Eigen::Index cols = b_transposed ? b.rows() : b.cols();
+  c.resize(rows, cols);
+  if constexpr (std::is_same_v<Scalar, float>) {
+    if (path != simd::Path::generic) {
+      pack.reserve(simd_pack_floats(cols));
+      if (simd_gemm(path, rows, cols, depth, {a.data(), a.outerStride(), a_transposed},
+                    {b.data(), b.outerStride(), b_transposed}, c.data(), c.outerStride(),
+                    bias != nullptr ? bias->data() : nullptr, relu, pack.data()))
+        return;
+    }
+  }
+  if (bias != nullptr) {
+    c.colwise() = *bias;
+  } else {
+    c.setZero();
+  }
+  if (a_transposed && b_transposed) {
+    c.noalias() += a.transpose() * b.transpose();
+  } else if (a_transposed) {
+    c.noalias() += a.transpose() * b;
+  } else if (b_transposed) {
+    c.noalias() += a * b.transpose();
+  } else {
+    c.noalias() += a * b;
+  }
+  if (relu) c = c.cwiseMax(Scalar(0));
+}
+
+}  // namespace detail
 
 /// Forward and backward pass of a batch. `inputs` (n_0 x B) are already normalised, `targets`
 /// (n_L x B) columns sum to 1. With `rng` non-null, dropout rates `dropout[l]` apply after
 /// hidden layer l; with it null there is no dropout. Returns the mean cross-entropy (nats).
 /// The probabilities are left in scratch.activations.back().
+/// The float products run on `path` (simd::active() when not given).
 template <class Scalar>
 Scalar loss_and_gradients(
     const std::vector<BasicDenseLayer<Scalar>>& layers,
     const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>>& inputs,
     const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>>& targets,
     std::span<const double> dropout, Rng* rng, BasicGradients<Scalar>& grads,
-    BackpropScratch<Scalar>& s) {
+    BackpropScratch<Scalar>& s, std::optional<simd::Path> simd_path = std::nullopt) {
   const std::size_t n_layers = layers.size();
   const Eigen::Index batch = inputs.cols();
+  const simd::Path path = !std::is_same_v<Scalar, float> ? simd::Path::generic
+                          : simd_path                    ? *simd_path
+                                                         : simd::active();
   s.activations.resize(n_layers + 1);
   s.masks.resize(n_layers);
   s.activations[0] = inputs;
   for (std::size_t l = 0; l < n_layers; ++l) {
     const auto& layer = layers[l];
     auto& out = s.activations[l + 1];
-    out.resize(layer.outputs(), batch);
-    out.colwise() = layer.bias;
-    out.noalias() += layer.weights * s.activations[l];
-    if (l + 1 == n_layers) {
+    const bool hidden = l + 1 < n_layers;
+    detail::train_product(path, layer.weights, false, s.activations[l], false, out, &layer.bias,
+                          hidden, s.pack);
+    if (!hidden) {
       s.logits = out;
       BasicMlp<Scalar>::softmax_columns(out);
       break;
     }
-    out = out.cwiseMax(Scalar(0));
     const double p = (rng && l < dropout.size()) ? dropout[l] : 0.0;
     if (p > 0.0) {
       auto& mask = s.masks[l];
       mask.resize(out.rows(), batch);
       const Scalar keep = Scalar(1.0 / (1.0 - p));
-      // Column by column, then row: the draw order is part of the reproducibility contract.
-      for (Eigen::Index j = 0; j < batch; ++j)
-        for (Eigen::Index i = 0; i < out.rows(); ++i)
-          mask(i, j) = rng->uniform() < p ? Scalar(0) : keep;
+      // Drop when uniform() < p. uniform() is (r >> 11) * 2^-53 and p * 2^53 is exact, so the
+      // integer test (r >> 11) < ceil(p * 2^53) is the same comparison, without the conversion.
+      // Column by column, then row (storage order): the draw order is part of the
+      // reproducibility contract.
+      // The choice is a bit mask rather than a branch, which would mispredict at rate ~p.
+      using Bits = std::conditional_t<sizeof(Scalar) == 4, std::uint32_t, std::uint64_t>;
+      const auto threshold = static_cast<std::uint64_t>(std::ceil(p * 0x1.0p53));
+      const Bits keep_bits = std::bit_cast<Bits>(keep);
+      Scalar* m = mask.data();
+      const Eigen::Index size = mask.size();
+      for (Eigen::Index k = 0; k < size; ++k) {
+        const Bits kept = static_cast<Bits>(0) - static_cast<Bits>(((*rng)() >> 11) >= threshold);
+        m[k] = std::bit_cast<Scalar>(static_cast<Bits>(keep_bits & kept));
+      }
       out.array() *= mask.array();
     } else {
       s.masks[l].resize(0, 0);
@@ -197,20 +278,19 @@ Scalar loss_and_gradients(
   grads.biases.resize(n_layers);
   s.delta = (s.activations[n_layers] - targets) / Scalar(batch);
   for (std::size_t l = n_layers; l-- > 0;) {
-    grads.weights[l].noalias() = s.delta * s.activations[l].transpose();
+    detail::train_product<Scalar>(path, s.delta, false, s.activations[l], true, grads.weights[l],
+                                  nullptr, false, s.pack);
     grads.biases[l] = s.delta.rowwise().sum();
     if (l == 0) break;
-    s.delta_prev.noalias() = layers[l].weights.transpose() * s.delta;
+    detail::train_product<Scalar>(path, layers[l].weights, true, s.delta, false, s.delta_prev,
+                                  nullptr, false, s.pack);
     // A_{l} > 0 exactly where the unit was kept and its ReLU active; the mask factor then
     // scales the gradient as it scaled the activation.
     const auto& a = s.activations[l];
-    if (s.masks[l - 1].size() > 0) {
-      s.delta = (a.array() > Scalar(0))
-                    .select(s.delta_prev.array() * s.masks[l - 1].array(), Scalar(0))
-                    .matrix();
-    } else {
-      s.delta = (a.array() > Scalar(0)).select(s.delta_prev.array(), Scalar(0)).matrix();
-    }
+    s.delta.resize(a.rows(), a.cols());
+    detail::relu_backward(a.size(), a.data(), s.delta_prev.data(),
+                          s.masks[l - 1].size() > 0 ? s.masks[l - 1].data() : nullptr,
+                          s.delta.data());
   }
   return loss;
 }
@@ -233,7 +313,8 @@ inline void fisher_yates(std::vector<Eigen::Index>& v, Rng& rng) {
 /// Mean loss and accuracy of `layers` on the given columns, no dropout, in chunks.
 inline void evaluate(const std::vector<Mlp::Layer>& layers, const Eigen::MatrixXf& inputs,
                      const Eigen::MatrixXf& targets, const std::vector<int>& labels,
-                     const std::vector<Eigen::Index>& columns, double& loss, double& accuracy) {
+                     const std::vector<Eigen::Index>& columns, simd::Path path, double& loss,
+                     double& accuracy) {
   if (columns.empty()) {
     loss = accuracy = std::numeric_limits<double>::quiet_NaN();
     return;
@@ -254,8 +335,8 @@ inline void evaluate(const std::vector<Mlp::Layer>& layers, const Eigen::MatrixX
       t.col(j) = targets.col(columns[begin + static_cast<std::size_t>(j)]);
     }
     // The backward pass is wasted work here, but evaluation is a small share of an epoch.
-    loss_sum +=
-        double(loss_and_gradients<float>(layers, x, t, {}, nullptr, grads, scratch)) * double(b);
+    loss_sum += double(loss_and_gradients<float>(layers, x, t, {}, nullptr, grads, scratch, path)) *
+                double(b);
     const auto& p = scratch.activations.back();
     for (Eigen::Index j = 0; j < b; ++j) {
       Eigen::Index arg = 0;
@@ -305,6 +386,8 @@ inline TrainResult train(const Dataset& data, const TrainConfig& config,
   if (!data.features.allFinite())
     throw std::invalid_argument("train: dataset has non-finite features");
 
+  // One path for the whole run (a set_path() from another thread does not switch it midway).
+  const simd::Path path = simd::active();
   TrainResult result;
   // Split: one shuffle of all indices; the first n_val go to validation.
   std::vector<Eigen::Index> order(static_cast<std::size_t>(n));
@@ -392,7 +475,7 @@ inline TrainResult train(const Dataset& data, const TrainConfig& config,
         t.col(j) = targets.col(col);
       }
       const float loss =
-          loss_and_gradients<float>(layers, x, t, config.dropout, &train_rng, grads, scratch);
+          loss_and_gradients<float>(layers, x, t, config.dropout, &train_rng, grads, scratch, path);
       loss_sum += double(loss) * double(b);
       const auto& p = scratch.activations.back();
       for (Eigen::Index j = 0; j < b; ++j) {
@@ -408,6 +491,9 @@ inline TrainResult train(const Dataset& data, const TrainConfig& config,
       const float c2 = 1.0f / (1.0f - std::pow(b2, float(step)));
       const auto lr_f = static_cast<float>(lr);
       auto adam = [&](auto& w, auto& mw, auto& vw, const auto& g) {
+        if (detail::adam_step(path, w.size(), w.data(), mw.data(), vw.data(), g.data(), b1, b2, c1,
+                              c2, lr_f, eps))
+          return;
         mw = b1 * mw + (1.0f - b1) * g;
         vw = b2 * vw + (1.0f - b2) * g.cwiseProduct(g);
         w.array() -= lr_f * (mw.array() * c1) / ((vw.array() * c2).sqrt() + eps);
@@ -422,7 +508,7 @@ inline TrainResult train(const Dataset& data, const TrainConfig& config,
     stats.learning_rate = lr;
     stats.train_loss = loss_sum / double(shuffled.size());
     stats.train_accuracy = double(correct) / double(shuffled.size());
-    detail::evaluate(layers, inputs, targets, data.actions, result.validation_indices,
+    detail::evaluate(layers, inputs, targets, data.actions, result.validation_indices, path,
                      stats.validation_loss, stats.validation_accuracy);
     stats.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     result.history.push_back(stats);
