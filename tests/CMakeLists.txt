@@ -29,6 +29,11 @@ add_executable(test_core_standalone core_standalone.cpp)
 target_link_libraries(test_core_standalone PRIVATE lfmcts::core lfmcts_dev_flags)
 add_test(NAME "core: headers need only the standard library" COMMAND test_core_standalone)
 
+# The network module without the x86 kernels (generic path only), as non-x86 builds get it.
+add_executable(test_nn_generic_only nn_generic_only.cpp)
+target_link_libraries(test_nn_generic_only PRIVATE lfmcts_catch_main lfmcts::lfmcts lfmcts_dev_flags)
+catch_discover_tests(test_nn_generic_only TEST_PREFIX "nn: ")
+
 # Compile-fail tests: each file must fail to compile with the message named on its first line.
 file(GLOB _fail_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/compile_fail/*.cpp)
 foreach(src ${_fail_sources})

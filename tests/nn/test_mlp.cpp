@@ -2,6 +2,7 @@
 // internal GEMM against Eigen's product, and no allocation per forward call once warm.
 #include <lfmcts/nn/mlp.hpp>
 #include <lfmcts/nn/rng.hpp>
+#include <lfmcts/nn/simd.hpp>
 
 #include <catch2/catch.hpp>
 
@@ -183,22 +184,39 @@ extern "C" void* malloc(std::size_t size) noexcept {
 TEST_CASE("mlp: no heap allocation per forward call once warm", "[nn][mlp]") {
 #ifdef LFMCTS_NN_COUNT_MALLOC
   const Mlp net = random_network({62, 512, 256, 128, 15}, 11);
-  Workspace ws;
-  for (Eigen::Index batch : {1, 16, 241, 3616}) {
-    const Eigen::MatrixXf x = random_inputs(62, batch, 5);
-    net.forward(x, ws);  // warm up: sizes the workspace
+  const simd::Path saved = simd::active();
+  for (const simd::Path path : simd::available()) {  // every instruction-set path
+    simd::set_path(path);
+    INFO("path " << simd::to_string(path));
+    Workspace ws;
+    for (Eigen::Index batch : {1, 2, 5, 16, 241, 3616}) {
+      const Eigen::MatrixXf x = random_inputs(62, batch, 5);
+      net.forward(x, ws);  // warm up: sizes the workspace
+      const long before = g_malloc_calls.load();
+      for (int r = 0; r < 3; ++r) net.forward(x, ws);
+      const long after = g_malloc_calls.load();
+      INFO("batch " << batch);
+      CHECK(after - before == 0);
+    }
+    // A smaller batch after a larger one reuses the buffers too.
+    const Eigen::MatrixXf x = random_inputs(62, 15, 6);
     const long before = g_malloc_calls.load();
-    for (int r = 0; r < 3; ++r) net.forward(x, ws);
-    const long after = g_malloc_calls.load();
-    INFO("batch " << batch);
-    CHECK(after - before == 0);
+    net.forward(x, ws);
+    CHECK(g_malloc_calls.load() - before == 0);
+    CHECK(ws.capacity() == 3616);
   }
-  // A smaller batch after a larger one reuses the buffers too.
-  const Eigen::MatrixXf x = random_inputs(62, 15, 6);
-  const long before = g_malloc_calls.load();
+  // A workspace warmed on one path stays allocation-free on the others.
+  Workspace ws;
+  const Eigen::MatrixXf x = random_inputs(62, 241, 7);
   net.forward(x, ws);
+  const std::vector<simd::Path> paths = simd::available();  // allocates: before counting
+  const long before = g_malloc_calls.load();
+  for (const simd::Path path : paths) {
+    simd::set_path(path);
+    net.forward(x, ws);
+  }
   CHECK(g_malloc_calls.load() - before == 0);
-  CHECK(ws.capacity() == 3616);
+  simd::set_path(saved);
 #else
   SUCCEED("allocation counting needs glibc and no AddressSanitizer");
 #endif
