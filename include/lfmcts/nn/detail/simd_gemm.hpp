@@ -133,8 +133,11 @@ LFMCTS_NN_TARGET_AVX512 inline void tile(SimdIndex depth, const float* a, SimdIn
 #pragma GCC unroll 16
   for (int j = 0; j < N; ++j) c0[j] = c1[j] = _mm512_setzero_ps();
   for (SimdIndex p = 0; p < depth; ++p) {
-    const __m512 a0 = _mm512_loadu_ps(a);
-    const __m512 a1 = _mm512_loadu_ps(a + 16);
+    __m512 a0 = _mm512_loadu_ps(a);
+    __m512 a1 = _mm512_loadu_ps(a + 16);
+    // Keeps a0 and a1 in registers: GCC otherwise folds the loads into each FMA, N loads of A
+    // per depth instead of one (A read in place comes from L2: 30% slower at batch 15).
+    __asm__("" : "+v"(a0), "+v"(a1));
 #pragma GCC unroll 16
     for (int j = 0; j < N; ++j) {
       const __m512 bj = _mm512_set1_ps(b[j]);
@@ -475,23 +478,25 @@ LFMCTS_NN_TARGET_AVX2 inline void pack(const float* src, SimdIndex ld, bool cont
     pack_panel(src, ld, true, count, depth, w, dst);
     return;
   }
+  // Padding first, in one contiguous pass over the panel; the values then overwrite it.
+  if (count < w) std::fill(dst, dst + depth * w, 0.0f);
+  const SimdIndex depth8 = depth - depth % 8, depth4 = depth - depth % 4;
   SimdIndex r = 0;
   for (; r + 8 <= count; r += 8) {
-    SimdIndex p = 0;
-    for (; p + 8 <= depth; p += 8) transpose8(src + p + r * ld, ld, dst + p * w + r, w);
-    for (; p < depth; ++p)
+    for (SimdIndex p = 0; p < depth8; p += 8) transpose8(src + p + r * ld, ld, dst + p * w + r, w);
+    for (SimdIndex p = depth8; p < depth; ++p)
       for (SimdIndex i = 0; i < 8; ++i) dst[p * w + r + i] = src[p + (r + i) * ld];
   }
   for (; r + 4 <= count; r += 4) {
-    SimdIndex p = 0;
-    for (; p + 4 <= depth; p += 4) transpose4(src + p + r * ld, ld, dst + p * w + r, w);
-    for (; p < depth; ++p)
+    for (SimdIndex p = 0; p < depth4; p += 4) transpose4(src + p + r * ld, ld, dst + p * w + r, w);
+    for (SimdIndex p = depth4; p < depth; ++p)
       for (SimdIndex i = 0; i < 4; ++i) dst[p * w + r + i] = src[p + (r + i) * ld];
   }
-  for (; r < count; ++r)
-    for (SimdIndex p = 0; p < depth; ++p) dst[p * w + r] = src[p + r * ld];
-  for (; r < w; ++r)
-    for (SimdIndex p = 0; p < depth; ++p) dst[p * w + r] = 0.0f;
+  // The last (up to 3) vectors depth by depth (writing them vector by vector stores every w
+  // floats over the whole panel: that, for the padding too, was 7 us of a 55 us batch-15
+  // forward pass).
+  for (SimdIndex p = 0; r < count && p < depth; ++p)
+    for (SimdIndex i = r; i < count; ++i) dst[p * w + i] = src[p + i * ld];
 }
 
 template <int N>
@@ -502,8 +507,9 @@ LFMCTS_NN_TARGET_AVX2 inline void tile(SimdIndex depth, const float* a, SimdInde
 #pragma GCC unroll 8
   for (int j = 0; j < N; ++j) c0[j] = c1[j] = _mm256_setzero_ps();
   for (SimdIndex p = 0; p < depth; ++p) {
-    const __m256 a0 = _mm256_loadu_ps(a);
-    const __m256 a1 = _mm256_loadu_ps(a + 8);
+    __m256 a0 = _mm256_loadu_ps(a);
+    __m256 a1 = _mm256_loadu_ps(a + 8);
+    __asm__("" : "+x"(a0), "+x"(a1));  // in registers, as in avx512::tile()
 #pragma GCC unroll 8
     for (int j = 0; j < N; ++j) {
       const __m256 bj = _mm256_broadcast_ss(b + j);
@@ -771,6 +777,9 @@ void gemm_blocked(SimdIndex m, SimdIndex n, SimdIndex k, const GemmOperand& a, c
   float* b_pack = pack + Isa::mr * Isa::kc;  // panels of Isa::nr x Isa::kc
   for (SimdIndex jc = 0; jc < n; jc += Isa::nc) {
     const SimdIndex ncols = std::min(Isa::nc, n - jc);
+    // A read in place when at most 8 tiles use each of its panels: no packing pass (measured
+    // on Zen 5 at batches 16 to 96: as fast as packed or faster, up to 30% at batch 16).
+    const bool in_place = !a.transposed && ncols <= 8 * Isa::nr;
     for (SimdIndex pc = 0; pc < k; pc += Isa::kc) {
       const SimdIndex depth = std::min(Isa::kc, k - pc);
       for (SimdIndex jr = 0; jr < ncols; jr += Isa::nr) {
@@ -788,9 +797,7 @@ void gemm_blocked(SimdIndex m, SimdIndex n, SimdIndex k, const GemmOperand& a, c
         const SimdIndex rows = std::min(Isa::mr, m - ir);
         const float* panel = a_pack;
         SimdIndex step = Isa::mr;
-        if (!a.transposed && rows == Isa::mr && ncols <= 8 * Isa::nr) {
-          // Used by at most 8 tiles: read in place, no packing pass (measured on Zen 5 at
-          // batches 16 to 241: as fast as packed or faster, up to 30% at batch 16).
+        if (in_place && rows == Isa::mr) {
           panel = a.data + ir + pc * a.ld;
           step = a.ld;
         } else if (a.transposed) {
