@@ -48,4 +48,12 @@ TEST_CASE("nn generic only: inference and training run", "[nn][simd]") {
   const Eigen::MatrixXf p = result.model.forward(features, ws);
   CHECK(p.cols() == 64);
   CHECK(p.colwise().sum().isOnes(1e-5f));
+  nn::BasicGradients<float> grads;
+  nn::BackpropScratch<float> scratch;
+  const Eigen::MatrixXf targets = Eigen::MatrixXf::Constant(2, 64, 0.5f);
+  CHECK_THROWS_WITH(nn::loss_and_gradients<float>(result.model.layers(), features, targets, {},
+                                                  nullptr, grads, scratch, nn::simd::Path::avx2),
+                    Contains("\"avx2\" is not supported"));
+  CHECK_NOTHROW(nn::loss_and_gradients<float>(result.model.layers(), features, targets, {}, nullptr,
+                                              grads, scratch, nn::simd::Path::generic));
 }

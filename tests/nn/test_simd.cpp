@@ -247,6 +247,8 @@ TEST_CASE("simd: every path gives the generic training gradients within 1e-5", "
       };
       nn::BasicGradients<float> expected;
       const float loss = run(Path::generic, expected);
+      for (Path p : {Path::avx2, Path::avx512})
+        if (!nn::simd::supported(p)) CHECK_THROWS_AS(run(p, expected), std::invalid_argument);
       for (Path path : simd_paths()) {
         nn::BasicGradients<float> got;
         const float path_loss = run(path, got);

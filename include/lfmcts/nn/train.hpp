@@ -212,7 +212,8 @@ void train_product(simd::Path path, const A& a, bool a_transposed, const B& b, b
 /// (n_L x B) columns sum to 1. With `rng` non-null, dropout rates `dropout[l]` apply after
 /// hidden layer l; with it null there is no dropout. Returns the mean cross-entropy (nats).
 /// The probabilities are left in scratch.activations.back().
-/// The float products run on `path` (simd::active() when not given).
+/// The float products run on `simd_path` (simd::active() when not given); a path the machine
+/// does not support throws std::invalid_argument.
 template <class Scalar>
 Scalar loss_and_gradients(
     const std::vector<BasicDenseLayer<Scalar>>& layers,
@@ -222,6 +223,9 @@ Scalar loss_and_gradients(
     BackpropScratch<Scalar>& s, std::optional<simd::Path> simd_path = std::nullopt) {
   const std::size_t n_layers = layers.size();
   const Eigen::Index batch = inputs.cols();
+  if (simd_path && !simd::supported(*simd_path))
+    throw std::invalid_argument(std::string("loss_and_gradients: instruction-set path \"") +
+                                simd::to_string(*simd_path) + "\" is not supported here");
   const simd::Path path = !std::is_same_v<Scalar, float> ? simd::Path::generic
                           : simd_path                    ? *simd_path
                                                          : simd::active();
@@ -245,10 +249,10 @@ Scalar loss_and_gradients(
       mask.resize(out.rows(), batch);
       const Scalar keep = Scalar(1.0 / (1.0 - p));
       // Drop when uniform() < p. uniform() is (r >> 11) * 2^-53 and p * 2^53 is exact, so the
-      // integer test (r >> 11) < ceil(p * 2^53) is the same comparison, without the conversion.
+      // integer test (r >> 11) < ceil(p * 2^53) is the same comparison, without the conversion;
+      // the choice is a bit mask rather than a branch, which would mispredict at rate ~p.
       // Column by column, then row (storage order): the draw order is part of the
       // reproducibility contract.
-      // The choice is a bit mask rather than a branch, which would mispredict at rate ~p.
       using Bits = std::conditional_t<sizeof(Scalar) == 4, std::uint32_t, std::uint64_t>;
       const auto threshold = static_cast<std::uint64_t>(std::ceil(p * 0x1.0p53));
       const Bits keep_bits = std::bit_cast<Bits>(keep);

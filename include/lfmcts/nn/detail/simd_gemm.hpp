@@ -8,10 +8,12 @@
 ///
 /// Scheme (Goto / BLIS): for each block of NC columns and KC depth, the columns of op(B) are
 /// packed into panels of NR (k-major), then for each MR rows of op(A) (packed into one MR x KC
-/// panel that stays in L1, or read in place when it is used once) a register-blocked kernel
-/// computes an MR x NR tile by KC rank-1 updates; the bias, the partial sums of earlier depth
-/// blocks and the ReLU are applied when the tile is stored. Row and column tails are handled in
-/// the kernels (masks, a kernel per column count), so no work is padded but the row vectors.
+/// panel that stays in L1, or read in place when at most 8 tiles use it) a register-blocked
+/// kernel computes an MR x NR tile by KC rank-1 updates; the bias, the partial sums of earlier
+/// depth blocks and the ReLU are applied when the tile is stored. Row and column tails are
+/// handled in the kernels (masks, a kernel per column count), so no work is padded but the row
+/// vectors. Products of one column (matvec(), skipping zero inputs) and of a few columns
+/// (skinny(), taller tiles) have kernels of their own.
 ///
 /// Also here: the Adam update of training on the same paths (adam_step()).
 ///
@@ -75,30 +77,16 @@ class PackBuffer {
   std::size_t size_ = 0;
 };
 
-/// Packs `count` (<= w) vectors of op(X) into a k-major panel: dst[p * w + r] = x_r[p] for
-/// p < kc, zero for count <= r < w. `contiguous`: x_r[p] = src[r + p * ld], else
-/// x_r[p] = src[p + r * ld].
-inline void pack_panel(const float* src, SimdIndex ld, bool contiguous, SimdIndex count,
-                       SimdIndex kc, SimdIndex w, float* dst) {
-  if (contiguous) {
-    for (SimdIndex p = 0; p < kc; ++p) {
-      const float* s = src + p * ld;
-      float* d = dst + p * w;
-      SimdIndex r = 0;
-      for (; r < count; ++r) d[r] = s[r];
-      for (; r < w; ++r) d[r] = 0.0f;
-    }
-    return;
-  }
-  // Strided: blocks of 8 depths keep the `count` source streams and the writes in cache.
-  for (SimdIndex p0 = 0; p0 < kc; p0 += 8) {
-    const SimdIndex p1 = std::min(kc, p0 + 8);
-    for (SimdIndex r = 0; r < count; ++r) {
-      const float* s = src + r * ld;
-      for (SimdIndex p = p0; p < p1; ++p) dst[p * w + r] = s[p];
-    }
-    for (SimdIndex r = count; r < w; ++r)
-      for (SimdIndex p = p0; p < p1; ++p) dst[p * w + r] = 0.0f;
+/// Copies `count` (<= w) vectors into a k-major panel: dst[p * w + r] = src[r + p * ld] for
+/// p < depth, zero for count <= r < w (the contiguous case of avx2::pack()).
+inline void copy_panel(const float* src, SimdIndex ld, SimdIndex count, SimdIndex depth,
+                       SimdIndex w, float* dst) {
+  for (SimdIndex p = 0; p < depth; ++p) {
+    const float* s = src + p * ld;
+    float* d = dst + p * w;
+    SimdIndex r = 0;
+    for (; r < count; ++r) d[r] = s[r];
+    for (; r < w; ++r) d[r] = 0.0f;
   }
 }
 
@@ -470,12 +458,14 @@ LFMCTS_NN_TARGET_AVX2 inline void transpose4(const float* src, SimdIndex ld, flo
   _mm_storeu_ps(dst + 3 * w, _mm_movehl_ps(t3, t1));
 }
 
-/// pack_panel() with the strided (transposing) case in 8 x 8 and 4 x 4 register blocks; used
-/// by the AVX-512 path too.
+/// Packs `count` (<= w) vectors of op(X) into a k-major panel: dst[p * w + r] = x_r[p] for
+/// p < depth, zero for count <= r < w. `contiguous`: x_r[p] = src[r + p * ld] (a copy), else
+/// x_r[p] = src[p + r * ld] (a transpose, in 8 x 8 and 4 x 4 register blocks). The AVX-512 path
+/// uses it too.
 LFMCTS_NN_TARGET_AVX2 inline void pack(const float* src, SimdIndex ld, bool contiguous,
                                        SimdIndex count, SimdIndex depth, SimdIndex w, float* dst) {
   if (contiguous) {
-    pack_panel(src, ld, true, count, depth, w, dst);
+    copy_panel(src, ld, count, depth, w, dst);
     return;
   }
   // Padding first, in one contiguous pass over the panel; the values then overwrite it.
