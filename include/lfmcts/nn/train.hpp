@@ -20,27 +20,33 @@
 /// Input normalisation fitted on the training split: mean and population std per feature,
 /// scale = 1/std (1 where std == 0).
 ///
-/// Determinism: every random draw comes from nn::Rng with seeds derived from config.seed, the
-/// products are single-threaded Eigen, so the same seed, data and build give bit-identical
-/// weights. Thread safety: train() uses only its arguments; concurrent calls are independent.
+/// Determinism: every random draw comes from nn::Rng with seeds derived from config.seed and
+/// the products are single-threaded with a fixed summation order, so the same seed, data, build
+/// and instruction-set path (simd.hpp: the float products run on simd::active()) give
+/// bit-identical weights; different paths may differ in the last bits. Thread safety: train()
+/// uses only its arguments; concurrent calls are independent.
 
 #include <lfmcts/nn/dataset.hpp>
 #include <lfmcts/nn/mlp.hpp>
 #include <lfmcts/nn/rng.hpp>
+#include <lfmcts/nn/simd.hpp>
 
 #include <Eigen/Core>
 
 #include <algorithm>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <cstdint>
 #include <functional>
 #include <limits>
 #include <numeric>
+#include <optional>
 #include <span>
 #include <sstream>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 namespace lfmcts::nn {
@@ -157,6 +163,7 @@ struct BackpropScratch {
   Matrix values;                    ///< V (1 x B) with a value head
   Matrix value_delta;               ///< dL/dV
   Scalar value_loss = 0;            ///< c_v (1/B) sum (V - z)^2, the value part of the loss
+  detail::PackBuffer pack;          ///< packing blocks of the SIMD products (float)
 };
 
 /// The value head and its targets for loss_and_gradients (all null: no value head).
@@ -167,45 +174,124 @@ struct ValueTerm {
   Scalar weight = Scalar(1);                                          ///< c_v
 };
 
+namespace detail {
+
+/// d[k] = a[k] > 0 ? g[k] * m[k] : 0 (m null: g[k]), for a >= 0 as ReLU outputs are. The test
+/// is on the bits (a positive, non-zero float has a positive signed integer image), and the
+/// choice a bit mask, so that compilers vectorise the loop: GCC 12 keeps a branch for any
+/// floating-point form of it (Eigen 3.4's select included).
+template <class Scalar>
+void relu_backward(Eigen::Index size, const Scalar* a, const Scalar* g, const Scalar* m,
+                   Scalar* d) {
+  using Bits = std::conditional_t<sizeof(Scalar) == 4, std::int32_t, std::int64_t>;
+  static_assert(sizeof(Bits) == sizeof(Scalar));
+  auto pick = [](Scalar a_k, Scalar v) {
+    const Bits on = -static_cast<Bits>(std::bit_cast<Bits>(a_k) > 0);
+    return std::bit_cast<Scalar>(static_cast<Bits>(std::bit_cast<Bits>(v) & on));
+  };
+  if (m != nullptr) {
+    for (Eigen::Index k = 0; k < size; ++k) d[k] = pick(a[k], g[k] * m[k]);
+  } else {
+    for (Eigen::Index k = 0; k < size; ++k) d[k] = pick(a[k], g[k]);
+  }
+}
+
+/// c = op(a) op(b) [+ bias per row] [then ReLU], with c resized to rows x cols: the SIMD path
+/// for float when `path` has kernels, else Eigen (identical up to rounding).
+template <class Scalar, class A, class B>
+void train_product(simd::Path path, const A& a, bool a_transposed, const B& b, bool b_transposed,
+                   Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>& c,
+                   const Eigen::Matrix<Scalar, Eigen::Dynamic, 1>* bias, bool relu,
+                   PackBuffer& pack) {
+  const Eigen::Index rows = a_transposed ? a.cols() : a.rows();
+  const Eigen::Index depth = a_transposed ? a.rows() : a.cols();
+  const Eigen::Index cols = b_transposed ? b.rows() : b.cols();
+  c.resize(rows, cols);
+  if constexpr (std::is_same_v<Scalar, float>) {
+    if (path != simd::Path::generic) {
+      pack.reserve(simd_pack_floats(cols));
+      if (simd_gemm(path, rows, cols, depth, {a.data(), a.outerStride(), a_transposed},
+                    {b.data(), b.outerStride(), b_transposed}, c.data(), c.outerStride(),
+                    bias != nullptr ? bias->data() : nullptr, relu, pack.data()))
+        return;
+    }
+  }
+  if (bias != nullptr) {
+    c.colwise() = *bias;
+  } else {
+    c.setZero();
+  }
+  if (a_transposed && b_transposed) {
+    c.noalias() += a.transpose() * b.transpose();
+  } else if (a_transposed) {
+    c.noalias() += a.transpose() * b;
+  } else if (b_transposed) {
+    c.noalias() += a * b.transpose();
+  } else {
+    c.noalias() += a * b;
+  }
+  if (relu) c = c.cwiseMax(Scalar(0));
+}
+
+}  // namespace detail
+
 /// Forward and backward pass of a batch. `inputs` (n_0 x B) are already normalised, `targets`
 /// (n_L x B) columns sum to 1. With `rng` non-null, dropout rates `dropout[l]` apply after
 /// hidden layer l; with it null there is no dropout. With `value.head` set, the value head's
 /// loss is added and its gradients go to grads.value_*. Returns the mean loss (nats, plus the
 /// value part, which is also left in scratch.value_loss). The probabilities are left in
 /// scratch.activations.back() and the values in scratch.values.
+/// The float products run on `simd_path` (simd::active() when not given); a path the machine
+/// does not support throws std::invalid_argument.
 template <class Scalar>
 Scalar loss_and_gradients(
     const std::vector<BasicDenseLayer<Scalar>>& layers,
     const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>>& inputs,
     const Eigen::Ref<const Eigen::Matrix<Scalar, Eigen::Dynamic, Eigen::Dynamic>>& targets,
     std::span<const double> dropout, Rng* rng, BasicGradients<Scalar>& grads,
-    BackpropScratch<Scalar>& s, const ValueTerm<Scalar>& value = {}) {
+    BackpropScratch<Scalar>& s, const ValueTerm<Scalar>& value = {},
+    std::optional<simd::Path> simd_path = std::nullopt) {
   const std::size_t n_layers = layers.size();
   const Eigen::Index batch = inputs.cols();
+  if (simd_path && !simd::supported(*simd_path))
+    throw std::invalid_argument(std::string("loss_and_gradients: instruction-set path \"") +
+                                simd::to_string(*simd_path) + "\" is not supported here");
+  const simd::Path path = !std::is_same_v<Scalar, float> ? simd::Path::generic
+                          : simd_path                    ? *simd_path
+                                                         : simd::active();
   s.activations.resize(n_layers + 1);
   s.masks.resize(n_layers);
   s.activations[0] = inputs;
   for (std::size_t l = 0; l < n_layers; ++l) {
     const auto& layer = layers[l];
     auto& out = s.activations[l + 1];
-    out.resize(layer.outputs(), batch);
-    out.colwise() = layer.bias;
-    out.noalias() += layer.weights * s.activations[l];
-    if (l + 1 == n_layers) {
+    const bool hidden = l + 1 < n_layers;
+    detail::train_product(path, layer.weights, false, s.activations[l], false, out, &layer.bias,
+                          hidden, s.pack);
+    if (!hidden) {
       s.logits = out;
       BasicMlp<Scalar>::softmax_columns(out);
       break;
     }
-    out = out.cwiseMax(Scalar(0));
     const double p = (rng && l < dropout.size()) ? dropout[l] : 0.0;
     if (p > 0.0) {
       auto& mask = s.masks[l];
       mask.resize(out.rows(), batch);
       const Scalar keep = Scalar(1.0 / (1.0 - p));
-      // Column by column, then row: the draw order is part of the reproducibility contract.
-      for (Eigen::Index j = 0; j < batch; ++j)
-        for (Eigen::Index i = 0; i < out.rows(); ++i)
-          mask(i, j) = rng->uniform() < p ? Scalar(0) : keep;
+      // Drop when uniform() < p. uniform() is (r >> 11) * 2^-53 and p * 2^53 is exact, so the
+      // integer test (r >> 11) < ceil(p * 2^53) is the same comparison, without the conversion;
+      // the choice is a bit mask rather than a branch, which would mispredict at rate ~p.
+      // Column by column, then row (storage order): the draw order is part of the
+      // reproducibility contract.
+      using Bits = std::conditional_t<sizeof(Scalar) == 4, std::uint32_t, std::uint64_t>;
+      const auto threshold = static_cast<std::uint64_t>(std::ceil(p * 0x1.0p53));
+      const Bits keep_bits = std::bit_cast<Bits>(keep);
+      Scalar* m = mask.data();
+      const Eigen::Index size = mask.size();
+      for (Eigen::Index k = 0; k < size; ++k) {
+        const Bits kept = static_cast<Bits>(0) - static_cast<Bits>(((*rng)() >> 11) >= threshold);
+        m[k] = std::bit_cast<Scalar>(static_cast<Bits>(keep_bits & kept));
+      }
       out.array() *= mask.array();
     } else {
       s.masks[l].resize(0, 0);
@@ -240,22 +326,21 @@ Scalar loss_and_gradients(
   grads.biases.resize(n_layers);
   s.delta = (s.activations[n_layers] - targets) / Scalar(batch);
   for (std::size_t l = n_layers; l-- > 0;) {
-    grads.weights[l].noalias() = s.delta * s.activations[l].transpose();
+    detail::train_product<Scalar>(path, s.delta, false, s.activations[l], true, grads.weights[l],
+                                  nullptr, false, s.pack);
     grads.biases[l] = s.delta.rowwise().sum();
     if (l == 0) break;
-    s.delta_prev.noalias() = layers[l].weights.transpose() * s.delta;
+    detail::train_product<Scalar>(path, layers[l].weights, true, s.delta, false, s.delta_prev,
+                                  nullptr, false, s.pack);
     if (value.head && l + 1 == n_layers)
       s.delta_prev.noalias() += value.head->weights.transpose() * s.value_delta;
     // A_{l} > 0 exactly where the unit was kept and its ReLU active; the mask factor then
     // scales the gradient as it scaled the activation.
     const auto& a = s.activations[l];
-    if (s.masks[l - 1].size() > 0) {
-      s.delta = (a.array() > Scalar(0))
-                    .select(s.delta_prev.array() * s.masks[l - 1].array(), Scalar(0))
-                    .matrix();
-    } else {
-      s.delta = (a.array() > Scalar(0)).select(s.delta_prev.array(), Scalar(0)).matrix();
-    }
+    s.delta.resize(a.rows(), a.cols());
+    detail::relu_backward(a.size(), a.data(), s.delta_prev.data(),
+                          s.masks[l - 1].size() > 0 ? s.masks[l - 1].data() : nullptr,
+                          s.delta.data());
   }
   return loss + s.value_loss;
 }
@@ -296,7 +381,7 @@ inline SplitMetrics evaluate(const std::vector<Mlp::Layer>& layers, const Mlp::L
                              const Eigen::MatrixXf& inputs, const Eigen::MatrixXf& targets,
                              const Eigen::MatrixXf& visits, const Eigen::RowVectorXf& values,
                              const std::vector<int>& labels,
-                             const std::vector<Eigen::Index>& columns) {
+                             const std::vector<Eigen::Index>& columns, simd::Path path) {
   constexpr double nan = std::numeric_limits<double>::quiet_NaN();
   if (columns.empty()) return {nan, nan, nan, nan};
   constexpr std::size_t chunk = 1024;
@@ -321,7 +406,7 @@ inline SplitMetrics evaluate(const std::vector<Mlp::Layer>& layers, const Mlp::L
     // The backward pass is wasted work here, but evaluation is a small share of an epoch.
     const ValueTerm<float> term{value_head, value_head ? &z : nullptr, 1.0f};
     const double total =
-        double(loss_and_gradients<float>(layers, x, t, {}, nullptr, grads, scratch, term));
+        double(loss_and_gradients<float>(layers, x, t, {}, nullptr, grads, scratch, term, path));
     loss_sum += (total - double(scratch.value_loss)) * double(b);
     mse_sum += double(scratch.value_loss) * double(b);
     const auto& p = scratch.activations.back();
@@ -374,6 +459,8 @@ inline TrainResult train(const Dataset& data, const TrainConfig& config,
   if (!data.features.allFinite())
     throw std::invalid_argument("train: dataset has non-finite features");
 
+  // One path for the whole run (a set_path() from another thread does not switch it midway).
+  const simd::Path path = simd::active();
   TrainResult result;
   // Split: one shuffle of all indices; the first n_val go to validation.
   std::vector<Eigen::Index> order(static_cast<std::size_t>(n));
@@ -489,7 +576,8 @@ inline TrainResult train(const Dataset& data, const TrainConfig& config,
       const ValueTerm<float> term{with_value ? &value_head : nullptr, with_value ? &z : nullptr,
                                   value_weight};
       const float loss =
-          loss_and_gradients<float>(layers, x, t, config.dropout, &train_rng, grads, scratch, term);
+          loss_and_gradients<float>(layers, x, t, config.dropout, &train_rng, grads, scratch, term,
+                                    path);
       loss_sum += double(loss - scratch.value_loss) * double(b);
       if (with_value && value_weight > 0)
         value_sum += double(scratch.value_loss) / double(value_weight) * double(b);
@@ -507,6 +595,9 @@ inline TrainResult train(const Dataset& data, const TrainConfig& config,
       const float c2 = 1.0f / (1.0f - std::pow(b2, float(step)));
       const auto lr_f = static_cast<float>(lr);
       auto adam = [&](auto& w, auto& mw, auto& vw, const auto& g) {
+        if (detail::adam_step(path, w.size(), w.data(), mw.data(), vw.data(), g.data(), b1, b2, c1,
+                              c2, lr_f, eps))
+          return;
         mw = b1 * mw + (1.0f - b1) * g;
         vw = b2 * vw + (1.0f - b2) * g.cwiseProduct(g);
         w.array() -= lr_f * (mw.array() * c1) / ((vw.array() * c2).sqrt() + eps);
@@ -530,7 +621,7 @@ inline TrainResult train(const Dataset& data, const TrainConfig& config,
         with_value && value_weight > 0 ? value_sum / double(shuffled.size()) : nan;
     const detail::SplitMetrics val =
         detail::evaluate(layers, with_value ? &value_head : nullptr, inputs, targets, data.visits,
-                         values, data.actions, result.validation_indices);
+                         values, data.actions, result.validation_indices, path);
     stats.validation_loss = val.loss;
     stats.validation_accuracy = val.accuracy;
     stats.validation_kl = val.kl;
