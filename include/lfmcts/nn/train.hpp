@@ -575,9 +575,8 @@ inline TrainResult train(const Dataset& data, const TrainConfig& config,
       }
       const ValueTerm<float> term{with_value ? &value_head : nullptr, with_value ? &z : nullptr,
                                   value_weight};
-      const float loss =
-          loss_and_gradients<float>(layers, x, t, config.dropout, &train_rng, grads, scratch, term,
-                                    path);
+      const float loss = loss_and_gradients<float>(layers, x, t, config.dropout, &train_rng, grads,
+                                                   scratch, term, path);
       loss_sum += double(loss - scratch.value_loss) * double(b);
       if (with_value && value_weight > 0)
         value_sum += double(scratch.value_loss) / double(value_weight) * double(b);
