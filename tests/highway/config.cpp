@@ -205,3 +205,56 @@ TEST_CASE("config: leaf evaluation and value mix are read, and refused where the
   CHECK_THAT(error_of(R"({"planner": {"kind": "nn-mcts", "value_mix": 1.5}})"),
              Contains("planner.value_mix = 1.5: allowed a number in [0, 1]"));
 }
+
+TEST_CASE("config: first-play urgency modes and AlphaZero's PUCT reach the search",
+          "[highway][config]") {
+  auto resolved = [](const std::string& text) {
+    hw::HighwayConfig c = hw::parse_config_text(text, "test.json");
+    hw::resolve(c, hw::planner_registry());
+    return c;
+  };
+  auto error_of = [&](const std::string& text) -> std::string {
+    try {
+      resolved(text);
+    } catch (const std::exception& e) {
+      return e.what();
+    }
+    return "";
+  };
+  // Defaults: unvisited children first, and nn-mcts turns the default uct into variant 4.
+  const hw::HighwayConfig d = resolved(R"({"planner": {"kind": "nn-mcts"}})");
+  CHECK(d.planner.config.search.fpu_mode == lfmcts::FpuMode::unvisited_first);
+  CHECK(d.planner.config.policy == lf::PolicyKind::puct_variant_4);
+
+  const hw::HighwayConfig c = resolved(R"({"planner": {"kind": "nn-mcts",
+      "fpu_mode": "relative", "fpu_reduction": 0.25, "policy": "puct_alphazero",
+      "alphazero_c": 2.5}})");
+  CHECK(c.planner.config.search.fpu_mode == lfmcts::FpuMode::relative);
+  CHECK(c.planner.config.search.fpu_reduction == 0.25);
+  CHECK(c.planner.config.policy == lf::PolicyKind::puct_alphazero);  // kept by nn-mcts
+  CHECK(c.planner.config.alphazero_c == 2.5);
+  const auto j = hw::to_json(c);
+  CHECK(j["planner"]["fpu_mode"] == "relative");
+  CHECK(j["planner"]["policy"] == "puct_alphazero");
+  hw::HighwayConfig back = hw::parse_config(j);
+  hw::resolve(back, hw::planner_registry());
+  CHECK(hw::to_json(back) == j);
+
+  const hw::HighwayConfig f =
+      resolved(R"({"planner": {"fpu_mode": "fixed", "first_play_urgency": 0}})");
+  CHECK(f.planner.config.search.effective_fpu_mode() == lfmcts::FpuMode::fixed);
+
+  using Catch::Contains;
+  CHECK_THAT(error_of(R"({"planner": {"fpu_mode": "lc0"}})"),
+             Contains("planner.fpu_mode") && Contains("unvisited_first") &&
+                 Contains("relative"));
+  CHECK_THAT(error_of(R"({"planner": {"fpu_mode": "fixed"}})"),
+             Contains("planner.first_play_urgency"));
+  CHECK_THAT(error_of(R"({"planner": {"fpu_mode": "relative", "first_play_urgency": 0.5}})"),
+             Contains("planner.first_play_urgency"));
+  CHECK_THAT(error_of(R"({"planner": {"fpu_reduction": -1}})"),
+             Contains("planner.fpu_reduction"));
+  CHECK_THAT(error_of(R"({"planner": {"policy": "alphazero"}})"),
+             Contains("planner.policy") && Contains("puct_alphazero"));
+  CHECK_THAT(error_of(R"({"planner": {"alphazero_c": -1}})"), Contains("planner.alphazero_c"));
+}

@@ -154,7 +154,13 @@ inline constexpr std::pair<const char*, Controller> controller_names[] = {
 inline constexpr std::pair<const char*, RootActionRule> root_action_names[] = {
     {"most_visits", RootActionRule::most_visits}, {"max_q", RootActionRule::max_q}};
 inline constexpr std::pair<const char*, lanefree::PolicyKind> policy_names[] = {
-    {"uct", lanefree::PolicyKind::uct}, {"puct_variant_4", lanefree::PolicyKind::puct_variant_4}};
+    {"uct", lanefree::PolicyKind::uct},
+    {"puct_variant_4", lanefree::PolicyKind::puct_variant_4},
+    {"puct_alphazero", lanefree::PolicyKind::puct_alphazero}};
+inline constexpr std::pair<const char*, FpuMode> fpu_mode_names[] = {
+    {"unvisited_first", FpuMode::unvisited_first},
+    {"fixed", FpuMode::fixed},
+    {"relative", FpuMode::relative}};
 inline constexpr std::pair<const char*, lanefree::PriorForm> prior_form_names[] = {
     {"memoized", lanefree::PriorForm::memoized},
     {"batched", lanefree::PriorForm::batched},
@@ -253,10 +259,13 @@ inline HighwayConfig parse_config(const nlohmann::ordered_json& root) {
                                  "max_nodes",
                                  "root_action",
                                  "first_play_urgency",
+                                 "fpu_mode",
+                                 "fpu_reduction",
                                  "policy",
                                  "uct_c",
                                  "puct_c_b",
                                  "puct_c_pb",
+                                 "alphazero_c",
                                  "rollout_depth",
                                  "rollout_policy",
                                  "normalize_q",
@@ -282,10 +291,13 @@ inline HighwayConfig parse_config(const nlohmann::ordered_json& root) {
         pc.search.first_play_urgency = v;
       }
     }
+    read_enum(*p, "planner", "fpu_mode", pc.search.fpu_mode, fpu_mode_names);
+    read(*p, "planner", "fpu_reduction", pc.search.fpu_reduction);
     read_enum(*p, "planner", "policy", pc.policy, policy_names);
     read(*p, "planner", "uct_c", pc.uct_c);
     read(*p, "planner", "puct_c_b", pc.puct_c_b);
     read(*p, "planner", "puct_c_pb", pc.puct_c_pb);
+    read(*p, "planner", "alphazero_c", pc.alphazero_c);
     read_unsigned(*p, "planner", "rollout_depth", pc.mdp.rollout_depth);
     read_enum(*p, "planner", "rollout_policy", pc.mdp.rollout_policy, rollout_policy_names);
     read(*p, "planner", "normalize_q", pc.search.normalize_q);
@@ -526,10 +538,13 @@ inline nlohmann::ordered_json to_json(const HighwayConfig& c) {
       {"max_nodes", p.search.max_nodes},
       {"root_action", enum_name(p.search.root_action, detail::root_action_names)},
       {"first_play_urgency", nullptr},
+      {"fpu_mode", enum_name(p.search.fpu_mode, detail::fpu_mode_names)},
+      {"fpu_reduction", p.search.fpu_reduction},
       {"policy", enum_name(p.policy, detail::policy_names)},
       {"uct_c", p.uct_c},
       {"puct_c_b", p.puct_c_b},
       {"puct_c_pb", p.puct_c_pb},
+      {"alphazero_c", p.alphazero_c},
       {"rollout_depth", m.rollout_depth},
       {"rollout_policy", enum_name(m.rollout_policy, detail::rollout_policy_names)},
       {"normalize_q", p.search.normalize_q},

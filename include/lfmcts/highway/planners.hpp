@@ -202,13 +202,16 @@ inline void register_builtin_planners(PlannerRegistry& registry) {
   };
   registry.add({.name = "nn-mcts",
                 .description =
-                    "NN-guided MCTS: isotropic state, PUCT variant 4 with the network prior "
-                    "(paper's NN-MCTS; --model, default the shipped model)",
+                    "NN-guided MCTS: isotropic state, PUCT variant 4 (or AlphaZero's PUCT with "
+                    "planner.policy = puct_alphazero) with the network prior (paper's NN-MCTS; "
+                    "--model, default the shipped model)",
                 .needs_model = true,
                 .prepare =
                     [default_model](PlannerSettings& s) {
                       s.config.mdp.nudging = true;
-                      s.config.policy = lanefree::PolicyKind::puct_variant_4;
+                      // A prior needs a PUCT score: uct (the default) becomes variant 4.
+                      if (s.config.policy == lanefree::PolicyKind::uct)
+                        s.config.policy = lanefree::PolicyKind::puct_variant_4;
                       default_model(s);
                     },
                 .make = [](const PlannerSettings& s) -> std::unique_ptr<AgentPlanner> {
