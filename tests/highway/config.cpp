@@ -221,10 +221,25 @@ TEST_CASE("config: first-play urgency modes and AlphaZero's PUCT reach the searc
     }
     return "";
   };
-  // Defaults: unvisited children first, and nn-mcts turns the default uct into variant 4.
+  // Defaults: unvisited children first, except nn-mcts, which takes relative first-play
+  // urgency and turns the default uct into variant 4.
+  CHECK(resolved("{}").planner.config.search.fpu_mode == lfmcts::FpuMode::unvisited_first);
   const hw::HighwayConfig d = resolved(R"({"planner": {"kind": "nn-mcts"}})");
-  CHECK(d.planner.config.search.fpu_mode == lfmcts::FpuMode::unvisited_first);
+  CHECK(d.planner.config.search.fpu_mode == lfmcts::FpuMode::relative);
+  CHECK(d.planner.config.search.fpu_reduction == hw::nn_mcts_fpu_reduction);
   CHECK(d.planner.config.policy == lf::PolicyKind::puct_variant_4);
+  // A configuration that sets first-play urgency or its reduction keeps what it sets.
+  CHECK(resolved(R"({"planner": {"kind": "nn-mcts", "fpu_mode": "unvisited_first"}})")
+            .planner.config.search.effective_fpu_mode() == lfmcts::FpuMode::unvisited_first);
+  CHECK(resolved(R"({"planner": {"kind": "nn-mcts", "first_play_urgency": 0.5}})")
+            .planner.config.search.effective_fpu_mode() == lfmcts::FpuMode::fixed);
+  const hw::HighwayConfig r = resolved(R"({"planner": {"kind": "nn-mcts", "fpu_reduction": 0.3}})");
+  CHECK(r.planner.config.search.fpu_mode == lfmcts::FpuMode::relative);
+  CHECK(r.planner.config.search.fpu_reduction == 0.3);
+  // The effective configuration of the default reads back to itself.
+  hw::HighwayConfig again = hw::parse_config(hw::to_json(d));
+  hw::resolve(again, hw::planner_registry());
+  CHECK(hw::to_json(again) == hw::to_json(d));
 
   const hw::HighwayConfig c = resolved(R"({"planner": {"kind": "nn-mcts",
       "fpu_mode": "relative", "fpu_reduction": 0.25, "policy": "puct_alphazero",
@@ -246,14 +261,12 @@ TEST_CASE("config: first-play urgency modes and AlphaZero's PUCT reach the searc
 
   using Catch::Contains;
   CHECK_THAT(error_of(R"({"planner": {"fpu_mode": "lc0"}})"),
-             Contains("planner.fpu_mode") && Contains("unvisited_first") &&
-                 Contains("relative"));
+             Contains("planner.fpu_mode") && Contains("unvisited_first") && Contains("relative"));
   CHECK_THAT(error_of(R"({"planner": {"fpu_mode": "fixed"}})"),
              Contains("planner.first_play_urgency"));
   CHECK_THAT(error_of(R"({"planner": {"fpu_mode": "relative", "first_play_urgency": 0.5}})"),
              Contains("planner.first_play_urgency"));
-  CHECK_THAT(error_of(R"({"planner": {"fpu_reduction": -1}})"),
-             Contains("planner.fpu_reduction"));
+  CHECK_THAT(error_of(R"({"planner": {"fpu_reduction": -1}})"), Contains("planner.fpu_reduction"));
   CHECK_THAT(error_of(R"({"planner": {"policy": "alphazero"}})"),
              Contains("planner.policy") && Contains("puct_alphazero"));
   CHECK_THAT(error_of(R"({"planner": {"alphazero_c": -1}})"), Contains("planner.alphazero_c"));

@@ -291,6 +291,9 @@ inline HighwayConfig parse_config(const nlohmann::ordered_json& root) {
         pc.search.first_play_urgency = v;
       }
     }
+    c.planner.fpu_mode_given =
+        member(*p, "fpu_mode") != nullptr || member(*p, "first_play_urgency") != nullptr;
+    c.planner.fpu_reduction_given = member(*p, "fpu_reduction") != nullptr;
     read_enum(*p, "planner", "fpu_mode", pc.search.fpu_mode, fpu_mode_names);
     read(*p, "planner", "fpu_reduction", pc.search.fpu_reduction);
     read_enum(*p, "planner", "policy", pc.policy, policy_names);

@@ -51,7 +51,16 @@ struct PlannerSettings {
   /// mix (needs a model with a value head and the memoized form).
   lanefree::LeafEvaluation leaf_evaluation = lanefree::LeafEvaluation::rollout;
   double value_mix = 0.5;  ///< the network's weight with leaf_evaluation = mixed
+  /// True when the configuration chooses the first-play urgency (planner.fpu_mode or
+  /// first_play_urgency) or its reduction (planner.fpu_reduction): a kind's default
+  /// (nn-mcts: relative, nn_mcts_fpu_reduction) then does not replace what was given.
+  bool fpu_mode_given = false;
+  bool fpu_reduction_given = false;  ///< see fpu_mode_given
 };
+
+/// nn-mcts's first-play urgency unless the configuration sets one: relative, the parent's Q
+/// minus this reduction (docs/results.md, "Does the network guide?", has the study).
+inline constexpr double nn_mcts_fpu_reduction = 0.1;
 
 /// The network model shipped with the library (models/default.json).
 inline std::string default_model_path() {
@@ -212,6 +221,11 @@ inline void register_builtin_planners(PlannerRegistry& registry) {
                       // A prior needs a PUCT score: uct (the default) becomes variant 4.
                       if (s.config.policy == lanefree::PolicyKind::uct)
                         s.config.policy = lanefree::PolicyKind::puct_variant_4;
+                      // The prior decides what is tried first (the unvisited-first default
+                      // spends the first 15 visits on one try of each action).
+                      if (!s.fpu_mode_given) s.config.search.fpu_mode = FpuMode::relative;
+                      if (!s.fpu_reduction_given)
+                        s.config.search.fpu_reduction = nn_mcts_fpu_reduction;
                       default_model(s);
                     },
                 .make = [](const PlannerSettings& s) -> std::unique_ptr<AgentPlanner> {
