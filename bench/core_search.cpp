@@ -3,11 +3,16 @@
 // cost of selection, expansion, backpropagation and the node pool, which tells the core's
 // overhead apart from a domain's own cost.
 //
+// BM_RootParallel: the same decision by lfmcts::RootParallelSearch on 1 and 2 threads (wall
+// time, UseRealTime), for the speed-up of root parallelism; on Cheap15 and on Rollout15, whose
+// leaves take a 20-step random rollout (a leaf cost closer to a real domain's).
+//
 // Run: build/release/bench/bench_core_search --benchmark_repetitions=5
 //      --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
 #include <lfmcts/core/core.hpp>
+#include <lfmcts/core/root_parallel.hpp>
 
 namespace {
 
@@ -24,6 +29,16 @@ struct Cheap15 {
   bool is_terminal(const State& s) const { return s.depth >= 20; }
   double evaluate(const State& s, lfmcts::DefaultRng& rng) const {
     return 1.0 / (1.0 + s.x * s.x) + 0.01 * lfmcts::uniform_real01(rng);
+  }
+};
+
+/// Cheap15 with a 20-step random rollout from each leaf.
+struct Rollout15 : Cheap15 {
+  double evaluate(const State& leaf, lfmcts::DefaultRng& rng) const {
+    State s = leaf;
+    for (int i = 0; i < 20; ++i)
+      s = step(s, static_cast<lfmcts::Action>(lfmcts::uniform_index(rng, action_count)));
+    return 1.0 / (1.0 + s.x * s.x);
   }
 };
 
@@ -47,9 +62,37 @@ void BM_CoreSearch(benchmark::State& state) {
       static_cast<double>(sizeof(Cheap15::State) + sizeof(lfmcts::NodeStats));
 }
 
+/// Arguments: threads, total iterations per decision.
+template <class Domain>
+void BM_RootParallel(benchmark::State& state) {
+  const auto threads = static_cast<std::size_t>(state.range(0));
+  const auto iterations = static_cast<std::uint64_t>(state.range(1));
+  lfmcts::RootParallelSearch<Domain, lfmcts::Uct> search(
+      lfmcts::SearchConfig{.iterations = iterations}, threads);
+  const Domain domain;
+  std::uint64_t seed = 1;
+  for (auto _ : state) {
+    const auto& result = search.run(domain, {}, seed++);
+    benchmark::DoNotOptimize(result.action);
+  }
+  state.counters["iterations_per_s"] =
+      benchmark::Counter(static_cast<double>(iterations) * static_cast<double>(state.iterations()),
+                         benchmark::Counter::kIsRate);
+}
+
 }  // namespace
 
 BENCHMARK(BM_CoreSearch<lfmcts::Uct>)->Arg(30)->Arg(100)->Arg(200)->Arg(500)->Arg(1000);
 BENCHMARK(BM_CoreSearch<lfmcts::PuctVariant4>)->Arg(30)->Arg(100)->Arg(200)->Arg(500)->Arg(1000);
+BENCHMARK(BM_RootParallel<Cheap15>)
+    ->ArgNames({"threads", "iterations"})
+    ->ArgsProduct({{1, 2}, {1000, 10000}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_RootParallel<Rollout15>)
+    ->ArgNames({"threads", "iterations"})
+    ->ArgsProduct({{1, 2}, {1000, 10000}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMicrosecond);
 
 BENCHMARK_MAIN();

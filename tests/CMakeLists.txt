@@ -26,6 +26,12 @@ target_link_libraries(test_core_assertions PRIVATE lfmcts_catch_main lfmcts::cor
 target_compile_definitions(test_core_assertions PRIVATE _GLIBCXX_ASSERTIONS)
 catch_discover_tests(test_core_assertions TEST_PREFIX "core (_GLIBCXX_ASSERTIONS): ")
 
+# Root parallelism alone, for the ThreadSanitizer run of scripts/test.sh (quick to build there).
+add_executable(test_core_threads core/root_parallel_test.cpp)
+target_link_libraries(test_core_threads PRIVATE lfmcts_catch_main lfmcts::core Threads::Threads
+                                                lfmcts_dev_flags)
+catch_discover_tests(test_core_threads TEST_PREFIX "core (threads): ")
+
 # ODR check: two translation units that include every public header, linked together.
 add_executable(test_odr odr_a.cpp odr_b.cpp)
 target_link_libraries(test_odr PRIVATE lfmcts::lfmcts lfmcts_dev_flags)

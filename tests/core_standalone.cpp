@@ -2,6 +2,7 @@
 // must need only the standard library.
 #include <lfmcts/core/core.hpp>
 #include <lfmcts/core/fwd.hpp>
+#include <lfmcts/core/root_parallel.hpp>
 int main() {
   return 0;
 }

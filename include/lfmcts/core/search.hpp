@@ -93,6 +93,40 @@ struct SearchResult {
   StopReason stop_reason = StopReason::iterations;
 };
 
+/// The root action rule (SearchConfig::root_action) applied to a root's statistics, one per
+/// action in action order, whose visits sum to `total_visits`: with no visits, the legal action
+/// of highest prior; otherwise the most visited (ties: higher Q, then lower index) or the
+/// visited action of highest Q (ties: more visits, then lower index). Used by Search and by
+/// RootParallelSearch on its merged statistics.
+inline Action choose_root_action(std::span<const ChildStatistics> ch, std::uint64_t total_visits,
+                                 RootActionRule rule) {
+  // The first legal action (action 0 unless the domain rules it out at the root).
+  std::size_t best = 0;
+  while (!ch[best].legal) ++best;
+  if (total_visits == 0) {  // no iteration ran: highest prior
+    for (std::size_t a = best + 1; a < ch.size(); ++a)
+      if (ch[a].legal && ch[a].prior > ch[best].prior) best = a;
+    return static_cast<Action>(best);
+  }
+  if (rule == RootActionRule::most_visits) {
+    for (std::size_t a = best + 1; a < ch.size(); ++a)
+      if (ch[a].legal && (ch[a].visits > ch[best].visits ||
+                          (ch[a].visits == ch[best].visits && ch[a].q > ch[best].q)))
+        best = a;
+  } else {
+    bool found = false;
+    for (std::size_t a = 0; a < ch.size(); ++a) {
+      if (ch[a].visits == 0) continue;  // an illegal action has no visits
+      if (!found || ch[a].q > ch[best].q ||
+          (ch[a].q == ch[best].q && ch[a].visits > ch[best].visits)) {
+        best = a;
+        found = true;
+      }
+    }
+  }
+  return static_cast<Action>(best);
+}
+
 /// Per-node statistics; a node's state lives at the same index in the state array.
 struct NodeStats {
   double value_sum = 0.0;         ///< sum of backed-up rewards
@@ -560,32 +594,7 @@ class Search {
   }
 
   Action choose_root_action(std::uint64_t total_visits) const {
-    const auto& ch = result_.children;
-    // The first legal action (action 0 unless the domain rules it out at the root).
-    std::size_t best = 0;
-    while (!ch[best].legal) ++best;
-    if (total_visits == 0) {  // no iteration ran: highest prior
-      for (std::size_t a = best + 1; a < ch.size(); ++a)
-        if (ch[a].legal && ch[a].prior > ch[best].prior) best = a;
-      return static_cast<Action>(best);
-    }
-    if (config_.root_action == RootActionRule::most_visits) {
-      for (std::size_t a = best + 1; a < ch.size(); ++a)
-        if (ch[a].legal && (ch[a].visits > ch[best].visits ||
-                            (ch[a].visits == ch[best].visits && ch[a].q > ch[best].q)))
-          best = a;
-    } else {
-      bool found = false;
-      for (std::size_t a = 0; a < ch.size(); ++a) {
-        if (ch[a].visits == 0) continue;  // an illegal action has no visits
-        if (!found || ch[a].q > ch[best].q ||
-            (ch[a].q == ch[best].q && ch[a].visits > ch[best].visits)) {
-          best = a;
-          found = true;
-        }
-      }
-    }
-    return static_cast<Action>(best);
+    return lfmcts::choose_root_action(result_.children, total_visits, config_.root_action);
   }
 
   SearchConfig config_;
