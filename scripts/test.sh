@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Runs every test: installs what is missing, builds a release tree (tests, examples, benchmarks),
 # runs its tests, then builds and runs the tests again under AddressSanitizer and
-# UndefinedBehaviorSanitizer, then the multi-threaded tests and three 2-thread runs under
-# ThreadSanitizer.  Build trees: build/release, build/sanitize and build/tsan.
+# UndefinedBehaviorSanitizer, then the multi-threaded tests (the highway's, the parallel
+# searches') and three 2-thread runs under ThreadSanitizer.  Build trees: build/release,
+# build/sanitize and build/tsan.
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 cd "$root"
@@ -20,14 +21,15 @@ echo "== sanitizer tests =="
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir build/sanitize --output-on-failure -j "$(nproc)" -LE no-sanitize
 
-echo "== thread sanitizer build (the thread pool, the simulator's thread tests, 2-thread runs) =="
+echo "== thread sanitizer build (the thread pool, the simulator's thread tests, parallel search, 2-thread runs) =="
 cmake -S . -B build/tsan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DLFMCTS_SANITIZE=thread \
   -DLFMCTS_BUILD_BENCHMARKS=OFF >/dev/null
-cmake --build build/tsan -j "$(nproc)" --target test_highway highway
+cmake --build build/tsan -j "$(nproc)" --target test_highway test_core_threads highway
 echo "== thread sanitizer tests =="
 export TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1"
 # Only the tests that start threads: the whole suite under TSan would double CI's time.
 build/tsan/tests/test_highway "[pool],[determinism]"
+build/tsan/tests/test_core_threads "[root_parallel],[tree_parallel]"
 tsan_out=$(mktemp -d)
 trap 'rm -rf "$tsan_out"' EXIT
 for planner in mcts-nudging nn-mcts; do

@@ -26,8 +26,8 @@ target_link_libraries(test_core_assertions PRIVATE lfmcts_catch_main lfmcts::cor
 target_compile_definitions(test_core_assertions PRIVATE _GLIBCXX_ASSERTIONS)
 catch_discover_tests(test_core_assertions TEST_PREFIX "core (_GLIBCXX_ASSERTIONS): ")
 
-# Root parallelism alone, for the ThreadSanitizer run of scripts/test.sh (quick to build there).
-add_executable(test_core_threads core/root_parallel_test.cpp)
+# The parallel searches alone, for the ThreadSanitizer run of scripts/test.sh (quick to build).
+add_executable(test_core_threads core/root_parallel_test.cpp core/tree_parallel_test.cpp)
 target_link_libraries(test_core_threads PRIVATE lfmcts_catch_main lfmcts::core Threads::Threads
                                                 lfmcts_dev_flags)
 catch_discover_tests(test_core_threads TEST_PREFIX "core (threads): ")

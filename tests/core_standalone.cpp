@@ -3,6 +3,7 @@
 #include <lfmcts/core/core.hpp>
 #include <lfmcts/core/fwd.hpp>
 #include <lfmcts/core/root_parallel.hpp>
+#include <lfmcts/core/tree_parallel.hpp>
 int main() {
   return 0;
 }

@@ -3,6 +3,7 @@
 /// Umbrella header: every public header of the library.
 #include "core/core.hpp"
 #include "core/root_parallel.hpp"
+#include "core/tree_parallel.hpp"
 #include "highway/highway.hpp"
 #include "lanefree/lanefree.hpp"
 #include "lanefree/nn_prior.hpp"
