@@ -6,6 +6,8 @@
 // BM_RootParallel: the same decision by lfmcts::RootParallelSearch on 1 and 2 threads (wall
 // time, UseRealTime), for the speed-up of root parallelism; on Cheap15 and on Rollout15, whose
 // leaves take a 20-step random rollout (a leaf cost closer to a real domain's).
+// BM_TreeParallel: the same with lfmcts::TreeParallelSearch (one tree, virtual loss). With one
+// thread, BM_RootParallel is Search::run itself, the baseline of both speed-ups.
 //
 // Run: build/release/bench/bench_core_search --benchmark_repetitions=5
 //      --benchmark_report_aggregates_only=true
@@ -13,6 +15,7 @@
 
 #include <lfmcts/core/core.hpp>
 #include <lfmcts/core/root_parallel.hpp>
+#include <lfmcts/core/tree_parallel.hpp>
 
 namespace {
 
@@ -80,6 +83,24 @@ void BM_RootParallel(benchmark::State& state) {
                          benchmark::Counter::kIsRate);
 }
 
+/// Arguments: threads, total iterations per decision.
+template <class Domain>
+void BM_TreeParallel(benchmark::State& state) {
+  const auto threads = static_cast<std::size_t>(state.range(0));
+  const auto iterations = static_cast<std::uint64_t>(state.range(1));
+  lfmcts::TreeParallelSearch<Domain, lfmcts::Uct> search(
+      lfmcts::SearchConfig{.iterations = iterations}, threads);
+  const Domain domain;
+  std::uint64_t seed = 1;
+  for (auto _ : state) {
+    const auto& result = search.run(domain, {}, seed++);
+    benchmark::DoNotOptimize(result.action);
+  }
+  state.counters["iterations_per_s"] =
+      benchmark::Counter(static_cast<double>(iterations) * static_cast<double>(state.iterations()),
+                         benchmark::Counter::kIsRate);
+}
+
 }  // namespace
 
 BENCHMARK(BM_CoreSearch<lfmcts::Uct>)->Arg(30)->Arg(100)->Arg(200)->Arg(500)->Arg(1000);
@@ -90,6 +111,16 @@ BENCHMARK(BM_RootParallel<Cheap15>)
     ->UseRealTime()
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_RootParallel<Rollout15>)
+    ->ArgNames({"threads", "iterations"})
+    ->ArgsProduct({{1, 2}, {1000, 10000}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_TreeParallel<Cheap15>)
+    ->ArgNames({"threads", "iterations"})
+    ->ArgsProduct({{1, 2}, {1000, 10000}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_TreeParallel<Rollout15>)
     ->ArgNames({"threads", "iterations"})
     ->ArgsProduct({{1, 2}, {1000, 10000}})
     ->UseRealTime()
