@@ -16,4 +16,8 @@ struct ChildStatistics;
 class Xoshiro256;
 template <class D, class P, class Rng>
 class Search;
+template <class D, class P, class Rng>
+class RootParallelSearch;
+template <class D, class P, class Rng>
+class TreeParallelSearch;
 }  // namespace lfmcts
