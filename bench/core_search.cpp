@@ -5,7 +5,7 @@
 //
 // BM_RootParallel: the same decision by lfmcts::RootParallelSearch on 1 and 2 threads (wall
 // time, UseRealTime), for the speed-up of root parallelism; on Cheap15 and on Rollout15, whose
-// leaves take a 20-step random rollout (a leaf cost closer to a real domain's).
+// leaves take a 200-step random rollout (a leaf cost closer to a real domain's).
 // BM_TreeParallel: the same with lfmcts::TreeParallelSearch (one tree, virtual loss). With one
 // thread, BM_RootParallel is Search::run itself, the baseline of both speed-ups.
 //
@@ -35,11 +35,12 @@ struct Cheap15 {
   }
 };
 
-/// Cheap15 with a 20-step random rollout from each leaf.
+/// Cheap15 with a 200-step random rollout from each leaf (about a microsecond, closer to the
+/// leaf cost of a real domain).
 struct Rollout15 : Cheap15 {
   double evaluate(const State& leaf, lfmcts::DefaultRng& rng) const {
     State s = leaf;
-    for (int i = 0; i < 20; ++i)
+    for (int i = 0; i < 200; ++i)
       s = step(s, static_cast<lfmcts::Action>(lfmcts::uniform_index(rng, action_count)));
     return 1.0 / (1.0 + s.x * s.x);
   }
