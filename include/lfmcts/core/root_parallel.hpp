@@ -161,10 +161,12 @@ class RootParallelSearch {
   /// Tree i (its config() holds its share of the iterations; nodes() and states() its last
   /// tree), for inspection and tests.
   const Tree& tree(std::size_t i) const { return trees_.at(i); }
-  /// Tree i's own result of the last run (std::logic_error before the first run).
+  /// Tree i's own result of the last run (std::logic_error if there is none: no run yet, or
+  /// tree i threw in the last one).
   const SearchResult& tree_result(std::size_t i) const {
     if (results_.at(i) == nullptr)
-      throw std::logic_error("lfmcts::RootParallelSearch::tree_result: no run yet");
+      throw std::logic_error("lfmcts::RootParallelSearch::tree_result: tree " + std::to_string(i) +
+                             " has no result (no run yet, or its search threw)");
     return *results_[i];
   }
 
