@@ -280,8 +280,13 @@ TEST_CASE("root parallel: an exception in one tree reaches the caller after the 
       for (float& p : out) p = tree == 2 ? std::nanf("") : 1.0f / 3.0f;
     });
   };
+  CHECK_THROWS_WITH(search.tree_result(0), Catch::Matchers::Contains("no run yet"));
   CHECK_THROWS_WITH(search.run(corridor, {}, 1, factory),
                     Catch::Matchers::Contains("lfmcts prior: P(s, a = 0) = nan"));
+  CHECK(search.tree_result(0).iterations == 67);  // 200 = 67 + 67 + 66
+  CHECK_THROWS_WITH(search.tree_result(2),
+                    Catch::Matchers::Contains("tree 2 has no result (no run yet, or its search "
+                                              "threw)"));
   // The object runs again afterwards.
   CHECK(search.run(corridor, {}, 1).iterations == 200);
 }
