@@ -7,6 +7,9 @@
 // initialised network of the paper's shape (62 -> 512 -> 256 -> 128 -> 15): the cost of the
 // forward passes is the same, and that is what is measured.
 //
+// `guided` measures the highway's configurations of the planners at 30, 100 and 200
+// iterations: first-play urgency and leaf evaluation (rollout, network, mixed).
+//
 // Run: build/release/bench/bench_nn_mcts_decision --benchmark_repetitions=5
 //      --benchmark_report_aggregates_only=true
 #if defined(__GNUC__) && !defined(__clang__) && __GNUC__ == 12
@@ -73,11 +76,71 @@ void decision(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(decisions), benchmark::Counter::kIsRate);
 }
 
+/// The highway's planners as it configures them (memoized prior): variant 0 = MCTS (nudging),
+/// 1 = NN-MCTS with unvisited children first (the paper's), 2 = NN-MCTS with relative
+/// first-play urgency 0.1 (the highway's nn-mcts default), 3 = 2 with the value head as leaf
+/// evaluator (leaf_evaluation network), 4 = 2 with mixed leaf evaluation (value_mix 0.5).
+/// Variants 3 and 4 need a model with a value head (the shipped one has it).
+void guided(benchmark::State& state) {
+  const auto iterations = static_cast<std::uint64_t>(state.range(0));
+  const int variant = static_cast<int>(state.range(1));
+  const std::vector<Vehicle> others = bench::neighbours(8);
+  const Scene scene{bench::ego(), others, Road{}};
+  PlannerConfig config{.mdp = {.nudging = true},
+                       .search = {.iterations = iterations},
+                       .policy = variant == 0 ? PolicyKind::uct : PolicyKind::puct_variant_4};
+  if (variant >= 2) {
+    config.search.fpu_mode = lfmcts::FpuMode::relative;
+    config.search.fpu_reduction = 0.1;
+  }
+  Planner planner(config);
+  lfmcts::DefaultRng rng(1);
+  std::uint64_t decisions = 0;
+  if (variant == 0) {
+    planner.decide(scene, rng);
+    for (auto _ : state) {
+      benchmark::DoNotOptimize(planner.decide(scene, rng).action);
+      ++decisions;
+    }
+    state.SetLabel("mcts-nudging");
+  } else if (variant <= 2) {
+    NetworkPrior prior(network(), planner.domain(), PriorForm::memoized);
+    planner.decide(scene, rng, prior);
+    for (auto _ : state) {
+      benchmark::DoNotOptimize(planner.decide(scene, rng, prior).action);
+      ++decisions;
+    }
+    state.SetLabel(variant == 1 ? "nn-mcts, unvisited first, rollout"
+                                : "nn-mcts, relative fpu 0.1, rollout");
+  } else {
+    if (!network().has_value_head()) {
+      state.SkipWithError("the model has no value head");
+      return;
+    }
+    const LeafEvaluation evaluation =
+        variant == 3 ? LeafEvaluation::network : LeafEvaluation::mixed;
+    NetworkGuide guide(network(), planner.domain(), evaluation, 0.5);
+    planner.decide(scene, rng, guide, guide);
+    for (auto _ : state) {
+      benchmark::DoNotOptimize(planner.decide(scene, rng, guide, guide).action);
+      ++decisions;
+    }
+    state.SetLabel(variant == 3 ? "nn-mcts, relative fpu 0.1, network leaves"
+                                : "nn-mcts, relative fpu 0.1, mixed leaves 0.5");
+  }
+  state.counters["decisions_per_s"] =
+      benchmark::Counter(static_cast<double>(decisions), benchmark::Counter::kIsRate);
+}
+
 }  // namespace
 
 BENCHMARK(decision)
     ->ArgNames({"iterations", "form"})
     ->ArgsProduct({{100, 200}, {0, 1, 2, 3}})
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(guided)
+    ->ArgNames({"iterations", "variant"})
+    ->ArgsProduct({{30, 100, 200}, {0, 1, 2, 3, 4}})
     ->Unit(benchmark::kMicrosecond);
 
 BENCHMARK_MAIN();

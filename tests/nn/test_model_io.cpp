@@ -228,9 +228,11 @@ std::vector<double> reference_forward(const nlohmann::json& doc, const std::vect
 
 }  // namespace
 
-TEST_CASE("model_io: the shipped version 1 model loads and gives the priors computed by hand",
-          "[nn][model_io]") {
-  const fs::path path = fs::path(LFMCTS_MODEL_DIR) / "default.json";
+TEST_CASE(
+    "model_io: a version 1 model (the first shipped one) loads and gives the priors "
+    "computed by hand",
+    "[nn][model_io]") {
+  const fs::path path = fs::path(LFMCTS_MODEL_DIR) / "v1-hard-labels.json";
   std::ifstream in(path);
   REQUIRE(in);
   const nlohmann::json doc = nlohmann::json::parse(in);
@@ -254,6 +256,34 @@ TEST_CASE("model_io: the shipped version 1 model loads and gives the priors comp
   // Written back without a value head, it stays a version 1 file.
   CHECK(to_json(net)["version"] == 1);
   CHECK_FALSE(to_json(net).contains("value_head"));
+}
+
+TEST_CASE("model_io: the shipped model is version 2 with a value head, of the paper's shape",
+          "[nn][model_io]") {
+  const fs::path path = fs::path(LFMCTS_MODEL_DIR) / "default.json";
+  std::ifstream in(path);
+  REQUIRE(in);
+  const nlohmann::json doc = nlohmann::json::parse(in);
+  CHECK(doc["version"] == 2);
+  const Mlp net = load(path, {.input_size = 62, .output_size = 15});
+  CHECK(net.has_value_head());
+  REQUIRE(net.layers().size() == 4);
+  CHECK(net.layers()[0].outputs() == 512);
+  CHECK(net.layers()[1].outputs() == 256);
+  CHECK(net.layers()[2].outputs() == 128);
+  // Its priors agree with the hand forward pass too.
+  Rng rng(11);
+  Workspace ws;
+  std::vector<float> features(62), priors(15);
+  std::vector<double> x(62);
+  for (int i = 0; i < 62; ++i) {
+    features[std::size_t(i)] = static_cast<float>(rng.uniform(-1, 1) * 30);
+    x[std::size_t(i)] = features[std::size_t(i)];
+  }
+  net.predict(features, priors, ws);
+  const std::vector<double> expected = reference_forward(doc, x);
+  for (int a = 0; a < 15; ++a)
+    CHECK(priors[std::size_t(a)] == Approx(expected[std::size_t(a)]).margin(1e-5));
 }
 
 TEST_CASE("model_io: a value head round-trips bit-exactly as version 2", "[nn][model_io]") {
