@@ -31,6 +31,15 @@
 
 namespace lfmcts::highway {
 
+/// How the streamed output files are stored.
+enum class Compression : std::uint8_t {
+  none,  ///< trajectories.csv, fcd.xml, dataset.csv
+  gzip,  ///< trajectories.csv.gz, fcd.xml.gz, dataset.csv.gz (gzip_stream.hpp, needs zlib)
+};
+
+/// The largest output.every.
+inline constexpr std::uint64_t max_output_every = 1'000'000;
+
 /// What is written next to summary.json with --out.
 struct OutputConfig {
   bool trajectories = true;  ///< trajectories.csv
@@ -38,6 +47,11 @@ struct OutputConfig {
   /// dataset.csv: every searched decision as a network training record (nn dataset v2: the
   /// features, chosen action, visit distribution, root Q and value); needs an output folder.
   bool dataset = false;
+  /// trajectories.csv and fcd.xml keep steps 0, every, 2 every, ... only (1 .. max_output_every);
+  /// summary.json, trips.csv, the metrics and the dataset cover every step.
+  std::uint64_t every = 1;
+  /// gzip: trajectories.csv.gz, fcd.xml.gz and dataset.csv.gz instead.
+  Compression compress = Compression::none;
 };
 
 /// The whole configuration of one highway run.
@@ -169,6 +183,13 @@ inline constexpr std::pair<const char*, lanefree::LeafEvaluation> leaf_evaluatio
     {"rollout", lanefree::LeafEvaluation::rollout},
     {"network", lanefree::LeafEvaluation::network},
     {"mixed", lanefree::LeafEvaluation::mixed}};
+
+inline constexpr std::pair<const char*, Compression> compression_names[] = {
+    {"none", Compression::none}, {"gzip", Compression::gzip}};
+
+/// What output.every allows.
+inline constexpr const char* output_every_allowed =
+    "an integer 1 .. 1000000 (trajectories.csv and fcd.xml keep steps 0, K, 2K, ...)";
 
 inline constexpr std::pair<const char*, CollisionAction> collision_action_names[] = {
     {"continue", CollisionAction::continue_driving}, {"remove", CollisionAction::remove}};
@@ -336,10 +357,17 @@ inline HighwayConfig parse_config(const nlohmann::ordered_json& root) {
     read(*mt, "metrics", "ttc_threshold_s", mc.ttc_threshold_s);
   }
   if (const json* o = member(root, "output")) {
-    check_object(*o, "output", {"trajectories", "fcd", "dataset"});
+    check_object(*o, "output", {"trajectories", "fcd", "dataset", "every", "compress"});
     read(*o, "output", "trajectories", c.output.trajectories);
     read(*o, "output", "fcd", c.output.fcd);
     read(*o, "output", "dataset", c.output.dataset);
+    if (const json* e = member(*o, "every")) {
+      if (!e->is_number_unsigned() || e->get<std::uint64_t>() < 1 ||
+          e->get<std::uint64_t>() > max_output_every)
+        config_fail("output.every", show(*e), output_every_allowed);
+      c.output.every = e->get<std::uint64_t>();
+    }
+    read_enum(*o, "output", "compress", c.output.compress, compression_names);
   }
   if (const json* vs = member(root, "vehicles")) {
     if (!vs->is_array()) config_fail("vehicles", show(*vs), "an array of vehicle objects");
@@ -482,6 +510,9 @@ inline void resolve(HighwayConfig& c, const PlannerRegistry& registry) {
   if (!(c.planner.value_mix >= 0.0 && c.planner.value_mix <= 1.0))
     detail::config_fail("planner.value_mix", detail::num(c.planner.value_mix),
                         "a number in [0, 1] (the network's weight in mixed leaf evaluation)");
+  if (c.output.every < 1 || c.output.every > max_output_every)
+    detail::config_fail("output.every", std::to_string(c.output.every),
+                        detail::output_every_allowed);
   if (c.planner.prior_depth > max_prior_depth)
     detail::config_fail("planner.prior_depth", std::to_string(c.planner.prior_depth),
                         "0 .. 5 (the precomputed batch holds every state of depth < K: 3616 at "
@@ -573,7 +604,9 @@ inline nlohmann::ordered_json to_json(const HighwayConfig& c) {
                   {"ttc_threshold_s", s.metrics.ttc_threshold_s}};
   j["output"] = {{"trajectories", c.output.trajectories},
                  {"fcd", c.output.fcd},
-                 {"dataset", c.output.dataset}};
+                 {"dataset", c.output.dataset},
+                 {"every", c.output.every},
+                 {"compress", enum_name(c.output.compress, detail::compression_names)}};
   json vehicles = json::array();
   for (const ScriptedVehicle& v : s.vehicles)
     vehicles.push_back({{"id", v.vehicle.id},

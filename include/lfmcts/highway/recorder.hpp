@@ -20,6 +20,7 @@
 
 #include "../lanefree/features.hpp"
 #include "../nn/dataset.hpp"
+#include "../output_sink.hpp"
 #include "agent_planner.hpp"
 #include "simulator.hpp"
 
@@ -37,8 +38,16 @@ class DatasetRecorder final : public DecisionObserver, public StepObserver {
                 static_cast<Eigen::Index>(lanefree::action_count),
                 nn::DatasetFormat{2, std::move(config_json)}),
         buffers_(workers) {
-    for (std::size_t w = 0; w < workers; ++w)
-      domains_.push_back(std::make_unique<lanefree::LaneFreeDomain>(params));
+    make_domains(params, workers);
+  }
+  /// The same, written into `sink` (e.g. a GzipFile of gzip_stream.hpp).
+  DatasetRecorder(std::unique_ptr<OutputSink> sink, const lanefree::MdpParams& params,
+                  std::size_t workers, std::string config_json = {})
+      : writer_(std::move(sink), static_cast<Eigen::Index>(lanefree::feature_count),
+                static_cast<Eigen::Index>(lanefree::action_count),
+                nn::DatasetFormat{2, std::move(config_json)}),
+        buffers_(workers) {
+    make_domains(params, workers);
   }
 
   void on_decision(std::size_t worker, std::uint64_t, const lanefree::Scene& scene,
@@ -76,6 +85,10 @@ class DatasetRecorder final : public DecisionObserver, public StepObserver {
   std::uint64_t records() const noexcept { return records_; }
 
  private:
+  void make_domains(const lanefree::MdpParams& params, std::size_t workers) {
+    for (std::size_t w = 0; w < workers; ++w)
+      domains_.push_back(std::make_unique<lanefree::LaneFreeDomain>(params));
+  }
   struct Record {
     std::uint32_t id = 0;
     std::int32_t action = 0;

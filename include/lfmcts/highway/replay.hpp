@@ -534,6 +534,17 @@ inline ReplayBuilder read_replay_run(const std::filesystem::path& dir, std::size
     throw ReplayInputError(cat(summary_path, ": no \"config\" object: allowed a summary.json ",
                                "written by highway --out"));
   const json& config = summary["config"];
+  // output.every > 1 and gzip (written by later versions) are not read here: say so.
+  if (const auto o = config.find("output"); o != config.end() && o->is_object()) {
+    if (const auto e = o->find("every"); e != o->end() && e->is_number() && *e != 1)
+      throw ReplayInputError(
+          cat(summary_path, ": config.output.every = ", e->dump(),
+              ": allowed 1 (a replay needs every step of trajectories.csv; ",
+              "use highway --replay FILE.html --replay-every K during the run)"));
+  }
+  if (!std::filesystem::exists(csv_path) && std::filesystem::exists(csv_path + ".gz"))
+    throw ReplayInputError(cat(csv_path, ".gz: gzip-compressed (output.compress = \"gzip\"): ",
+                               "allowed an uncompressed trajectories.csv (gunzip it first)"));
   const double time_step_s =
       detail::summary_number(summary, summary_path, {"config", "simulation", "time_step_s"});
   const double road_length_m =

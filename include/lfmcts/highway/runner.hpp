@@ -9,7 +9,9 @@
 #include <filesystem>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
+#include <string_view>
 #include <system_error>
 #include <vector>
 
@@ -36,6 +38,11 @@ struct RunOptions {
   /// Checked before every step: when it holds a signal number (set by a SIGINT / SIGTERM
   /// handler), the run stops after the current step (see run_highway).
   const std::atomic<int>* stop_signal = nullptr;
+  /// Opens the gzip-compressed files: output.compress = "gzip" (trajectories.csv.gz, fcd.xml.gz,
+  /// dataset.csv.gz) and a record_dataset whose name ends in ".gz". Set it to gzip_sink of
+  /// gzip_stream.hpp (which needs zlib); left unset, a run that needs it is refused
+  /// (std::invalid_argument) before anything is written.
+  SinkMaker gzip_sink{};
 };
 
 /// What a run returns.
@@ -50,9 +57,24 @@ struct RunResult {
   int interrupted_by = 0;
 };
 
-/// The files a run owns in its output directory (final names; temporaries are ".NAME.partial").
-inline constexpr const char* output_file_names[] = {"summary.json", "trips.csv", "trajectories.csv",
-                                                    "fcd.xml", "dataset.csv"};
+/// The files a run owns in its output directory (final names; temporaries are ".NAME.partial"),
+/// plain and compressed: a run removes the other form too, so a gzip run never leaves an
+/// earlier run's trajectories.csv beside its trajectories.csv.gz, nor the other way round.
+inline constexpr const char* output_file_names[] = {
+    "summary.json", "trips.csv",  "trajectories.csv", "trajectories.csv.gz",
+    "fcd.xml",      "fcd.xml.gz", "dataset.csv",      "dataset.csv.gz"};
+
+/// The name of a streamed output file ("trajectories.csv", "fcd.xml", "dataset.csv") as
+/// written with `compress`: "NAME" or "NAME.gz".
+inline std::string output_name(std::string_view name, Compression compress) {
+  return detail::cat(name, compress == Compression::gzip ? ".gz" : "");
+}
+
+/// Whether a --record file is gzip-compressed: exactly when its name ends in ".gz" (whatever
+/// output.compress says: the name tells what the file holds).
+inline bool is_gzip_name(const std::filesystem::path& file) {
+  return file.extension() == ".gz";
+}
 
 /// Removes every file a run owns from `dir`, final and temporary (an earlier run's, which this
 /// run would otherwise leave beside its own, or a killed run's temporaries); returns the final
@@ -79,9 +101,30 @@ inline nlohmann::ordered_json summary_json(const RunMetrics& m, const HighwayCon
 
 /// Runs a resolved configuration (see resolve()) to its end. Throws on failure, and then leaves
 /// no output file that looks complete: every file of an earlier run in out_dir (summary.json,
-/// trips.csv, trajectories.csv, fcd.xml and their temporaries) is removed first.
+/// trips.csv, trajectories.csv, fcd.xml, dataset.csv, their .gz forms and their temporaries)
+/// is removed first.
 inline RunResult run_highway(const HighwayConfig& c, const PlannerRegistry& registry,
                              const RunOptions& options = {}) {
+  std::optional<std::filesystem::path> dataset_path = options.record_dataset;
+  bool dataset_gzip = dataset_path && is_gzip_name(*dataset_path);
+  if (!dataset_path && c.output.dataset) {
+    if (!options.out_dir)
+      throw std::invalid_argument(
+          "output.dataset = true needs an output folder (--out DIR: it writes DIR/dataset.csv) "
+          "or a dataset file (--record FILE)");
+    dataset_path = *options.out_dir / output_name("dataset.csv", c.output.compress);
+    dataset_gzip = c.output.compress == Compression::gzip;
+  }
+  const bool streams_gzip = options.out_dir && c.output.compress == Compression::gzip &&
+                            (c.output.trajectories || c.output.fcd);
+  if ((streams_gzip || dataset_gzip) && !options.gzip_sink)
+    throw std::invalid_argument(
+        dataset_gzip && !streams_gzip
+            ? detail::cat("--record = ", dataset_path->string(),
+                          ": a .gz file needs gzip compression, which this program was built "
+                          "without (RunOptions::gzip_sink unset); allowed a name without .gz")
+            : "output.compress = \"gzip\": this program was built without gzip compression "
+              "(RunOptions::gzip_sink unset); allowed \"none\"");
   Simulator sim(c.simulation, planner_maker(registry, c.planner));
   std::unique_ptr<TrajectoryCsvWriter> csv;
   std::unique_ptr<FcdWriter> fcd;
@@ -89,27 +132,33 @@ inline RunResult run_highway(const HighwayConfig& c, const PlannerRegistry& regi
   if (options.out_dir) {
     std::filesystem::create_directories(*options.out_dir);
     removed = remove_previous_outputs(*options.out_dir);
+    const SinkMaker& open =
+        c.output.compress == Compression::gzip ? options.gzip_sink : SinkMaker(plain_sink);
     if (c.output.trajectories) {
-      csv = std::make_unique<TrajectoryCsvWriter>(*options.out_dir);
+      csv = std::make_unique<TrajectoryCsvWriter>(
+          open(*options.out_dir, output_name("trajectories.csv", c.output.compress)),
+          c.output.every);
       sim.add_observer(csv.get());
     }
     if (c.output.fcd) {
-      fcd = std::make_unique<FcdWriter>(*options.out_dir, c.planner.kind);
+      fcd = std::make_unique<FcdWriter>(
+          open(*options.out_dir, output_name("fcd.xml", c.output.compress)), c.planner.kind,
+          c.output.every);
       sim.add_observer(fcd.get());
     }
   }
   std::unique_ptr<DatasetRecorder> recorder;
-  std::optional<std::filesystem::path> dataset_path = options.record_dataset;
-  if (!dataset_path && c.output.dataset) {
-    if (!options.out_dir)
-      throw std::invalid_argument(
-          "output.dataset = true needs an output folder (--out DIR: it writes DIR/dataset.csv) "
-          "or a dataset file (--record FILE)");
-    dataset_path = *options.out_dir / "dataset.csv";
-  }
   if (dataset_path) {
-    recorder = std::make_unique<DatasetRecorder>(*dataset_path, c.planner.config.mdp, sim.workers(),
-                                                 to_json(c).dump());
+    if (dataset_gzip) {
+      const std::filesystem::path dir =
+          dataset_path->has_parent_path() ? dataset_path->parent_path() : ".";
+      recorder = std::make_unique<DatasetRecorder>(
+          options.gzip_sink(dir, dataset_path->filename().string()), c.planner.config.mdp,
+          sim.workers(), to_json(c).dump());
+    } else {
+      recorder = std::make_unique<DatasetRecorder>(*dataset_path, c.planner.config.mdp,
+                                                   sim.workers(), to_json(c).dump());
+    }
     sim.set_decision_observer(recorder.get());
     sim.add_observer(recorder.get());
   }

@@ -2,7 +2,10 @@
 /// @file writers.hpp
 /// Output files of a highway run. Each is written whole under a temporary name in the output
 /// directory (".<name>.partial") and renamed to its final name only once complete, so a failed
-/// run leaves nothing that looks complete; summary.json is renamed last.
+/// run leaves nothing that looks complete; summary.json is renamed last. The streamed files go
+/// through an OutputSink (lfmcts/output_sink.hpp): an AtomicFile, or a GzipFile
+/// (gzip_stream.hpp, needs zlib) for trajectories.csv.gz and fcd.xml.gz; they can keep every
+/// K-th step only (output.every).
 ///
 ///   trajectories.csv  time_s,id,x_m,y_m,vx_mps,vy_mps,ax_mps2,ay_mps2,step,action,
 ///                     desired_speed_mps: one row per vehicle and step (state at time_s, the
@@ -22,6 +25,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <span>
@@ -30,13 +34,14 @@
 #include <string_view>
 #include <system_error>
 
+#include "../output_sink.hpp"
 #include "metrics.hpp"
 #include "simulator.hpp"
 
 namespace lfmcts::highway {
 
 /// A file written under a temporary name and renamed on commit(); removed if never committed.
-class AtomicFile {
+class AtomicFile final : public OutputSink {
  public:
   AtomicFile(std::filesystem::path dir, std::string name)
       : final_(dir / name), temp_(dir / ("." + name + ".partial")) {
@@ -67,12 +72,12 @@ class AtomicFile {
     }
   }
 
-  void write(std::string_view text) {
+  void write(std::string_view text) override {
     if (std::fwrite(text.data(), 1, text.size(), file_) != text.size()) fail("write");
   }
 
   /// Flushes, closes and renames to the final name.
-  void commit() {
+  void commit() override {
     if (std::fflush(file_) != 0) fail("flush");
     const int rc = std::fclose(file_);
     file_ = nullptr;
@@ -81,7 +86,7 @@ class AtomicFile {
     committed_ = true;
   }
 
-  const std::filesystem::path& path() const noexcept { return final_; }
+  const std::filesystem::path& path() const noexcept override { return final_; }
 
  private:
   static constexpr std::size_t buffer_size = std::size_t{1} << 20;
@@ -96,6 +101,16 @@ class AtomicFile {
   std::unique_ptr<char[]> buffer_;
   bool committed_ = false;
 };
+
+/// Opens output file `name` (its final name) in `dir` as a sink.
+using SinkMaker = std::function<std::unique_ptr<OutputSink>(const std::filesystem::path& dir,
+                                                            const std::string& name)>;
+
+/// The plain SinkMaker: an AtomicFile.
+inline std::unique_ptr<OutputSink> plain_sink(const std::filesystem::path& dir,
+                                              const std::string& name) {
+  return std::make_unique<AtomicFile>(dir, name);
+}
 
 namespace detail {
 /// Appends fixed-point numbers and text to a line buffer without allocating. Every append is
@@ -141,10 +156,17 @@ class LineBuilder {
 /// Streams trajectories.csv during the run.
 class TrajectoryCsvWriter final : public StepObserver {
  public:
-  explicit TrajectoryCsvWriter(const std::filesystem::path& dir) : file_(dir, "trajectories.csv") {
-    file_.write("time_s,id,x_m,y_m,vx_mps,vy_mps,ax_mps2,ay_mps2,step,action,desired_speed_mps\n");
+  /// Writes `file` (e.g. trajectories.csv.gz), keeping steps 0, every, 2 every, ... (every >= 1).
+  explicit TrajectoryCsvWriter(std::unique_ptr<OutputSink> file, std::uint64_t every = 1)
+      : file_(std::move(file)), every_(every) {
+    if (every_ < 1) throw std::invalid_argument("TrajectoryCsvWriter: every must be >= 1");
+    file_->write("time_s,id,x_m,y_m,vx_mps,vy_mps,ax_mps2,ay_mps2,step,action,desired_speed_mps\n");
   }
+  /// Writes dir/trajectories.csv, every step.
+  explicit TrajectoryCsvWriter(const std::filesystem::path& dir)
+      : TrajectoryCsvWriter(std::make_unique<AtomicFile>(dir, "trajectories.csv")) {}
   void on_step(const StepView& view) override {
+    if (view.step % every_ != 0) return;
     const RingBuffer<AgentState>& agents = *view.agents;
     for (std::size_t i = 0; i < agents.size(); ++i) {
       const AgentState& a = agents[i];
@@ -172,33 +194,41 @@ class TrajectoryCsvWriter final : public StepObserver {
       line_.text(",");
       line_.fixed(v.desired_speed_mps, 4);
       line_.text("\n");
-      file_.write(line_.view());
+      file_->write(line_.view());
     }
   }
-  void commit() { file_.commit(); }
+  void commit() { file_->commit(); }
+  const std::filesystem::path& path() const noexcept { return file_->path(); }
 
  private:
-  AtomicFile file_;
+  std::unique_ptr<OutputSink> file_;
+  std::uint64_t every_ = 1;
   detail::LineBuilder line_;
 };
 
 /// Streams fcd.xml (SUMO's FCD export format) during the run.
 class FcdWriter final : public StepObserver {
  public:
+  /// Writes `file` (e.g. fcd.xml.gz), keeping steps 0, every, 2 every, ... (every >= 1);
   /// `planner_type` is written as the type of planner-controlled vehicles.
-  FcdWriter(const std::filesystem::path& dir, std::string planner_type)
-      : file_(dir, "fcd.xml"), planner_type_(std::move(planner_type)) {
-    file_.write(
+  FcdWriter(std::unique_ptr<OutputSink> file, std::string planner_type, std::uint64_t every = 1)
+      : file_(std::move(file)), planner_type_(std::move(planner_type)), every_(every) {
+    if (every_ < 1) throw std::invalid_argument("FcdWriter: every must be >= 1");
+    file_->write(
         "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
         "<fcd-export xmlns:xsi=\"http://www.w3.org/2001/XMLSchema-instance\" "
         "xsi:noNamespaceSchemaLocation=\"http://sumo.dlr.de/xsd/fcd_file.xsd\">\n");
   }
+  /// Writes dir/fcd.xml, every step.
+  FcdWriter(const std::filesystem::path& dir, std::string planner_type)
+      : FcdWriter(std::make_unique<AtomicFile>(dir, "fcd.xml"), std::move(planner_type)) {}
   void on_step(const StepView& view) override {
+    if (view.step % every_ != 0) return;
     line_.clear();
     line_.text("    <timestep time=\"");
     line_.fixed(view.time_s, 2);
     line_.text("\">\n");
-    file_.write(line_.view());
+    file_->write(line_.view());
     const RingBuffer<AgentState>& agents = *view.agents;
     for (std::size_t i = 0; i < agents.size(); ++i) {
       const AgentState& a = agents[i];
@@ -227,18 +257,20 @@ class FcdWriter final : public StepObserver {
       line_.text("\" pos=\"");
       line_.fixed(v.px_m + 0.5 * v.length_m, 2);
       line_.text("\" lane=\"highway_0\" slope=\"0.00\"/>\n");
-      file_.write(line_.view());
+      file_->write(line_.view());
     }
-    file_.write("    </timestep>\n");
+    file_->write("    </timestep>\n");
   }
   void commit() {
-    file_.write("</fcd-export>\n");
-    file_.commit();
+    file_->write("</fcd-export>\n");
+    file_->commit();
   }
+  const std::filesystem::path& path() const noexcept { return file_->path(); }
 
  private:
-  AtomicFile file_;
+  std::unique_ptr<OutputSink> file_;
   std::string planner_type_;
+  std::uint64_t every_ = 1;
   detail::LineBuilder line_;
 };
 
@@ -247,7 +279,7 @@ class FcdWriter final : public StepObserver {
 /// min_ttc_s,min_gap_m,removed_time_s (exit, travel time and delay empty for vehicles that did
 /// not exit; min_ttc_s and min_gap_m empty when never measured; removed_time_s empty unless the
 /// vehicle was taken off after a collision).
-inline void write_trips_csv(AtomicFile& file, std::span<const Trip> trips, double road_length_m) {
+inline void write_trips_csv(OutputSink& file, std::span<const Trip> trips, double road_length_m) {
   file.write(
       "id,controller,entry_time_s,entry_x_m,exit_time_s,desired_speed_mps,mean_speed_mps,"
       "travel_time_s,delay_s,collisions,boundary_events,gap_collisions,ttc_events,min_ttc_s,"

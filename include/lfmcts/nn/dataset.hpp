@@ -23,10 +23,16 @@
 ///   f0,...,f61,action,p0,...,p14,q0,...,q14,value
 ///   <62 numbers>,<action index>,<15 numbers>,<15 finite numbers>,<a finite number>
 ///
+/// Files can be gzip-compressed (highway --gzip writes dataset.csv.gz): a DatasetWriter writes
+/// into any OutputSink (a GzipFile of highway/gzip_stream.hpp), and read_dataset_gz /
+/// read_dataset_any of nn/dataset_gz.hpp read them; both need zlib and are kept out of this
+/// header, whose read_dataset refuses a gzip file with a message that says so.
+///
 /// Thread safety: a Dataset is a plain value; a DatasetWriter is used by one thread at a time.
 
 #include <Eigen/Core>
 #include <lfmcts/input.hpp>
+#include <lfmcts/output_sink.hpp>
 
 #include <algorithm>
 #include <charconv>
@@ -35,6 +41,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <istream>
+#include <memory>
 #include <optional>
 #include <span>
 #include <stdexcept>
@@ -176,8 +184,9 @@ inline constexpr long long max_dataset_width = 65536;
 /// Tolerance on the sum of a record's visit fractions.
 inline constexpr double visit_sum_tolerance = 1e-3;
 
-/// Writes records to `<path>.tmp-*` and renames it to `path` on close(); a writer destroyed
-/// without close() removes its temporary file, so `path` is never half-written.
+/// Writes records to `<path>.tmp-*` and renames it to `path` on close(), or into an OutputSink
+/// (which names its own temporary, e.g. a gzip-compressed file); a writer destroyed without
+/// close() removes its temporary file, so `path` is never half-written.
 class DatasetWriter {
  public:
   /// Opens the temporary file and writes the header lines; throws DatasetError on failure and
@@ -188,25 +197,30 @@ class DatasetWriter {
         features_(feature_count),
         actions_(action_count),
         version_(format.version) {
-    if (feature_count < 1 || action_count < 1)
-      throw std::invalid_argument("DatasetWriter: feature_count and action_count must be >= 1");
-    if (version_ != 1 && version_ != 2)
-      throw std::invalid_argument("DatasetWriter: format version " + std::to_string(version_) +
-                                  ": allowed 1 or 2");
-    if (format.config_json.find_first_of("\r\n") != std::string::npos)
-      throw std::invalid_argument("DatasetWriter: config_json must be one line (no line break)");
+    check(format);
     tmp_ = path_;
     tmp_ += ".tmp-" + std::to_string(std::chrono::steady_clock::now().time_since_epoch().count());
     out_.open(tmp_, std::ios::binary | std::ios::trunc);
     if (!out_) throw DatasetError("dataset file " + tmp_.string() + ": cannot create");
-    out_ << dataset_header_line(features_, actions_, version_) << '\n';
-    if (version_ == 2) out_ << "# config " << format.config_json << '\n';
-    out_ << dataset_column_line(features_, actions_, version_) << '\n';
+    write_header(format);
+  }
+  /// The same into `sink`: close() commits it, and a writer destroyed without close() destroys
+  /// it uncommitted.
+  DatasetWriter(std::unique_ptr<OutputSink> sink, Eigen::Index feature_count,
+                Eigen::Index action_count, DatasetFormat format = {})
+      : path_(sink ? sink->path() : std::filesystem::path()),
+        features_(feature_count),
+        actions_(action_count),
+        version_(format.version),
+        sink_(std::move(sink)) {
+    if (!sink_) throw std::invalid_argument("DatasetWriter: no output sink");
+    check(format);
+    write_header(format);
   }
   DatasetWriter(const DatasetWriter&) = delete;
   DatasetWriter& operator=(const DatasetWriter&) = delete;
   ~DatasetWriter() {
-    if (open_) {
+    if (open_ && !sink_) {
       out_.close();
       std::error_code ignored;
       std::filesystem::remove(tmp_, ignored);
@@ -270,7 +284,7 @@ class DatasetWriter {
       put(value);
     }
     line_ += '\n';
-    out_.write(line_.data(), static_cast<std::streamsize>(line_.size()));
+    emit(line_);
     ++records_;
   }
 
@@ -300,6 +314,16 @@ class DatasetWriter {
   /// Flushes, closes and renames the temporary file to the final path.
   void close() {
     if (!open_) return;
+    if (sink_) {
+      open_ = false;
+      try {
+        sink_->commit();
+      } catch (const std::exception& e) {
+        sink_.reset();  // removes its temporary
+        throw DatasetError("dataset file " + path_.string() + ": cannot write: " + e.what());
+      }
+      return;
+    }
     out_.flush();
     const bool ok = static_cast<bool>(out_);
     out_.close();
@@ -316,8 +340,41 @@ class DatasetWriter {
 
   /// Records appended so far.
   std::size_t records() const noexcept { return records_; }
+  /// The file's final name.
+  const std::filesystem::path& path() const noexcept { return path_; }
 
  private:
+  void check(const DatasetFormat& format) const {
+    if (features_ < 1 || actions_ < 1)
+      throw std::invalid_argument("DatasetWriter: feature_count and action_count must be >= 1");
+    if (version_ != 1 && version_ != 2)
+      throw std::invalid_argument("DatasetWriter: format version " + std::to_string(version_) +
+                                  ": allowed 1 or 2");
+    if (format.config_json.find_first_of("\r\n") != std::string::npos)
+      throw std::invalid_argument("DatasetWriter: config_json must be one line (no line break)");
+  }
+
+  void write_header(const DatasetFormat& format) {
+    // Appended piece by piece (GCC 12's -Wrestrict, see dataset_column_line).
+    std::string header = dataset_header_line(features_, actions_, version_);
+    header += '\n';
+    if (version_ == 2) {
+      header += "# config ";
+      header += format.config_json;
+      header += '\n';
+    }
+    header += dataset_column_line(features_, actions_, version_);
+    header += '\n';
+    emit(header);
+  }
+
+  void emit(std::string_view text) {
+    if (sink_)
+      sink_->write(text);
+    else
+      out_.write(text.data(), static_cast<std::streamsize>(text.size()));
+  }
+
   void put(float value) {
     char buffer[32];
     const auto result = std::to_chars(buffer, buffer + sizeof buffer, value);
@@ -328,6 +385,7 @@ class DatasetWriter {
   Eigen::Index features_, actions_;
   int version_ = 1;
   std::ofstream out_;
+  std::unique_ptr<OutputSink> sink_;  // instead of out_ and tmp_
   std::string line_;
   std::size_t records_ = 0;
   bool open_ = true;
@@ -341,24 +399,33 @@ inline void write_dataset(const std::filesystem::path& path, const Dataset& data
   writer.close();
 }
 
-/// Reads a dataset file; throws DatasetError with "file:line:column: what was expected".
-inline Dataset read_dataset(const std::filesystem::path& path,
-                            const DatasetExpectations& expect = {}) {
-  {
-    std::string problem = input::file_problem(path, input::FileLimits::max_dataset_bytes);
-    std::error_code ec;
-    if (problem.empty() && !std::filesystem::is_regular_file(path, ec))
-      problem = "is not a regular file (a device or a pipe)";
-    if (!problem.empty())
-      throw DatasetError("dataset file " + path.string() + ": " + problem +
-                         " (allowed a regular file of at most " +
-                         input::byte_text(input::FileLimits::max_dataset_bytes) + ")");
-  }
+/// Whether `path` starts with the gzip magic bytes 1f 8b (false when it cannot be read).
+inline bool is_gzip_file(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) throw DatasetError("dataset file " + path.string() + ": cannot open");
+  char magic[2] = {};
+  return in.read(magic, 2) && magic[0] == '\x1f' && magic[1] == '\x8b';
+}
+
+namespace detail {
+
+/// Throws DatasetError unless `path` is a regular file of at most max_dataset_bytes.
+inline void check_dataset_file(const std::filesystem::path& path) {
+  std::string problem = input::file_problem(path, input::FileLimits::max_dataset_bytes);
+  std::error_code ec;
+  if (problem.empty() && !std::filesystem::is_regular_file(path, ec))
+    problem = "is not a regular file (a device or a pipe)";
+  if (!problem.empty())
+    throw DatasetError("dataset file " + path.string() + ": " + problem +
+                       " (allowed a regular file of at most " +
+                       input::byte_text(input::FileLimits::max_dataset_bytes) + ")");
+}
+
+/// Parses dataset text from `in`; `source` names it in the messages.
+inline Dataset parse_dataset(std::istream& in, const std::string& source,
+                             const DatasetExpectations& expect) {
   std::size_t line_no = 0;
   auto fail = [&](std::size_t column, const std::string& what) -> DatasetError {
-    return DatasetError(path.string() + ":" + std::to_string(line_no) +
+    return DatasetError(source + ":" + std::to_string(line_no) +
                         (column ? ":" + std::to_string(column) : std::string()) + ": " + what);
   };
   std::string line;
@@ -492,6 +559,23 @@ inline Dataset read_dataset(const std::filesystem::path& path,
   data.actions = std::move(labels);
   data.config_json = std::move(config_json);
   return data;
+}
+
+}  // namespace detail
+
+/// Reads a dataset file; throws DatasetError with "file:line:column: what was expected". A
+/// gzip-compressed file is refused (read_dataset_any of nn/dataset_gz.hpp reads both).
+inline Dataset read_dataset(const std::filesystem::path& path,
+                            const DatasetExpectations& expect = {}) {
+  detail::check_dataset_file(path);
+  if (is_gzip_file(path))
+    throw DatasetError("dataset file " + path.string() +
+                       ": is gzip-compressed; allowed an uncompressed dataset file here "
+                       "(read_dataset_any of lfmcts/nn/dataset_gz.hpp reads .gz files, which "
+                       "needs zlib; or gunzip it first)");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw DatasetError("dataset file " + path.string() + ": cannot open");
+  return detail::parse_dataset(in, path.string(), expect);
 }
 
 }  // namespace lfmcts::nn

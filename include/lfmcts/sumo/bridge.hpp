@@ -294,11 +294,22 @@ class Bridge {
     return *o_.out_dir / ("." + name + ".partial");
   }
 
+  /// Whether SUMO writes output `s`: all four into out_dir, except fcd.xml with output.fcd
+  /// false; without out_dir only the collisions, which the bridge reads.
+  bool writes(const SumoOutput& s) const {
+    const std::string_view name = s.name;
+    if (!o_.out_dir) return name == "collisions.xml";
+    return name != "fcd.xml" || c_.output.fcd;
+  }
+
   void prepare_files() {
     if (o_.out_dir) {
       fs::create_directories(*o_.out_dir);
       std::error_code ec;
       fs::remove(*o_.out_dir / "summary.json", ec);
+      // An earlier run's files that this run does not write would sit beside its summary.
+      if (!c_.output.fcd) fs::remove(*o_.out_dir / "fcd.xml", ec);
+      if (!c_.output.trajectories) fs::remove(*o_.out_dir / "trajectories.csv", ec);
       scratch_dir_ = *o_.out_dir / ".scenario.partial";
     } else {
       scratch_dir_ =
@@ -324,6 +335,7 @@ class Bridge {
 
   void commit_files(BridgeResult& r, highway::TrajectoryCsvWriter* csv) {
     for (const SumoOutput& s : sumo_outputs) {
+      if (!writes(s)) continue;
       if (!fs::exists(partial(s.name)))
         throw std::runtime_error(std::string("SUMO wrote no ") + s.name + " (" + s.option + ")");
       fs::rename(partial(s.name), *o_.out_dir / s.name);
@@ -403,8 +415,7 @@ class Bridge {
     if (!o_.sumocfg || o_.seed_given)
       a.insert(a.end(), {"--seed", std::to_string(c_.simulation.seed & 0x7fffffffu)});
     for (const SumoOutput& s : sumo_outputs)
-      if (o_.out_dir || std::string_view(s.name) == "collisions.xml")
-        a.insert(a.end(), {s.option, output_path(s.name).string()});
+      if (writes(s)) a.insert(a.end(), {s.option, output_path(s.name).string()});
     if (o_.gui) a.insert(a.end(), {"--start", "--quit-on-end"});
     a.insert(a.end(), o_.sumo_args.begin(), o_.sumo_args.end());
     return a;

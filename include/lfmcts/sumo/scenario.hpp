@@ -143,6 +143,13 @@ inline void validate_for_sumo(const highway::HighwayConfig& c, const ScenarioOpt
     throw BadInput("--runout = " + detail::fmt(o.runout_m) + ": allowed 10 .. 100000 m");
   if (!(o.sumo_share >= 0.0 && o.sumo_share <= 1.0))
     throw BadInput("--sumo-share = " + detail::fmt(o.sumo_share) + ": allowed 0 .. 1");
+  if (c.output.every != 1)
+    throw BadInput("output.every = " + std::to_string(c.output.every) +
+                   ": allowed 1 in sumo_bridge (SUMO writes fcd.xml at every step itself)");
+  if (c.output.compress != highway::Compression::none)
+    throw BadInput(
+        "output.compress = \"gzip\": allowed \"none\" in sumo_bridge (SUMO writes fcd.xml "
+        "itself; compress the files after the run)");
   for (std::size_t i = 0; i < s.vehicles.size(); ++i) {
     const highway::ScriptedVehicle& v = s.vehicles[i];
     if (v.controller == highway::Controller::constant && v.vehicle.vy_mps != 0.0)
