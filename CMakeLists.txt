@@ -94,6 +94,31 @@ else()
   message(STATUS "lfmcts: SUMO bridge off (LFMCTS_WITH_SUMO=OFF or libtracicpp not found)")
 endif()
 
+# zlib: gzip-compressed output (lfmcts/highway/gzip_stream.hpp) and .gz datasets
+# (lfmcts/nn/dataset_gz.hpp), for this project's own programs. The library does not need it:
+# those two headers are included only by code that asks for gzip, which links ZLIB::ZLIB
+# itself, and nothing else includes them. lfmcts_zlib (not exported) carries the link and
+# LFMCTS_HAVE_ZLIB=1 or 0 for the examples and tests; with LFMCTS_WITH_ZLIB=OFF the highway
+# binary refuses --gzip and --record FILE.gz, and nn_train .gz datasets, as bad input (exit 2).
+find_package(ZLIB QUIET)
+option(LFMCTS_WITH_ZLIB "gzip output of the highway binary and .gz datasets of nn_train (zlib)"
+       ${ZLIB_FOUND})
+if(LFMCTS_WITH_ZLIB AND NOT ZLIB_FOUND)
+  message(FATAL_ERROR "LFMCTS_WITH_ZLIB=ON but zlib was not found (install Debian's zlib1g-dev: "
+                      "scripts/install-deps.sh), or configure with -DLFMCTS_WITH_ZLIB=OFF to "
+                      "build without gzip output")
+endif()
+add_library(lfmcts_zlib INTERFACE)
+if(LFMCTS_WITH_ZLIB)
+  target_link_libraries(lfmcts_zlib INTERFACE ZLIB::ZLIB)
+  target_compile_definitions(lfmcts_zlib INTERFACE LFMCTS_HAVE_ZLIB=1)
+  message(STATUS "lfmcts: gzip output on (zlib ${ZLIB_VERSION_STRING})")
+else()
+  target_compile_definitions(lfmcts_zlib INTERFACE LFMCTS_HAVE_ZLIB=0)
+  message(STATUS "lfmcts: gzip output off (LFMCTS_WITH_ZLIB=OFF or zlib not found): --gzip and "
+                 ".gz files are refused")
+endif()
+
 # ---------------------------------------------------------------------------------------------
 # Install and export.
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})

@@ -5,9 +5,13 @@
 //           [--on-collision continue|remove] [--collision-gap M] [--ttc-threshold S]
 //           [--accumulation final_state|discounted_path] [--discount G]
 //           [--rollout-policy uniform|neutral] [--rollout-depth N] [--uct-c C]
-//           [--normalize-q true|false] [--set KEY=VALUE ...]
+//           [--normalize-q true|false] [--output-every K] [--no-trajectories] [--no-fcd]
+//           [--gzip] [--set KEY=VALUE ...]
 //           [--record FILE] [--out DIR] [--replay FILE.html [--replay-every K]] [--quiet]
 //           [--print-config]
+//
+// gzip output (--gzip, --record FILE.gz) needs zlib: built with LFMCTS_HAVE_ZLIB = 1
+// (CMake's LFMCTS_WITH_ZLIB); without it such a run is refused as bad input.
 //
 // Flags override the file; --set overrides any key (applied after the file, before the
 // named flags). Exit status: 0 done, 2 bad input (one line on stderr naming the key
@@ -30,6 +34,13 @@
 #include <vector>
 
 #include "run_flags.hpp"
+
+#ifndef LFMCTS_HAVE_ZLIB
+#define LFMCTS_HAVE_ZLIB 0
+#endif
+#if LFMCTS_HAVE_ZLIB
+#include <lfmcts/highway/gzip_stream.hpp>
+#endif
 
 namespace hw = lfmcts::highway;
 
@@ -115,8 +126,13 @@ void print_summary(const hw::RunMetrics& m, const hw::HighwayConfig& c,
     const std::filesystem::path d(out_dir);
     std::printf("  output              %s", (d / "summary.json").c_str());
     std::printf(", %s", (d / "trips.csv").c_str());
-    if (c.output.trajectories) std::printf(", %s", (d / "trajectories.csv").c_str());
-    if (c.output.fcd) std::printf(", %s", (d / "fcd.xml").c_str());
+    const hw::Compression z = c.output.compress;
+    if (c.output.trajectories)
+      std::printf(", %s", (d / hw::output_name("trajectories.csv", z)).c_str());
+    if (c.output.fcd) std::printf(", %s", (d / hw::output_name("fcd.xml", z)).c_str());
+    if (c.output.every > 1 && (c.output.trajectories || c.output.fcd))
+      std::printf(" (steps 0, %llu, %llu, ...)", static_cast<unsigned long long>(c.output.every),
+                  static_cast<unsigned long long>(2 * c.output.every));
     std::printf("\n");
   } else {
     std::printf("  output              none (use --out DIR)\n");
@@ -136,8 +152,10 @@ int main(int argc, char** argv) {
             "demand flow (veh/h), 0 inserts nothing");
   app.add_option("--record", record,
                  "record every searched decision (62 features, action, root visits) into this "
-                 "dataset file, for training");
-  app.add_option("--out", out_dir, "write summary.json, trips.csv, trajectories.csv, fcd.xml here");
+                 "dataset file, for training; gzip-compressed when FILE ends in .gz");
+  app.add_option("--out", out_dir,
+                 "write summary.json, trips.csv, trajectories.csv, fcd.xml here (.csv.gz, .xml.gz "
+                 "with --gzip)");
   app.add_option("--replay", replay,
                  "write a self-contained HTML replay of the run to this file (open it in a "
                  "browser)");
@@ -191,6 +209,18 @@ int main(int argc, char** argv) {
       if (const std::string p = out_file_problem(record); !p.empty())
         throw std::invalid_argument("--record = " + record + ": " + p +
                                     "; allowed a file name in a writable directory");
+    if (!LFMCTS_HAVE_ZLIB) {
+      const bool streams = !out_dir.empty() && (config.output.trajectories || config.output.fcd ||
+                                                (config.output.dataset && record.empty()));
+      if (config.output.compress == hw::Compression::gzip && streams)
+        throw std::invalid_argument(
+            "output.compress = \"gzip\" (--gzip): this highway was built without zlib "
+            "(LFMCTS_WITH_ZLIB=OFF); allowed \"none\"");
+      if (!record.empty() && hw::is_gzip_name(record))
+        throw std::invalid_argument("--record = " + record +
+                                    ": a .gz file needs zlib, which this highway was built "
+                                    "without (LFMCTS_WITH_ZLIB=OFF); allowed a name without .gz");
+    }
   } catch (const std::exception& e) {
     std::fprintf(stderr, "highway: %s\n", e.what());
     return 2;
@@ -214,6 +244,9 @@ int main(int argc, char** argv) {
     }
     if (!quiet && isatty(fileno(stderr))) options.progress = stderr;
     options.stop_signal = &stop_signal;
+#if LFMCTS_HAVE_ZLIB
+    options.gzip_sink = hw::gzip_sink;
+#endif
     const hw::RunResult result = hw::run_highway(config, hw::planner_registry(), options);
     for (const auto& f : result.removed_files)
       std::fprintf(stderr, "highway: removed %s of an earlier run\n", f.c_str());
@@ -226,7 +259,9 @@ int main(int argc, char** argv) {
     print_summary(result.metrics, config, out_dir);
     if (!record.empty() || config.output.dataset)
       std::printf("  dataset             %s (%llu decisions)\n",
-                  record.empty() ? (std::filesystem::path(out_dir) / "dataset.csv").c_str()
+                  record.empty() ? (std::filesystem::path(out_dir) /
+                                    hw::output_name("dataset.csv", config.output.compress))
+                                       .c_str()
                                  : record.c_str(),
                   static_cast<unsigned long long>(result.recorded_decisions));
     if (!replay.empty())

@@ -5,11 +5,20 @@
 //            [--val-split X] [--calibration OUT.json]
 //
 // Soft targets (the root visit distributions) are the default; a value head is trained on the
-// root values when every dataset file has them (format version 2).
+// root values when every dataset file has them (format version 2). Dataset files may be
+// gzip-compressed (highway --gzip, --record FILE.gz), recognised by their first bytes; that
+// needs zlib (LFMCTS_HAVE_ZLIB = 1), without which a .gz file is refused.
 //
 // Every input is checked before training starts; a bad flag or file prints one line naming it
 // and what is allowed, exits with status 2 and writes nothing.
 #include <lfmcts/nn/nn.hpp>
+
+#ifndef LFMCTS_HAVE_ZLIB
+#define LFMCTS_HAVE_ZLIB 0
+#endif
+#if LFMCTS_HAVE_ZLIB
+#include <lfmcts/nn/dataset_gz.hpp>
+#endif
 
 #include <CLI/CLI.hpp>
 
@@ -44,7 +53,9 @@ int main(int argc, char** argv) {
   nn::TrainConfig config;
   bool soft_targets = false, hard_labels = false, no_value_head = false, quiet = false;
   std::vector<int> hidden;
-  app.add_option("--data", data_files, "dataset file (lfmcts-dataset v1 or v2); repeat for several")
+  app.add_option(
+         "--data", data_files,
+         "dataset file (lfmcts-dataset v1 or v2, plain or gzip-compressed); repeat for several")
       ->required();
   app.add_option("--out", out_file,
                  "model file to write (JSON, lfmcts-mlp v2 with a value head, else v1)")
@@ -126,7 +137,15 @@ int main(int argc, char** argv) {
   nn::Dataset data;
   for (const auto& file : data_files) {
     try {
+#if LFMCTS_HAVE_ZLIB
+      data.append(nn::read_dataset_any(file, {.feature_count = 62, .action_count = 15}));
+#else
+      if (nn::is_gzip_file(file))
+        return fail("--data " + file +
+                    ": is gzip-compressed, and this nn_train was built without zlib "
+                    "(LFMCTS_WITH_ZLIB=OFF); allowed an uncompressed dataset file (gunzip it)");
       data.append(nn::read_dataset(file, {.feature_count = 62, .action_count = 15}));
+#endif
     } catch (const std::exception& e) {
       return fail(std::string("--data ") + e.what());
     }

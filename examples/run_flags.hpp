@@ -1,10 +1,11 @@
 #pragma once
 // The run flags the highway binary and sumo_bridge share: --config and the flags that override
 // it (planner, iterations, flow, duration, seed, threads, model, prior form), the shorthands
-// for one key each (--on-collision, --collision-gap, ..., --normalize-q) and --set KEY=VALUE.
-// Order: the file, then --set, then the shorthands (all three as one JSON document, checked by
-// hw::parse_config, so their errors name the key), then the other flags. The result is
-// resolved (hw::resolve), so a bad value throws with one line naming the flag or key.
+// for one key each (--on-collision, --collision-gap, ..., --normalize-q, --output-every), the
+// switches that set one key each (--no-trajectories, --no-fcd, --gzip) and --set KEY=VALUE.
+// Order: the file, then --set, then the shorthands and switches (all as one JSON document,
+// checked by hw::parse_config, so their errors name the key), then the other flags. The result
+// is resolved (hw::resolve), so a bad value throws with one line naming the flag or key.
 #include <CLI/CLI.hpp>
 #include <charconv>
 #include <cmath>
@@ -17,6 +18,14 @@
 namespace run_flags {
 
 namespace hw = lfmcts::highway;
+
+/// A flag without a value that sets one configuration key to one value.
+struct SwitchFlag {
+  const char* flag;
+  const char* assignment;  ///< KEY=VALUE, as --set takes it
+  const char* help;
+  bool given = false;
+};
 
 /// A flag that stands for one configuration key.
 struct KeyFlag {
@@ -45,7 +54,14 @@ struct RunFlags {
       {"--rollout-depth", "planner.rollout_depth", "rollout steps past the leaf (6)"},
       {"--uct-c", "planner.uct_c", "UCT exploration constant (1)"},
       {"--normalize-q", "planner.normalize_q",
-       "selection on Q normalised to the tree's value range: true or false (default)"}};
+       "selection on Q normalised to the tree's value range: true or false (default)"},
+      {"--output-every", "output.every",
+       "trajectories.csv and fcd.xml keep steps 0, K, 2K, ... only, K in 1 .. 1000000 (1)"}};
+  std::vector<SwitchFlag> switch_flags = {
+      {"--no-trajectories", "output.trajectories=false", "write no trajectories.csv"},
+      {"--no-fcd", "output.fcd=false", "write no fcd.xml"},
+      {"--gzip", "output.compress=gzip",
+       "gzip-compress trajectories.csv.gz, fcd.xml.gz and dataset.csv.gz"}};
   std::uint64_t iterations = 0, seed = 0;
   std::string seed_text;
   double flow = 0.0, duration = 0.0;
@@ -86,6 +102,8 @@ struct RunFlags {
                                "(default), batched, precomputed");
     for (KeyFlag& f : key_flags)
       f.option = app.add_option(f.flag, f.value, std::string(f.help) + " [" + f.key + "]");
+    for (SwitchFlag& f : switch_flags)
+      app.add_flag(f.flag, f.given, std::string(f.help) + " [" + f.assignment + "]");
     app.add_option("--set", overrides,
                    "KEY=VALUE: set any configuration key, e.g. --set planner.uct_c=0.3 "
                    "(repeatable; docs/highway.md lists the keys)")
@@ -99,6 +117,8 @@ struct RunFlags {
     for (const std::string& o : overrides) hw::apply_override(document, o);
     for (const KeyFlag& f : key_flags)
       if (*f.option) hw::apply_override(document, std::string(f.key) + "=" + f.value);
+    for (const SwitchFlag& f : switch_flags)
+      if (f.given) hw::apply_override(document, f.assignment);
     hw::HighwayConfig config = hw::parse_config(document);
     if (*planner_opt) {
       registry.at(planner, "--planner");

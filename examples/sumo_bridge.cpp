@@ -4,8 +4,10 @@
 //               [--flow VEH_PER_H] [--duration S] [--seed N] [--threads N] [--model FILE]
 //               [--prior-form NAME] [--control FILTER] [--actuation place|accel] [--edge ID]
 //               [--lateral-resolution M] [--runout M] [--sumo-share F] [--sumo-binary PATH]
-//               [--gui] [--sumo-arg OPTION]... [--connect-timeout S] [--out DIR] [--quiet]
-//               [--print-config]
+//               [--gui] [--sumo-arg OPTION]... [--connect-timeout S] [--no-trajectories]
+//               [--no-fcd] [--out DIR] [--quiet] [--print-config]
+//
+// --output-every and --gzip (shared with highway) are refused: SUMO writes fcd.xml itself.
 //
 // Without --sumocfg it runs the generated open highway of the configuration (the highway
 // binary's --config file and flags). Exit status: 0 done; 2 bad input or a SUMO failure (one
@@ -74,9 +76,10 @@ void print_summary(const ls::BridgeResult& r, const hw::HighwayConfig& c,
               m.realtime_factor());
   if (o.out_dir) {
     const std::filesystem::path& d = *o.out_dir;
-    std::printf("  output              %s, %s, %s, %s, %s", (d / "summary.json").c_str(),
-                (d / "trips.csv").c_str(), (d / "fcd.xml").c_str(), (d / "tripinfo.xml").c_str(),
-                (d / "statistics.xml").c_str());
+    std::printf("  output              %s, %s", (d / "summary.json").c_str(),
+                (d / "trips.csv").c_str());
+    if (c.output.fcd) std::printf(", %s", (d / "fcd.xml").c_str());
+    std::printf(", %s, %s", (d / "tripinfo.xml").c_str(), (d / "statistics.xml").c_str());
     if (c.output.trajectories) std::printf(", %s", (d / "trajectories.csv").c_str());
     std::printf("\n");
   } else {

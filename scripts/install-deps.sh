@@ -10,6 +10,7 @@ packages=(
   catch2                 # unit tests (Catch2 2.x)
   libbenchmark-dev       # Google Benchmark programs in bench/
   libcli11-dev           # command-line parsing of the highway binary
+  zlib1g-dev             # gzip output (--gzip) of the highway binary, .gz datasets of nn_train
   sumo sumo-tools        # SUMO 1.15 and its C++ TraCI client (libtracicpp): the SUMO bridge
   clang-14 libclang-rt-14-dev  # libFuzzer for scripts/fuzz.sh (tests/fuzz/)
   python3 python3-matplotlib  # the plot scripts only; nothing in the pipeline needs Python

@@ -12,6 +12,7 @@ display is needed.
 """
 import argparse
 import csv
+import gzip
 import os
 import sys
 
@@ -35,7 +36,8 @@ REQUIRED = ["time_s", "id", "y_m", "vx_mps", "vy_mps"]
 def read(path, ids):
     """Returns {id: {"step": [...], "y_m": [...], ...}} for the wanted ids."""
     series = {i: {"step": [], "desired": None, **{c: [] for c, _, _ in FIGURES}} for i in ids}
-    with open(path, newline="") as f:
+    opener = gzip.open if path.endswith(".gz") else open  # highway --gzip
+    with opener(path, "rt", newline="") as f:
         reader = csv.DictReader(f)
         missing = [c for c in REQUIRED if c not in (reader.fieldnames or [])]
         if missing:
@@ -66,7 +68,7 @@ def read(path, ids):
 
 def main():
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("trajectories", help="trajectories.csv written by highway --out DIR")
+    p.add_argument("trajectories", help="trajectories.csv (or .csv.gz) written by highway --out DIR")
     p.add_argument("--ids", type=int, nargs="+", default=[40, 42, 43], help="vehicle ids")
     p.add_argument("--out-dir", default=None, help="where the PNGs go (default: the CSV's dir)")
     p.add_argument("--prefix", default="", help="prefix of the PNG file names")
