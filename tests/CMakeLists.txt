@@ -10,7 +10,8 @@ foreach(module core lanefree highway nn)
   file(GLOB _sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/*.cpp)
   if(_sources)
     add_executable(test_${module} ${_sources})
-    target_link_libraries(test_${module} PRIVATE lfmcts_catch_main lfmcts::lfmcts lfmcts_dev_flags)
+    target_link_libraries(test_${module} PRIVATE lfmcts_catch_main lfmcts::lfmcts lfmcts_dev_flags
+                                                 lfmcts_zlib)
     target_compile_definitions(test_${module} PRIVATE
       LFMCTS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
       LFMCTS_BINARY_DIR="${PROJECT_BINARY_DIR}")
@@ -27,8 +28,9 @@ target_compile_definitions(test_core_assertions PRIVATE _GLIBCXX_ASSERTIONS)
 catch_discover_tests(test_core_assertions TEST_PREFIX "core (_GLIBCXX_ASSERTIONS): ")
 
 # ODR check: two translation units that include every public header, linked together.
+# With zlib, the two gzip headers (not in lfmcts.hpp) too.
 add_executable(test_odr odr_a.cpp odr_b.cpp)
-target_link_libraries(test_odr PRIVATE lfmcts::lfmcts lfmcts_dev_flags)
+target_link_libraries(test_odr PRIVATE lfmcts::lfmcts lfmcts_dev_flags lfmcts_zlib)
 add_test(NAME "odr: every public header in two translation units" COMMAND test_odr)
 
 # Core headers compile with the standard library alone (no Eigen, no nlohmann_json).

@@ -1,7 +1,8 @@
 # End-to-end tests of the highway binary: run it on short scenarios and read its files.
 file(GLOB _e2e_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(test_e2e ${_e2e_sources})
-target_link_libraries(test_e2e PRIVATE lfmcts_catch_main lfmcts::lfmcts lfmcts_dev_flags)
+target_link_libraries(test_e2e PRIVATE lfmcts_catch_main lfmcts::lfmcts lfmcts_dev_flags
+                                       lfmcts_zlib)
 target_compile_definitions(test_e2e PRIVATE
   LFMCTS_HIGHWAY_BINARY="$<TARGET_FILE:highway>"
   LFMCTS_AGREEMENT_BINARY="$<TARGET_FILE:agreement>"

@@ -21,6 +21,8 @@ TEST_CASE("config: an empty file gives the library defaults", "[highway][config]
   CHECK(c.simulation.road.width_m == lf::Road{}.width_m);
   CHECK(c.simulation.demand.vehicle_length_m == lf::Vehicle{}.length_m);
   CHECK(c.simulation.vehicles.empty());
+  CHECK(c.output.every == 1);
+  CHECK(c.output.compress == hw::Compression::none);
 }
 
 TEST_CASE("config: every key is read, and to_json round-trips", "[highway][config]") {
@@ -40,7 +42,8 @@ TEST_CASE("config: every key is read, and to_json round-trips", "[highway][confi
                "collision_weight_beta": 4, "speed_weight_c": 5, "field_range_dmax_m": 40,
                "field_standstill_gap_m": 1, "field_time_headway_s": 0.7,
                "field_closing_time_s": 0.9, "field_lateral_margin_m": 0.3},
-    "output": {"trajectories": false, "fcd": false, "dataset": true},
+    "output": {"trajectories": false, "fcd": false, "dataset": true, "every": 5,
+               "compress": "gzip"},
     "vehicles": [{"id": 40, "x_m": 10, "y_m": 3, "vx_mps": 25, "vy_mps": 0.1,
                   "desired_speed_mps": 29, "length_m": 4, "width_m": 1.7,
                   "controller": "constant"}]
@@ -68,6 +71,8 @@ TEST_CASE("config: every key is read, and to_json round-trips", "[highway][confi
   CHECK(c.planner.config.mdp.speed_weight_c == 5);
   CHECK_FALSE(c.output.fcd);
   CHECK(c.output.dataset);
+  CHECK(c.output.every == 5);
+  CHECK(c.output.compress == hw::Compression::gzip);
   REQUIRE(c.simulation.vehicles.size() == 1);
   CHECK(c.simulation.vehicles[0].vehicle.id == 40);
   CHECK(c.simulation.vehicles[0].vehicle.width_m == 1.7);
@@ -138,6 +143,25 @@ TEST_CASE("config: each kind of bad input names the key, the value and what is a
                           "vehicles": [{"id": 1, "x_m": 60, "y_m": 5, "vx_mps": 25},
                                        {"id": 2, "x_m": 90, "y_m": 5, "vx_mps": 25}]})"),
              Contains("simulation.capacity = 1"));
+  const char* every_allowed = "allowed an integer 1 .. 1000000";
+  for (const char* bad : {"0", "-2", "2.5", "\"3\"", "1000001", "true"}) {
+    INFO(bad);
+    CHECK_THAT(error_of(std::string(R"({"output": {"every": )") + bad + "}}"),
+               Contains(std::string("output.every = ") + bad + ": " + every_allowed));
+  }
+  CHECK(error_of(R"({"output": {"every": 1000000}})").empty());
+  CHECK_THAT(error_of(R"({"output": {"compress": "zip"}})"),
+             Contains(R"(output.compress = "zip": allowed one of "none", "gzip")"));
+  CHECK_THAT(error_of(R"({"output": {"compress": true}})"),
+             Contains(R"(output.compress = true: allowed one of "none", "gzip")"));
+  CHECK_THAT(error_of(R"({"output": {"gzip": true}})"),
+             Contains("unknown key output.gzip") && Contains("every, compress"));
+  {  // resolve() checks a value set in code too
+    hw::HighwayConfig c;
+    c.output.every = 0;
+    CHECK_THROWS_WITH(hw::resolve(c, hw::planner_registry()),
+                      Contains(std::string("output.every = 0: ") + every_allowed));
+  }
   CHECK(error_of("{}").empty());
   REQUIRE_THROWS_WITH(hw::load_config_file("/nonexistent/x.json"),
                       Contains("--config = /nonexistent/x.json"));
@@ -246,14 +270,12 @@ TEST_CASE("config: first-play urgency modes and AlphaZero's PUCT reach the searc
 
   using Catch::Contains;
   CHECK_THAT(error_of(R"({"planner": {"fpu_mode": "lc0"}})"),
-             Contains("planner.fpu_mode") && Contains("unvisited_first") &&
-                 Contains("relative"));
+             Contains("planner.fpu_mode") && Contains("unvisited_first") && Contains("relative"));
   CHECK_THAT(error_of(R"({"planner": {"fpu_mode": "fixed"}})"),
              Contains("planner.first_play_urgency"));
   CHECK_THAT(error_of(R"({"planner": {"fpu_mode": "relative", "first_play_urgency": 0.5}})"),
              Contains("planner.first_play_urgency"));
-  CHECK_THAT(error_of(R"({"planner": {"fpu_reduction": -1}})"),
-             Contains("planner.fpu_reduction"));
+  CHECK_THAT(error_of(R"({"planner": {"fpu_reduction": -1}})"), Contains("planner.fpu_reduction"));
   CHECK_THAT(error_of(R"({"planner": {"policy": "alphazero"}})"),
              Contains("planner.policy") && Contains("puct_alphazero"));
   CHECK_THAT(error_of(R"({"planner": {"alphazero_c": -1}})"), Contains("planner.alphazero_c"));

@@ -212,6 +212,9 @@ TEST_CASE("bad input and a missing SUMO: one line, exit 2, nothing written", "[s
       {"", "--control vtype:x", "--control = \"vtype:x\": allowed all, none"},
       {"", "--sumo-share 2", "--sumo-share = 2: allowed 0 .. 1"},
       {"", "--sumocfg " + bad_cfg + " --edge nowhere", "--sumocfg = " + bad_cfg},
+      // The highway's output keys the bridge cannot honour (SUMO writes fcd.xml itself).
+      {"", "--output-every 2", "output.every = 2: allowed 1 in sumo_bridge"},
+      {"", "--gzip", "output.compress = \"gzip\": allowed \"none\" in sumo_bridge"},
   };
   int k = 0;
   for (const Case& c : cases) {
@@ -227,6 +230,29 @@ TEST_CASE("bad input and a missing SUMO: one line, exit 2, nothing written", "[s
     CHECK(r.out.empty());
     CHECK(files_below(out).empty());
   }
+}
+
+TEST_CASE("no fcd.xml or trajectories.csv with --no-fcd and --no-trajectories, stale ones removed",
+          "[sumo]") {
+  const fs::path out = scratch("sumo_no_fcd");
+  std::ofstream(out / "fcd.xml") << "stale\n";
+  std::ofstream(out / "trajectories.csv") << "stale\n";
+  const Result r = run_bridge(
+      "--flow 3600 --duration 5 --iterations 10 --no-fcd "
+      "--no-trajectories --quiet --out " +
+          out.string(),
+      "no_fcd");
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  CHECK_FALSE(fs::exists(out / "fcd.xml"));
+  CHECK_FALSE(fs::exists(out / "trajectories.csv"));
+  CHECK(r.out.find("fcd.xml") == std::string::npos);
+  for (const char* kept : {"summary.json", "trips.csv", "tripinfo.xml", "statistics.xml",
+                           "collisions.xml", "sumo.log"})
+    CHECK(fs::exists(out / kept));
+  CHECK(summary_of(out)["config"]["output"]["fcd"] == false);
+  for (const auto& f : files_below(out))
+    CHECK(f.filename().string().find(".partial") == std::string::npos);
 }
 
 TEST_CASE("SUMO killed mid-run: one line, exit 2, no summary.json", "[sumo]") {
