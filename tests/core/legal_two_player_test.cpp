@@ -129,7 +129,7 @@ TEST_CASE("legal actions: a prior with no mass on the legal actions becomes unif
   CHECK(r.children[1].prior == 0.0f);
 }
 
-TEST_CASE("legal actions: providers learn the legal actions; batched and callable agree",
+TEST_CASE("legal actions: providers learn the legal actions - batched and callable agree",
           "[search][legal][prior]") {
   using State = connect_four::Game::State;
   const State start = connect_four::parse(connect_four::puzzles[2].rows);

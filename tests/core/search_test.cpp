@@ -159,7 +159,7 @@ TEST_CASE("the expansion threshold delays expansion of leaves", "[search]") {
   }
 }
 
-TEST_CASE("the same seed gives the same search; another seed another one", "[search]") {
+TEST_CASE("the same seed gives the same search - another seed another one", "[search]") {
   const toy::Corridor corridor;
   Search<toy::Corridor> a(SearchConfig{.iterations = 500});
   Search<toy::Corridor> b(SearchConfig{.iterations = 500});

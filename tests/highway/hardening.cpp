@@ -122,7 +122,7 @@ TEST_CASE("hardening: numbers out of range and invalid UTF-8 name the file and t
                       Contains("planner.model = (a path that is not UTF-8)"));
 }
 
-TEST_CASE("hardening: config files are read with a size limit; directories are refused",
+TEST_CASE("hardening: config files are read with a size limit - directories are refused",
           "[highway][hardening]") {
   REQUIRE_THROWS_WITH(
       hw::load_config_file("/dev/zero"),

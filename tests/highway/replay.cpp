@@ -156,7 +156,7 @@ TEST_CASE("replay: an approach and an overlap are one gap collision and one coll
   CHECK(j["counts"]["gap_collisions"] == 1);
 }
 
-TEST_CASE("replay: a pair that opens and closes again counts twice; a jump into overlap is both",
+TEST_CASE("replay: a pair that opens and closes again counts twice - a jump into overlap is both",
           "[highway][replay]") {
   hw::ReplayBuilder b;
   const double gaps[] = {1.0, 3.0, 1.0, -1.0};  // bumper gaps at steps 0..3
@@ -183,7 +183,7 @@ TEST_CASE("replay: a pair that opens and closes again counts twice; a jump into 
   CHECK(jump.events()[1].kind == K::collision);
 }
 
-TEST_CASE("replay: side by side without lateral overlap is no event; the threshold counts",
+TEST_CASE("replay: side by side without lateral overlap is no event - the threshold counts",
           "[highway][replay]") {
   hw::ReplayBuilder side;
   const std::vector<hw::ReplayVehicle> beside = {rv(1, 100.0, 2.0), rv(2, 100.5, 3.6)};

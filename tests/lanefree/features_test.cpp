@@ -99,7 +99,7 @@ TEST_CASE("features: ties keep scene order, virtual slots fill the rest", "[lane
   for (std::size_t s = 5; s < 8; ++s) check_virtual(f, s, -50.0f, 25.0f);
 }
 
-TEST_CASE("features: neighbours predicted at the node's depth; batch equals singles",
+TEST_CASE("features: neighbours predicted at the node's depth - batch equals singles",
           "[lanefree][features]") {
   // A neighbour 8 m behind at +8 m/s relative passes the ego after 4 steps (1 s).
   const std::vector<Vehicle> others{car(92.0, 2.0, 33.0, 1), car(140.0, 8.0, 25.0, 2)};

@@ -40,7 +40,7 @@ TEST_CASE("hardening: model files nested deeply, with duplicate keys or huge are
   REQUIRE_THROWS_WITH(nn::load("/tmp"), Contains("is a directory"));
 }
 
-TEST_CASE("hardening: dataset files must be regular files; a BOM is skipped", "[nn][hardening]") {
+TEST_CASE("hardening: dataset files must be regular files - a BOM is skipped", "[nn][hardening]") {
   REQUIRE_THROWS_WITH(nn::read_dataset("/dev/zero"),
                       Contains("/dev/zero: is not a regular file") &&
                           Contains("allowed a regular file of at most 4 GiB"));

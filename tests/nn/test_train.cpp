@@ -371,7 +371,7 @@ TEST_CASE(
   CHECK_FALSE(soft.model.has_value_head());
 }
 
-TEST_CASE("train: the value head learns the root values; without values nothing changes",
+TEST_CASE("train: the value head learns the root values - without values nothing changes",
           "[nn][train]") {
   DrawnData d = drawn_dataset(2000, 31);
   // Root value z = a known function of the features.
