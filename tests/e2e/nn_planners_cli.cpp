@@ -9,6 +9,8 @@
 
 namespace {
 const std::string shipped_model = std::string(LFMCTS_SOURCE_DIR) + "/models/default.json";
+// The first shipped model: version 1, no value head.
+const std::string first_model = std::string(LFMCTS_SOURCE_DIR) + "/models/v1-hard-labels.json";
 const std::string short_run = "--flow 9400 --duration 8 --iterations 60 --quiet --seed 5";
 }  // namespace
 
@@ -26,6 +28,19 @@ TEST_CASE("nn and nn-mcts run end to end with the shipped model", "[e2e][nn]") {
     CHECK(s["config"]["planner"]["model"] == shipped_model);
     CHECK(s["config"]["planner"]["nudging"] == true);
   }
+  // nn-mcts's defaults: relative first-play urgency; the shipped model has a value head, so
+  // its leaves can be evaluated by the network.
+  const fs::path out = scratch("nn_mcts_mixed");
+  const Result r = run("--planner nn-mcts --set planner.leaf_evaluation=mixed " + short_run +
+                           " --out " + out.string(),
+                       "nn_mcts_mixed");
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  const auto s = summary_of(out);
+  CHECK(s["config"]["planner"]["leaf_evaluation"] == "mixed");
+  CHECK(s["config"]["planner"]["fpu_mode"] == "relative");
+  CHECK(s["config"]["planner"]["fpu_reduction"] == 0.1);
+  CHECK(s["decisions"].get<long>() > 0);
 }
 
 TEST_CASE("nn-mcts gives the same run with every prior form and on 1 or 2 threads", "[e2e][nn]") {
@@ -117,7 +132,7 @@ TEST_CASE("bad network inputs are rejected with exit status 2 and no output", "[
       {"--planner nn-mcts --prior-form eager", "--prior-form"},
       {"--planner nn --model /nonexistent/model.json", "/nonexistent/model.json"},
       {"--planner nn-mcts --model " + truncated.string(), "truncated.json"},
-      {"--planner nn-mcts --set planner.leaf_evaluation=network",
+      {"--planner nn-mcts --model " + first_model + " --set planner.leaf_evaluation=network",
        "needs a network with a value head"},
       {"--planner mcts --set planner.leaf_evaluation=mixed", "planner.leaf_evaluation"},
   };
