@@ -51,9 +51,10 @@ TEST_CASE("nn generic only: inference and training run", "[nn][simd]") {
   nn::BasicGradients<float> grads;
   nn::BackpropScratch<float> scratch;
   const Eigen::MatrixXf targets = Eigen::MatrixXf::Constant(2, 64, 0.5f);
-  CHECK_THROWS_WITH(nn::loss_and_gradients<float>(result.model.layers(), features, targets, {},
-                                                  nullptr, grads, scratch, {}, nn::simd::Path::avx2),
-                    Contains("\"avx2\" is not supported"));
+  CHECK_THROWS_WITH(
+      nn::loss_and_gradients<float>(result.model.layers(), features, targets, {}, nullptr, grads,
+                                    scratch, {}, nn::simd::Path::avx2),
+      Contains("\"avx2\" is not supported"));
   CHECK_NOTHROW(nn::loss_and_gradients<float>(result.model.layers(), features, targets, {}, nullptr,
                                               grads, scratch, {}, nn::simd::Path::generic));
 }

@@ -242,8 +242,8 @@ TEST_CASE("simd: every path gives the generic training gradients within 1e-5", "
       auto run = [&](Path path, nn::BasicGradients<float>& grads) {
         nn::BackpropScratch<float> scratch;
         nn::Rng rng(5);
-        return nn::loss_and_gradients<float>(net.layers(), x, t, dropout, &rng, grads, scratch,
-                                             {}, path);
+        return nn::loss_and_gradients<float>(net.layers(), x, t, dropout, &rng, grads, scratch, {},
+                                             path);
       };
       nn::BasicGradients<float> expected;
       const float loss = run(Path::generic, expected);
