@@ -5,6 +5,17 @@
 
 using namespace hwtest;
 
+namespace {
+
+/// The configuration of a JSON text, parsed and resolved with the built-in planners.
+hw::HighwayConfig resolved(const std::string& text) {
+  hw::HighwayConfig c = hw::parse_config_text(text, "test.json");
+  hw::resolve(c, hw::planner_registry());
+  return c;
+}
+
+}  // namespace
+
 TEST_CASE("config: an empty file gives the library defaults", "[highway][config]") {
   hw::HighwayConfig c = hw::parse_config_text("{}", "test.json");
   hw::resolve(c, hw::planner_registry());
@@ -197,19 +208,6 @@ TEST_CASE("planner registry: names, unknown names, new kinds", "[highway][planne
 
 TEST_CASE("config: leaf evaluation and value mix are read, and refused where they cannot apply",
           "[highway][config]") {
-  auto resolved = [](const std::string& text) {
-    hw::HighwayConfig c = hw::parse_config_text(text, "test.json");
-    hw::resolve(c, hw::planner_registry());
-    return c;
-  };
-  auto error_of = [&](const std::string& text) -> std::string {
-    try {
-      resolved(text);
-    } catch (const std::exception& e) {
-      return e.what();
-    }
-    return "";
-  };
   const hw::HighwayConfig c = resolved(
       R"({"planner": {"kind": "nn-mcts", "leaf_evaluation": "mixed", "value_mix": 0.25}})");
   CHECK(c.planner.leaf_evaluation == lf::LeafEvaluation::mixed);
@@ -232,19 +230,6 @@ TEST_CASE("config: leaf evaluation and value mix are read, and refused where the
 
 TEST_CASE("config: first-play urgency modes and AlphaZero's PUCT reach the search",
           "[highway][config]") {
-  auto resolved = [](const std::string& text) {
-    hw::HighwayConfig c = hw::parse_config_text(text, "test.json");
-    hw::resolve(c, hw::planner_registry());
-    return c;
-  };
-  auto error_of = [&](const std::string& text) -> std::string {
-    try {
-      resolved(text);
-    } catch (const std::exception& e) {
-      return e.what();
-    }
-    return "";
-  };
   // Defaults: unvisited children first, except nn-mcts, which takes relative first-play
   // urgency and turns the default uct into variant 4.
   CHECK(resolved("{}").planner.config.search.fpu_mode == lfmcts::FpuMode::unvisited_first);
