@@ -145,6 +145,31 @@ struct NodeStats {
 };
 static_assert(sizeof(NodeStats) == 32, "NodeStats is laid out to be 32 bytes");
 
+namespace detail {
+
+/// domain.player(state), checked to be 0 or 1 (Search and TreeParallelSearch).
+template <class D, class State>
+std::uint8_t checked_player(const D& domain, const State& state, std::uint32_t node) {
+  const int p = static_cast<int>(domain.player(state));
+  if (p != 0 && p != 1)
+    throw std::logic_error("lfmcts domain: player() returned " + std::to_string(p) + " at node " +
+                           std::to_string(node) + "; allowed 0 or 1");
+  return static_cast<std::uint8_t>(p);
+}
+
+/// The error for a negative or non-finite prior (Search and TreeParallelSearch).
+[[noreturn, gnu::cold, gnu::noinline]] inline void bad_prior(std::uint32_t node, std::size_t depth,
+                                                             Action a, float value) {
+  char text[48];
+  std::snprintf(text, sizeof text, "%g", static_cast<double>(value));
+  throw std::invalid_argument("lfmcts prior: P(s, a = " + std::to_string(a) + ") = " + text +
+                              " at node " + std::to_string(node) + " (depth " +
+                              std::to_string(depth) +
+                              "); priors must be finite and >= 0 (they need not sum to 1)");
+}
+
+}  // namespace detail
+
 /// The search engine for domain D with selection policy P and random engine Rng.
 template <class D, class P = Uct, class Rng = DefaultRng>
 class Search {
@@ -302,7 +327,8 @@ class Search {
     states_.push_back(root);
     NodeStats root_stats;
     root_stats.terminal = domain.is_terminal(root) ? 1 : 0;
-    if constexpr (HasPlayer<D>) root_stats.mover = checked_player(domain, root, 0) == 0 ? 1 : 0;
+    if constexpr (HasPlayer<D>)
+      root_stats.mover = detail::checked_player(domain, root, 0) == 0 ? 1 : 0;
     stats_.push_back(root_stats);
     prior.begin(domain, root);
     expand(domain, 0, actions, prior);
@@ -416,7 +442,7 @@ class Search {
                                "), which is not terminal (or is the root)");
     }
     std::uint8_t mover = 0;
-    if constexpr (HasPlayer<D>) mover = checked_player(domain, states_[node], node);
+    if constexpr (HasPlayer<D>) mover = detail::checked_player(domain, states_[node], node);
     for (std::size_t i = 0; i < count; ++i) {
       Action a = static_cast<Action>(i);
       if constexpr (HasLegalActions<D>) a = legal_actions_[i];
@@ -449,7 +475,7 @@ class Search {
     // rejected here, before selection could act on it.
     for (std::size_t a = 0; a < actions; ++a)
       if (!(out[a] >= 0.0f && out[a] <= std::numeric_limits<float>::max()))
-        bad_prior(node, stats_[node].depth, static_cast<Action>(a), out[a]);
+        detail::bad_prior(node, stats_[node].depth, static_cast<Action>(a), out[a]);
     if constexpr (HasLegalActions<D>) {
       // Renormalised over the legal actions (uniform over them if they have no mass at all).
       double mass = 0.0;
@@ -461,26 +487,6 @@ class Search {
     } else {
       for (std::size_t a = 0; a < actions; ++a) stats_[first + a].prior = out[a];
     }
-  }
-
-  /// domain.player(state), checked to be 0 or 1.
-  static std::uint8_t checked_player(const D& domain, const State& state, std::uint32_t node) {
-    const int p = static_cast<int>(domain.player(state));
-    if (p != 0 && p != 1)
-      throw std::logic_error("lfmcts domain: player() returned " + std::to_string(p) + " at node " +
-                             std::to_string(node) + "; allowed 0 or 1");
-    return static_cast<std::uint8_t>(p);
-  }
-
-  [[noreturn, gnu::cold, gnu::noinline]] static void bad_prior(std::uint32_t node,
-                                                               std::size_t depth, Action a,
-                                                               float value) {
-    char text[48];
-    std::snprintf(text, sizeof text, "%g", static_cast<double>(value));
-    throw std::invalid_argument("lfmcts prior: P(s, a = " + std::to_string(a) + ") = " + text +
-                                " at node " + std::to_string(node) + " (depth " +
-                                std::to_string(depth) +
-                                "); priors must be finite and >= 0 (they need not sum to 1)");
   }
 
   /// The first-play urgency of node's unvisited children, fixed or relative (see FpuMode).

@@ -223,7 +223,7 @@ class TreeParallelSearch {
     size_ = 1;
     Node& r = nodes_[0];
     r.terminal = domain.is_terminal(root) ? 1 : 0;
-    if constexpr (HasPlayer<D>) r.mover = checked_player(domain, root, 0) == 0 ? 1 : 0;
+    if constexpr (HasPlayer<D>) r.mover = detail::checked_player(domain, root, 0) == 0 ? 1 : 0;
     prior.begin(domain, root);
     std::vector<Action> root_path;
     r.claimed.store(1, std::memory_order_relaxed);
@@ -377,7 +377,7 @@ class TreeParallelSearch {
                                "), which is not terminal (or is the root)");
     }
     std::uint8_t mover = 0;
-    if constexpr (HasPlayer<D>) mover = checked_player(domain, state, node);
+    if constexpr (HasPlayer<D>) mover = detail::checked_player(domain, state, node);
     for (std::size_t i = 0; i < count; ++i) {
       Action a = static_cast<Action>(i);
       if constexpr (HasLegalActions<D>) a = legal_actions_[i];
@@ -405,7 +405,7 @@ class TreeParallelSearch {
     prior.priors(request, out);
     for (std::size_t a = 0; a < actions; ++a)
       if (!(out[a] >= 0.0f && out[a] <= std::numeric_limits<float>::max()))
-        bad_prior(node, parent.depth, static_cast<Action>(a), out[a]);
+        detail::bad_prior(node, parent.depth, static_cast<Action>(a), out[a]);
     if constexpr (HasLegalActions<D>) {
       double mass = 0.0;
       for (const Action a : legal_actions_) mass += static_cast<double>(out[a]);
@@ -418,25 +418,6 @@ class TreeParallelSearch {
     }
     parent.first_child = first;
     parent.child_count.store(static_cast<std::uint16_t>(count), std::memory_order_release);
-  }
-
-  static std::uint8_t checked_player(const D& domain, const State& state, std::uint32_t node) {
-    const int p = static_cast<int>(domain.player(state));
-    if (p != 0 && p != 1)
-      throw std::logic_error("lfmcts domain: player() returned " + std::to_string(p) + " at node " +
-                             std::to_string(node) + "; allowed 0 or 1");
-    return static_cast<std::uint8_t>(p);
-  }
-
-  [[noreturn, gnu::cold, gnu::noinline]] static void bad_prior(std::uint32_t node,
-                                                               std::size_t depth, Action a,
-                                                               float value) {
-    char text[48];
-    std::snprintf(text, sizeof text, "%g", static_cast<double>(value));
-    throw std::invalid_argument("lfmcts prior: P(s, a = " + std::to_string(a) + ") = " + text +
-                                " at node " + std::to_string(node) + " (depth " +
-                                std::to_string(depth) +
-                                "); priors must be finite and >= 0 (they need not sum to 1)");
   }
 
   /// As Search's select_child, on the atomics (relaxed loads); no normalize_q.
