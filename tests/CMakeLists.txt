@@ -33,6 +33,15 @@ target_link_libraries(test_core_threads PRIVATE lfmcts_catch_main lfmcts::core T
                                                 lfmcts_dev_flags)
 catch_discover_tests(test_core_threads TEST_PREFIX "core (threads): ")
 
+# The highway's multi-threaded tests alone (the thread pool, the 1-or-3-thread determinism run),
+# for the ThreadSanitizer stage of scripts/test.sh: building all of test_highway under TSan would
+# cost minutes for tests that start no thread. Not registered with CTest (test_highway runs
+# them) and built only when asked for.
+add_executable(test_highway_threads EXCLUDE_FROM_ALL highway/simulator.cpp highway/thread_pool.cpp)
+target_link_libraries(test_highway_threads PRIVATE lfmcts_catch_main lfmcts::lfmcts lfmcts_dev_flags)
+target_compile_definitions(test_highway_threads PRIVATE LFMCTS_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                                                        LFMCTS_BINARY_DIR="${PROJECT_BINARY_DIR}")
+
 # ODR check: two translation units that include every public header, linked together.
 # With zlib, the two gzip headers (not in lfmcts.hpp) too.
 add_executable(test_odr odr_a.cpp odr_b.cpp)
