@@ -8,7 +8,9 @@
 ///     time, as the 15 accelerations of the lane-free domain) or a member function
 ///     `std::size_t action_count() const` (given at run time); actions are the indices
 ///     0 .. action_count-1;
-///   - `State step(const State&, lfmcts::Action) const`: the successor state;
+///   - `State step(const State&, lfmcts::Action) const`: the successor state; or, for a
+///     stochastic domain, `State step(const State&, lfmcts::Action, Rng&) const`: one sampled
+///     successor (HasStochasticStep), which makes the search open-loop (see search.hpp);
 ///   - `bool is_terminal(const State&) const`: no further actions from this state;
 ///   - `double evaluate(const State&, Rng&) const`: the reward of a leaf, typically a rollout
 ///     from it with the caller's random engine `Rng`;
@@ -64,6 +66,17 @@ concept HasStep = HasStateType<D> && requires(const D& d, const typename D::Stat
   { d.step(s, a) } -> std::convertible_to<typename D::State>;
 };
 
+/// Optional, instead of or beside `step(state, action)`: `d.step(state, action, rng)` samples a
+/// successor with the search's random engine: the domain is stochastic. Search then runs
+/// open-loop: a node stands for the action sequence from the root, and its state is sampled
+/// anew along the path on every iteration (see search.hpp). When a domain has both forms, the
+/// stochastic one is used.
+template <class D, class Rng>
+concept HasStochasticStep = HasStateType<D> &&
+    requires(const D& d, const typename D::State& s, Action a, Rng& rng) {
+  { d.step(s, a, rng) } -> std::convertible_to<typename D::State>;
+};
+
 /// `d.is_terminal(state)` tells whether a state ends the episode.
 template <class D>
 concept HasTerminalTest = HasStateType<D> && requires(const D& d, const typename D::State& s) {
@@ -109,8 +122,8 @@ concept NamesPlayer = requires {
 
 /// Everything lfmcts::Search needs of a domain, with random engine `Rng`.
 template <class D, class Rng = DefaultRng>
-concept Domain =
-    HasStateType<D> && HasActionCount<D> && HasStep<D> && HasTerminalTest<D> && HasEvaluate<D, Rng>;
+concept Domain = HasStateType<D> && HasActionCount<D> &&
+    (HasStep<D> || HasStochasticStep<D, Rng>)&&HasTerminalTest<D>&& HasEvaluate<D, Rng>;
 
 /// `Rng` is a random engine: std::uniform_random_bit_generator (as lfmcts::DefaultRng is).
 template <class Rng>
@@ -134,8 +147,10 @@ consteval bool check_domain() {
       static_assert(HasActionCount<D>,
                     "lfmcts domain: D must give its action count, as `static constexpr "
                     "std::size_t action_count` or as `std::size_t action_count() const`");
-      static_assert(HasStep<D>,
-                    "lfmcts domain: D must have `State step(const State&, lfmcts::Action) const`");
+      static_assert(HasStep<D> || HasStochasticStep<D, Rng>,
+                    "lfmcts domain: D must have `State step(const State&, lfmcts::Action) const` "
+                    "or, for a stochastic domain, `State step(const State&, lfmcts::Action, Rng&) "
+                    "const` with the search's random engine type Rng");
       static_assert(HasTerminalTest<D>,
                     "lfmcts domain: D must have `bool is_terminal(const State&) const`");
       static_assert(HasEvaluate<D, Rng>,

@@ -45,12 +45,13 @@ namespace lfmcts {
 /// What the search tells a prior provider about the node it expands.
 template <class State>
 struct ExpansionRequest {
-  const State& state;               ///< the node's state
-  std::size_t depth;                ///< the node's depth (root = 0)
-  std::span<const Action> path;     ///< actions from the root to the node (size == depth)
-  std::uint32_t node;               ///< the node's id in this search
-  std::span<const State> children;  ///< its children's states, in action order (see legal)
-  std::uint32_t first_child;        ///< id of the first child; child i has id first_child + i
+  const State& state;            ///< the node's state (open-loop: its current sample)
+  std::size_t depth;             ///< the node's depth (root = 0)
+  std::span<const Action> path;  ///< actions from the root to the node (size == depth)
+  std::uint32_t node;            ///< the node's id in this search
+  /// Its children's states, in action order (see legal); open-loop: one sample each.
+  std::span<const State> children;
+  std::uint32_t first_child;  ///< id of the first child; child i has id first_child + i
   /// The legal actions, ascending, for a domain with legal_actions(): child i is the successor
   /// under legal[i]. Empty for other domains: then child a is the successor under action a.
   /// Either way `out` takes one prior per action (the search renormalises over legal ones).
@@ -187,6 +188,10 @@ class PrecomputedPrior {
     static_assert(!HasLegalActions<D>,
                   "lfmcts: PrecomputedPrior steps every action of the full tree, so it is not for "
                   "domains with legal_actions(); use CallablePrior or BatchedChildPrior");
+    static_assert(HasStep<D>,
+                  "lfmcts: PrecomputedPrior steps the tree ahead with `step(state, action)`, which "
+                  "this domain lacks (it has only the stochastic step(state, action, rng)); use "
+                  "CallablePrior or BatchedChildPrior");
     using State = typename D::State;
     actions_ = action_count_of(domain);
     const std::size_t count = state_count(actions_, depth_);

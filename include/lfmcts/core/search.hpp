@@ -23,6 +23,20 @@
 /// never expanded. The root is always expanded, even when terminal, so a caller always gets an
 /// action.
 ///
+/// Stochastic domains (open-loop search): when the domain has `step(state, action, rng)`
+/// (HasStochasticStep), a node stands for the action sequence from the root, not for a state
+/// (Weinstein and Littman 2012; Perez Liebana et al. 2015). Every iteration samples the states
+/// anew along its path, from the root's: selection draws `step(parent's state, action, rng)`
+/// for each child it moves to, and the node keeps that sample (so `states()` holds the states
+/// of the last iteration that passed through each node). A node whose sample is terminal ends
+/// the descent there (it is evaluated, and expanded only while its samples are not terminal).
+/// Expansion draws one successor per child, which the prior provider sees as the children's
+/// states and which the first visit of each child uses. The legal actions and the player to
+/// move are taken from the state sampled when a node is expanded, so they should depend on the
+/// action sequence only. Node values are then averages over the outcomes: the search plans an
+/// action sequence, not a policy that reacts to each outcome. A deterministic domain whose
+/// stochastic step ignores the engine gives the closed-loop tree bit for bit.
+///
 /// Memory: nodes live in a structure-of-arrays pool (states in one array, 32-byte statistics
 /// in another) whose capacity is kept between searches, so once warm a search allocates nothing
 /// per iteration. A node's children are contiguous, so a node's edge list is just
@@ -181,6 +195,8 @@ class Search {
 
  public:
   using State = typename D::State;
+  /// The search is open-loop: the domain's step samples (HasStochasticStep; see the file comment).
+  static constexpr bool open_loop = HasStochasticStep<D, Rng>;
 
   /// Validates the configuration (std::invalid_argument on a bad field).
   explicit Search(SearchConfig config = {}, P policy = {})
@@ -221,7 +237,72 @@ class Search {
   /// renumbered, the kept root first). The rest of the tree is dropped. Follow with resume() to
   /// search on from there. Throws std::logic_error before the first run(), and
   /// std::invalid_argument if the root has no child under `action` (an illegal action).
+  /// Open-loop searches (stochastic domains) must say what state the action led to: use
+  /// advance(action, observed_state).
   void advance(Action action) {
+    static_assert(!open_loop,
+                  "lfmcts::Search::advance(action): the domain is stochastic (open-loop search), "
+                  "so the new root's state is not known to the tree: call advance(action, "
+                  "observed_state) with the state the action really led to");
+    advance_subtree(action);
+  }
+
+  /// Tree reuse in an open-loop search (a stochastic domain): as advance(action), and the kept
+  /// subtree's root takes `observed`, the state the action really led to. The statistics below
+  /// it are kept: in an open-loop tree they belong to action sequences, not to states.
+  void advance(Action action, const State& observed) {
+    static_assert(open_loop,
+                  "lfmcts::Search::advance(action, observed_state) is for stochastic domains "
+                  "(open-loop search); a deterministic domain's tree keeps its predicted states: "
+                  "call advance(action)");
+    advance_subtree(action);
+    states_[0] = observed;
+  }
+
+  /// Tree reuse: searches on from the current tree (after advance(), from the kept subtree)
+  /// for this configuration's budget, so the root gains exactly `iterations` visits (with an
+  /// iteration budget). The prior provider's begin() is called with the root's state. A root
+  /// that was never expanded is expanded first. Throws std::logic_error before the first run().
+  template <class Prior = UniformPrior, class Evaluator = DomainEvaluation>
+  const SearchResult& resume(const D& domain, Rng& rng, Prior&& prior = {},
+                             Evaluator&& evaluator = {}) {
+    if constexpr (!domain_checked_) {
+      return result_;
+    } else {
+      static_assert(PriorProvider<std::remove_cvref_t<Prior>, D>,
+                    "lfmcts: the prior provider (the third argument of resume) must have "
+                    "`begin(domain, root_state)` and `priors(const ExpansionRequest<State>&, "
+                    "std::span<float>)`; wrap a predictor in lfmcts::CallablePrior(f)");
+      if (stats_.empty())
+        throw std::logic_error("lfmcts::Search::resume: no tree yet (call run())");
+      const auto started = std::chrono::steady_clock::now();
+      const std::size_t actions = prepare(domain);
+      path_.clear();
+      if constexpr (open_loop) {  // the root's state may be a new observation (advance)
+        stats_[0].terminal = domain.is_terminal(states_[0]) ? 1 : 0;
+        if constexpr (HasPlayer<D>)
+          stats_[0].mover = detail::checked_player(domain, states_[0], 0) == 0 ? 1 : 0;
+      }
+      prior.begin(domain, states_[0]);
+      if (stats_[0].child_count == 0) {
+        if (states_.size() + actions > config_.max_nodes) {
+          fill_result(actions, 0, StopReason::node_cap, started);
+          return result_;
+        }
+        expand(domain, 0, actions, prior, rng);
+      }
+      return iterate(domain, actions, rng, prior, evaluator, started);
+    }
+  }
+
+  /// Read-only view of the last tree (node 0 is the root), for inspection and tests.
+  std::span<const NodeStats> nodes() const noexcept { return stats_; }
+  /// Open-loop searches: each node's state sampled by the last iteration through it.
+  std::span<const State> states() const noexcept { return states_; }
+
+ private:
+  /// advance(): the subtree under the root's child `action` becomes the tree.
+  void advance_subtree(Action action) {
     if (stats_.empty()) throw std::logic_error("lfmcts::Search::advance: no tree yet (call run())");
     const NodeStats& root = stats_[0];
     std::uint32_t kept = 0;
@@ -271,42 +352,6 @@ class Search {
       }
   }
 
-  /// Tree reuse: searches on from the current tree (after advance(), from the kept subtree)
-  /// for this configuration's budget, so the root gains exactly `iterations` visits (with an
-  /// iteration budget). The prior provider's begin() is called with the root's state. A root
-  /// that was never expanded is expanded first. Throws std::logic_error before the first run().
-  template <class Prior = UniformPrior, class Evaluator = DomainEvaluation>
-  const SearchResult& resume(const D& domain, Rng& rng, Prior&& prior = {},
-                             Evaluator&& evaluator = {}) {
-    if constexpr (!domain_checked_) {
-      return result_;
-    } else {
-      static_assert(PriorProvider<std::remove_cvref_t<Prior>, D>,
-                    "lfmcts: the prior provider (the third argument of resume) must have "
-                    "`begin(domain, root_state)` and `priors(const ExpansionRequest<State>&, "
-                    "std::span<float>)`; wrap a predictor in lfmcts::CallablePrior(f)");
-      if (stats_.empty())
-        throw std::logic_error("lfmcts::Search::resume: no tree yet (call run())");
-      const auto started = std::chrono::steady_clock::now();
-      const std::size_t actions = prepare(domain);
-      path_.clear();
-      prior.begin(domain, states_[0]);
-      if (stats_[0].child_count == 0) {
-        if (states_.size() + actions > config_.max_nodes) {
-          fill_result(actions, 0, StopReason::node_cap, started);
-          return result_;
-        }
-        expand(domain, 0, actions, prior);
-      }
-      return iterate(domain, actions, rng, prior, evaluator, started);
-    }
-  }
-
-  /// Read-only view of the last tree (node 0 is the root), for inspection and tests.
-  std::span<const NodeStats> nodes() const noexcept { return stats_; }
-  std::span<const State> states() const noexcept { return states_; }
-
- private:
   template <class Prior, class Evaluator>
   const SearchResult& run_checked(const D& domain, const State& root, Rng& rng, Prior& prior,
                                   Evaluator& evaluator) {
@@ -331,7 +376,7 @@ class Search {
       root_stats.mover = detail::checked_player(domain, root, 0) == 0 ? 1 : 0;
     stats_.push_back(root_stats);
     prior.begin(domain, root);
-    expand(domain, 0, actions, prior);
+    expand(domain, 0, actions, prior, rng);
     return iterate(domain, actions, rng, prior, evaluator, started);
   }
 
@@ -375,12 +420,23 @@ class Search {
         reason = StopReason::time_budget;
         break;
       }
-      // 1. Selection.
+      // 1. Selection. Open-loop: each child's state is sampled from its parent's, and a
+      // terminal sample ends the descent (the root is always descended from).
       std::uint32_t node = 0;
       path_.clear();
-      while (stats_[node].child_count != 0) {
-        node = select_child(node);
-        path_.push_back(stats_[node].action);
+      if constexpr (open_loop) {
+        while (stats_[node].child_count != 0 && (node == 0 || stats_[node].terminal == 0)) {
+          const std::uint32_t child = select_child(node);
+          states_[child] = domain.step(states_[node], stats_[child].action, rng);
+          stats_[child].terminal = domain.is_terminal(states_[child]) ? 1 : 0;
+          node = child;
+          path_.push_back(stats_[node].action);
+        }
+      } else {
+        while (stats_[node].child_count != 0) {
+          node = select_child(node);
+          path_.push_back(stats_[node].action);
+        }
       }
       // 2. Expansion.
       const NodeStats& leaf = stats_[node];
@@ -389,7 +445,7 @@ class Search {
           reason = StopReason::node_cap;
           break;
         }
-        expand(domain, node, actions, prior);
+        expand(domain, node, actions, prior, rng);
         node = select_child(node);
         path_.push_back(stats_[node].action);
       }
@@ -423,8 +479,10 @@ class Search {
     return result_;
   }
 
+  /// Creates node's children (the legal ones) with their states (open-loop: one sample each)
+  /// and priors.
   template <class Prior>
-  void expand(const D& domain, std::uint32_t node, std::size_t actions, Prior& prior) {
+  void expand(const D& domain, std::uint32_t node, std::size_t actions, Prior& prior, Rng& rng) {
     const auto first = static_cast<std::uint32_t>(states_.size());
     const std::uint16_t depth = static_cast<std::uint16_t>(stats_[node].depth + 1);
     std::size_t count = actions;  // children: every action, or the legal ones
@@ -447,7 +505,10 @@ class Search {
       Action a = static_cast<Action>(i);
       if constexpr (HasLegalActions<D>) a = legal_actions_[i];
       // The successor is computed before push_back runs, so a reallocation cannot touch it.
-      states_.push_back(domain.step(states_[node], a));
+      if constexpr (open_loop)
+        states_.push_back(domain.step(states_[node], a, rng));
+      else
+        states_.push_back(domain.step(states_[node], a));
       NodeStats child;
       child.parent = node;
       child.action = a;

@@ -68,6 +68,10 @@ class TreeParallelSearch {
   static_assert(!domain_checked_ || SelectionPolicy<P>,
                 "lfmcts: the selection policy must have `double score(const SelectionStats&) "
                 "const` and `double unvisited_score(double, const SelectionStats&) const`");
+  static_assert(!domain_checked_ || !HasStochasticStep<D, Rng>,
+                "lfmcts::TreeParallelSearch searches deterministic domains (closed loop); for a "
+                "stochastic step(state, action, rng) use Search or RootParallelSearch, which run "
+                "open-loop");
   static_assert(std::is_constructible_v<Rng, std::uint64_t>,
                 "lfmcts::TreeParallelSearch: the random engine must be constructible from a "
                 "std::uint64_t seed (each thread seeds its own engine)");
