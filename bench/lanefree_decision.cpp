@@ -1,9 +1,9 @@
 // Decision time of the lane-free planner: iterations x neighbours x nudging, single thread.
 //
 // Counters: iterations/s (search iterations per second of decision time), nodes per decision
-// and bytes per tree node (sizeof(NodeState) + sizeof(NodeStats)). The target is a
-// 1000-iteration decision with 8 neighbours and rollout depth 6 under 1 ms on one core.
-// Run: bench_lanefree_decision [--benchmark_filter=...]
+// and bytes per tree node (Search::bytes_per_node: the state, NodeStats, the cached mean and
+// the unvisited count). The target is a 1000-iteration decision with 8 neighbours and rollout depth
+// 6 under 1 ms on one core. Run: bench_lanefree_decision [--benchmark_filter=...]
 #include <benchmark/benchmark.h>
 
 #include <cstdint>
@@ -36,7 +36,7 @@ void decision(benchmark::State& state) {
   state.counters["iterations/s"] =
       benchmark::Counter(static_cast<double>(done), benchmark::Counter::kIsRate);
   state.counters["nodes"] = static_cast<double>(nodes) / static_cast<double>(decisions);
-  state.counters["bytes/node"] = static_cast<double>(sizeof(NodeState) + sizeof(lfmcts::NodeStats));
+  state.counters["bytes/node"] = static_cast<double>(Planner::UctSearch::bytes_per_node);
   state.SetLabel(nudging ? "nudging" : "front-only");
 }
 

@@ -49,6 +49,7 @@
 /// Thread safety: a Search object is not thread-safe; use one per thread. The domain is only
 /// used through const member functions and may be shared if those are thread-safe.
 
+#include <array>
 #include <chrono>
 #include <cmath>
 #include <cstddef>
@@ -62,6 +63,10 @@
 #include <type_traits>
 #include <utility>
 #include <vector>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 #include "config.hpp"
 #include "domain.hpp"
@@ -171,6 +176,19 @@ std::uint8_t checked_player(const D& domain, const State& state, std::uint32_t n
   return static_cast<std::uint8_t>(p);
 }
 
+/// ln(visits), 0 for no visits: std::log, looked up for the counts below 1024 (computed by
+/// std::log once, so the same values).
+inline double log_visits(std::uint32_t visits) noexcept {
+  constexpr std::uint32_t table_size = 1024;
+  static const auto table = [] {
+    std::array<double, table_size> t{};
+    for (std::uint32_t i = 1; i < table_size; ++i) t[i] = std::log(static_cast<double>(i));
+    return t;
+  }();
+  if (visits < table_size) return table[visits];
+  return std::log(static_cast<double>(visits));
+}
+
 /// The error for a negative or non-finite prior (Search and TreeParallelSearch).
 [[noreturn, gnu::cold, gnu::noinline]] inline void bad_prior(std::uint32_t node, std::size_t depth,
                                                              Action a, float value) {
@@ -212,7 +230,14 @@ class Search {
   void reserve(std::size_t nodes) {
     states_.reserve(nodes);
     stats_.reserve(nodes);
+    q_.reserve(nodes);
+    unvisited_.reserve(nodes);
   }
+
+  /// Bytes the tree holds per node: its state, its NodeStats, and the selection's cached mean
+  /// and unvisited-children count.
+  static constexpr std::size_t bytes_per_node =
+      sizeof(State) + sizeof(NodeStats) + sizeof(double) + sizeof(std::uint16_t);
 
   /// Runs one search from `root`, in a new tree, and returns its result. The result is owned by
   /// this Search and overwritten by its next run() or resume(): copy what you keep.
@@ -340,6 +365,7 @@ class Search {
     }
     states_.swap(reuse_states_);
     stats_.swap(reuse_stats_);
+    rebuild_selection_cache();
     max_depth_ = max_depth;
     // normalize_q: the value range of the kept non-root nodes' current means.
     q_min_ = std::numeric_limits<double>::infinity();
@@ -364,6 +390,8 @@ class Search {
     const std::size_t actions = prepare(domain);
     states_.clear();
     stats_.clear();
+    q_.clear();
+    unvisited_.clear();
     path_.clear();
     max_depth_ = 0;
     q_min_ = std::numeric_limits<double>::infinity();
@@ -375,6 +403,8 @@ class Search {
     if constexpr (HasPlayer<D>)
       root_stats.mover = detail::checked_player(domain, root, 0) == 0 ? 1 : 0;
     stats_.push_back(root_stats);
+    q_.push_back(0.0);
+    unvisited_.push_back(0);
     prior.begin(domain, root);
     expand(domain, 0, actions, prior, rng);
     return iterate(domain, actions, rng, prior, evaluator, started);
@@ -391,6 +421,9 @@ class Search {
                                   ": allowed >= 1 + action count (" + std::to_string(1 + actions) +
                                   ") so that the root can be expanded");
     scratch_priors_.resize(actions);
+    scratch_visits_.resize(actions);
+    scratch_scores_.resize(actions);
+    scratch_priors_d_.resize(actions);
     if constexpr (HasLegalActions<D>) {
       if (legal_capacity_ < actions) {
         legal_mask_ = std::make_unique<bool[]>(actions);
@@ -464,8 +497,10 @@ class Search {
           s.value_sum += reward;
         }
         if (node == 0) break;
+        const double q = s.value_sum / static_cast<double>(s.visits);
+        q_[node] = q;  // the mean selection reads, computed once here
+        if (s.visits == 1) --unvisited_[s.parent];
         if (config_.normalize_q) {
-          const double q = s.value_sum / static_cast<double>(s.visits);
           if (q < q_min_) q_min_ = q;
           if (q > q_max_) q_max_ = q;
         }
@@ -516,7 +551,10 @@ class Search {
       child.terminal = domain.is_terminal(states_.back()) ? 1 : 0;
       child.mover = mover;
       stats_.push_back(child);
+      q_.push_back(0.0);
+      unvisited_.push_back(0);
     }
+    unvisited_[node] = static_cast<std::uint16_t>(count);
     stats_[node].first_child = first;
     stats_[node].child_count = static_cast<std::uint16_t>(count);
     if (depth > max_depth_) max_depth_ = depth;
@@ -575,9 +613,10 @@ class Search {
     const NodeStats& parent = stats_[node];
     const std::uint32_t first = parent.first_child;
     const std::uint32_t end = first + parent.child_count;
-    if (fpu_mode_ == FpuMode::unvisited_first) {
+    if (fpu_mode_ == FpuMode::unvisited_first && unvisited_[node] != 0) {
       // Unvisited children first, highest prior first, lowest index among equals. Priors are
       // finite and >= 0 (expand() checks), so any unvisited child beats the initial -1.
+      // unvisited_ counts them, so once all are visited the scan is skipped.
       std::uint32_t best = end;
       float best_prior = -1.0f;
       for (std::uint32_t c = first; c < end; ++c)
@@ -593,15 +632,69 @@ class Search {
       scale = 1.0 / (q_max_ - q_min_);
       offset = -q_min_ * scale;
     }
+    SelectionStats s;
+    s.parent_visits = parent.visits;
+    s.log_parent_visits = detail::log_visits(parent.visits);
+    std::uint32_t best = first;
+    double best_score = -std::numeric_limits<double>::infinity();
+#if defined(__SSE2__)
+    if constexpr (std::is_same_v<P, Uct> || std::is_same_v<P, PuctVariant4>) {
+      if (unvisited_[node] == 0) {
+        // Every child visited, a built-in policy: its formula two children at a time, with the
+        // same operations in the same order (IEEE division and square root are exact in
+        // either form), so the scores and the choice are those of policy_.score.
+        const std::size_t count = parent.child_count;
+        double* n = scratch_visits_.data();
+        double* out = scratch_scores_.data();
+        double* prior = scratch_priors_d_.data();
+        for (std::size_t i = 0; i < count; ++i) {
+          n[i] = static_cast<double>(stats_[first + i].visits);
+          if constexpr (std::is_same_v<P, PuctVariant4>)
+            prior[i] = static_cast<double>(stats_[first + i].prior);
+        }
+        const double* q = q_.data() + first;
+        const __m128d vscale = _mm_set1_pd(scale), voffset = _mm_set1_pd(offset);
+        const __m128d vlog = _mm_set1_pd(s.log_parent_visits);
+        std::size_t i = 0;
+        for (; i + 2 <= count; i += 2) {
+          const __m128d qi =
+              _mm_add_pd(_mm_mul_pd(_mm_loadu_pd(q + i), vscale), voffset);  // q * scale + offset
+          const __m128d ni = _mm_loadu_pd(n + i);
+          __m128d score;
+          if constexpr (std::is_same_v<P, Uct>) {
+            // q + c * sqrt(ln N / n)
+            score = _mm_add_pd(
+                qi, _mm_mul_pd(_mm_set1_pd(policy_.c), _mm_sqrt_pd(_mm_div_pd(vlog, ni))));
+          } else {
+            // q + c_b * sqrt(ln N / n) + c_pb * P / (n + 1)
+            const __m128d uct =
+                _mm_mul_pd(_mm_set1_pd(policy_.c_b), _mm_sqrt_pd(_mm_div_pd(vlog, ni)));
+            const __m128d bonus =
+                _mm_div_pd(_mm_mul_pd(_mm_set1_pd(policy_.c_pb), _mm_loadu_pd(prior + i)),
+                           _mm_add_pd(ni, _mm_set1_pd(1.0)));
+            score = _mm_add_pd(_mm_add_pd(qi, uct), bonus);
+          }
+          _mm_storeu_pd(out + i, score);
+        }
+        for (; i < count; ++i) {
+          s.child_visits = stats_[first + i].visits;
+          s.prior = stats_[first + i].prior;
+          s.q = q[i] * scale + offset;
+          out[i] = static_cast<double>(policy_.score(s));
+        }
+        for (i = 0; i < count; ++i)
+          if (out[i] > best_score) {
+            best_score = out[i];
+            best = first + static_cast<std::uint32_t>(i);
+          }
+        return best;
+      }
+    }
+#endif
     // The value that stands in for an unvisited child's Q (unused with unvisited_first: every
     // child has visits by now).
     const double fpu =
         fpu_mode_ == FpuMode::unvisited_first ? 0.0 : first_play_value(node, scale, offset);
-    SelectionStats s;
-    s.parent_visits = parent.visits;
-    s.log_parent_visits = parent.visits > 0 ? std::log(static_cast<double>(parent.visits)) : 0.0;
-    std::uint32_t best = first;
-    double best_score = -std::numeric_limits<double>::infinity();
     for (std::uint32_t c = first; c < end; ++c) {
       const NodeStats& child = stats_[c];
       s.child_visits = child.visits;
@@ -611,7 +704,7 @@ class Search {
         s.q = 0.0;
         score = static_cast<double>(policy_.unvisited_score(fpu, s));
       } else {
-        s.q = child.value_sum / static_cast<double>(child.visits) * scale + offset;
+        s.q = q_[c] * scale + offset;  // q_[c] = value_sum / visits, kept by backpropagation
         score = static_cast<double>(policy_.score(s));
       }
       if (score > best_score) {
@@ -620,6 +713,20 @@ class Search {
       }
     }
     return best;
+  }
+
+  /// Recomputes the selection's cached means and unvisited counts from stats_ (after advance).
+  void rebuild_selection_cache() {
+    q_.resize(stats_.size());
+    unvisited_.resize(stats_.size());
+    for (std::size_t i = 0; i < stats_.size(); ++i) {
+      const NodeStats& n = stats_[i];
+      q_[i] = n.visits ? n.value_sum / static_cast<double>(n.visits) : 0.0;
+      std::uint16_t unvisited = 0;
+      for (std::uint32_t c = n.first_child; c < n.first_child + n.child_count; ++c)
+        if (stats_[c].visits == 0) ++unvisited;
+      unvisited_[i] = unvisited;
+    }
   }
 
   void fill_result(std::size_t actions, std::uint64_t done, StopReason reason,
@@ -671,6 +778,11 @@ class Search {
   std::vector<NodeStats> stats_;
   std::vector<Action> path_;
   std::vector<float> scratch_priors_;
+  std::vector<double> q_;  // per node: value_sum / visits (0 unvisited), for selection
+  std::vector<std::uint16_t> unvisited_;        // per node: children not yet visited
+  mutable std::vector<double> scratch_visits_;  // select_child: the children's N as doubles
+  mutable std::vector<double> scratch_scores_;
+  mutable std::vector<double> scratch_priors_d_;
   std::unique_ptr<bool[]> legal_mask_;  // legal_actions() output (HasLegalActions domains)
   std::vector<Action> legal_actions_;   // the legal actions of the node being expanded
   std::size_t legal_capacity_ = 0;

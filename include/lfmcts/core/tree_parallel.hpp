@@ -459,7 +459,7 @@ class TreeParallelSearch {
     }
     SelectionStats s;
     s.parent_visits = parent_visits;
-    s.log_parent_visits = parent_visits > 0 ? std::log(static_cast<double>(parent_visits)) : 0.0;
+    s.log_parent_visits = detail::log_visits(parent_visits);
     std::uint32_t best = first;
     double best_score = -std::numeric_limits<double>::infinity();
     for (std::uint32_t c = first; c < end; ++c) {
