@@ -4,6 +4,8 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <atomic>
 #include <bit>
 #include <cmath>
 #include <cstdint>
@@ -216,6 +218,41 @@ TEST_CASE("train: the same seed gives bit-identical weights", "[nn][train]") {
   CHECK(any_differs);
   CHECK(a.validation_indices == b.validation_indices);
   CHECK(a.history.back().train_loss == b.history.back().train_loss);
+}
+
+TEST_CASE("train: a stop flag ends training after the current mini-batch", "[nn][train]") {
+  const Dataset data = separable_dataset(300, 4);
+  TrainConfig config = small_config();
+  config.epochs = 6;
+  const TrainResult plain = train(data, config);
+  CHECK(plain.stopped_by == 0);
+
+  // A flag that stays 0 changes nothing: same epochs, bit-identical weights.
+  std::atomic<int> flag{0};
+  config.stop_signal = &flag;
+  const TrainResult unset = train(data, config);
+  CHECK(unset.stopped_by == 0);
+  REQUIRE(unset.history.size() == 6);
+  CHECK(unset.history.back().train_loss == plain.history.back().train_loss);
+  const auto& wa = plain.model.layers().front().weights;
+  const auto& wb = unset.model.layers().front().weights;
+  CHECK(std::equal(wa.data(), wa.data() + wa.size(), wb.data()));
+
+  // Set after epoch 2's progress call: epoch 3 stops after its first batch, without stats.
+  std::vector<int> seen;
+  const TrainResult stopped = train(data, config, [&](const EpochStats& s) {
+    seen.push_back(s.epoch);
+    if (s.epoch == 2) flag.store(15);
+  });
+  CHECK(stopped.stopped_by == 15);
+  CHECK(seen == std::vector<int>{1, 2});
+  CHECK(stopped.history.size() == 2);
+  CHECK(stopped.model.layers().size() == plain.model.layers().size());
+
+  // Already set: one mini-batch, no completed epoch.
+  const TrainResult at_once = train(data, config);
+  CHECK(at_once.stopped_by == 15);
+  CHECK(at_once.history.empty());
 }
 
 TEST_CASE("train: the engine's draws are fixed", "[nn][train]") {

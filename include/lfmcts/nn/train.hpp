@@ -34,6 +34,7 @@
 #include <Eigen/Core>
 
 #include <algorithm>
+#include <atomic>
 #include <bit>
 #include <chrono>
 #include <cmath>
@@ -73,6 +74,11 @@ struct TrainConfig {
   TargetKind targets = TargetKind::soft_targets;  ///< loss targets
   bool value_head = true;     ///< add and train a value head when the data have root values
   double value_weight = 1.0;  ///< c_v, the value loss's weight against the cross-entropy
+  /// Optional stop flag (e.g. set by a SIGINT handler), read after every mini-batch: when it
+  /// holds a non-zero value, train() stops after that batch and returns early with
+  /// TrainResult::stopped_by set to it. Null (the default): every epoch runs; not read, so it
+  /// changes nothing else (same draws, same weights).
+  const std::atomic<int>* stop_signal = nullptr;
 
   /// Throws std::invalid_argument naming the first bad field, its value and the allowed range.
   void validate() const {
@@ -136,10 +142,15 @@ using ProgressCallback = std::function<void(const EpochStats&)>;
 
 /// The trained network, its history and the split used.
 struct TrainResult {
-  Mlp model;                                     ///< weights after the last epoch
-  std::vector<EpochStats> history;               ///< one entry per epoch
+  Mlp model;                                     ///< weights after the last epoch (or batch)
+  std::vector<EpochStats> history;               ///< one entry per completed epoch
   std::vector<Eigen::Index> train_indices;       ///< dataset columns trained on
   std::vector<Eigen::Index> validation_indices;  ///< dataset columns held out
+  /// The value of TrainConfig::stop_signal that stopped training early, 0 if every epoch ran.
+  /// When non-zero, `history` holds the epochs completed before the stop and `model` the
+  /// weights after the last mini-batch trained (partway through an epoch): not a finished
+  /// model.
+  int stopped_by = 0;
 };
 
 /// Gradients of the loss with respect to every layer's weights and bias (and the value
@@ -444,7 +455,9 @@ inline Mlp make_initialised_mlp(const std::vector<Eigen::Index>& sizes, Rng& rng
 }
 
 /// Trains a network of sizes F -> hidden_sizes -> A on `data`; throws std::invalid_argument on
-/// a bad config or dataset. `progress`, if set, is called after every epoch.
+/// a bad config or dataset. `progress`, if set, is called after every completed epoch.
+/// With config.stop_signal set, a non-zero value stops training after the current mini-batch
+/// (TrainResult::stopped_by); the epoch it interrupts gets no stats and no progress call.
 inline TrainResult train(const Dataset& data, const TrainConfig& config,
                          const ProgressCallback& progress = {}) {
   config.validate();
@@ -609,7 +622,9 @@ inline TrainResult train(const Dataset& data, const TrainConfig& config,
         adam(value_head.weights, m.value_weights, v.value_weights, grads.value_weights);
         adam(value_head.bias, m.value_bias, v.value_bias, grads.value_bias);
       }
+      if (config.stop_signal && (result.stopped_by = config.stop_signal->load()) != 0) break;
     }
+    if (result.stopped_by != 0) break;
     EpochStats stats;
     stats.epoch = epoch + 1;
     stats.learning_rate = lr;
