@@ -11,6 +11,16 @@
 //
 // Every input is checked before training starts; a bad flag or file prints one line naming it
 // and what is allowed, exits with status 2 and writes nothing.
+//
+// SIGINT or SIGTERM during training: the current mini-batch is finished, then nn_train stops,
+// writes neither the model nor the calibration report (a model of an interrupted run must not
+// look complete), prints "nn_train: interrupted by signal N after epoch E; no model written"
+// (E completed epochs) on stderr and exits with 128 + N (130 for SIGINT, 143 for SIGTERM). A
+// second signal ends it at once. Once training is over both signals are held while the files are
+// written, so those are complete. Exit status: 0 done, 1 an I/O failure after training, 2 bad
+// input, 130 / 143 interrupted.
+#include <signal.h>
+
 #include <lfmcts/nn/nn.hpp>
 
 #ifndef LFMCTS_HAVE_ZLIB
@@ -22,6 +32,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include <atomic>
+#include <csignal>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -31,6 +43,12 @@
 namespace {
 
 constexpr int usage_error = 2;
+
+std::atomic<int> stop_signal{0};  // set by SIGINT / SIGTERM: finish the batch, then stop
+extern "C" void on_stop_signal(int sig) {
+  stop_signal.store(sig);
+  std::signal(sig, SIG_DFL);  // a second one ends the program at once
+}
 
 int fail(const std::string& message) {
   std::cerr << "nn_train: error: " << message << "\n";
@@ -163,6 +181,9 @@ int main(int argc, char** argv) {
                 static_cast<long long>(data.size()), data_files.size(), shape.c_str(),
                 hard_labels ? "hard" : "soft",
                 with_value ? "value head" : "no value head (the data have no root values)");
+  std::signal(SIGINT, on_stop_signal);
+  std::signal(SIGTERM, on_stop_signal);
+  config.stop_signal = &stop_signal;
   nn::TrainResult result;
   try {
     result = nn::train(data, config, [&](const nn::EpochStats& s) {
@@ -177,6 +198,18 @@ int main(int argc, char** argv) {
     });
   } catch (const std::invalid_argument& e) {
     return fail(e.what());
+  }
+  // From here on the two signals are held, so the files are written whole (a signal held until
+  // the end is dropped at exit); one that came after the last batch is still an interrupt.
+  sigset_t held;
+  sigemptyset(&held);
+  sigaddset(&held, SIGINT);
+  sigaddset(&held, SIGTERM);
+  sigprocmask(SIG_BLOCK, &held, nullptr);
+  if (const int sig = result.stopped_by != 0 ? result.stopped_by : stop_signal.load(); sig != 0) {
+    std::fprintf(stderr, "nn_train: interrupted by signal %d after epoch %zu; no model written\n",
+                 sig, result.history.size());
+    return 128 + sig;
   }
   // The search configuration that made the labels (dataset v2 header), when it is valid JSON.
   nlohmann::json search_config;
