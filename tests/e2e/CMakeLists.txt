@@ -1,4 +1,5 @@
-# End-to-end tests of the highway binary: run it on short scenarios and read its files.
+# End-to-end tests of the binaries (highway, agreement, replay, nn_train): run them on short
+# scenarios and read their files.
 file(GLOB _e2e_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(test_e2e ${_e2e_sources})
 target_link_libraries(test_e2e PRIVATE lfmcts_catch_main lfmcts::lfmcts lfmcts_dev_flags
@@ -7,8 +8,9 @@ target_compile_definitions(test_e2e PRIVATE
   LFMCTS_HIGHWAY_BINARY="$<TARGET_FILE:highway>"
   LFMCTS_AGREEMENT_BINARY="$<TARGET_FILE:agreement>"
   LFMCTS_REPLAY_BINARY="$<TARGET_FILE:replay>"
+  LFMCTS_NN_TRAIN_BINARY="$<TARGET_FILE:nn_train>"
   LFMCTS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(test_e2e highway agreement replay)
+add_dependencies(test_e2e highway agreement replay nn_train)
 catch_discover_tests(test_e2e TEST_PREFIX "e2e: ")
 
 # Replays in a real browser: headless Chromium opens generated replays (tests/replay/). Once, in

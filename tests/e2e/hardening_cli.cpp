@@ -1,8 +1,6 @@
 // Issue 11 end to end: output paths checked first, no stale or mixed outputs, temporaries never
 // followed, SIGINT / SIGTERM stop cleanly.
-#include <fcntl.h>
 #include <signal.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <catch2/catch.hpp>
@@ -10,16 +8,6 @@
 #include <thread>
 
 #include "e2e_support.hpp"
-
-namespace {
-bool has_temporaries(const fs::path& dir) {
-  for (const auto& e : fs::directory_iterator(dir)) {
-    const std::string name = e.path().filename().string();
-    if (name.front() == '.' || name.find(".tmp") != std::string::npos) return true;
-  }
-  return false;
-}
-}  // namespace
 
 TEST_CASE("hardening e2e: bad paths and seeds are exit 2 before any work", "[e2e][hardening]") {
   const fs::path d = scratch("hard_paths");
@@ -102,27 +90,16 @@ TEST_CASE("hardening e2e: SIGINT and SIGTERM stop the run cleanly", "[e2e][harde
     INFO("signal " << sig);
     const fs::path out = scratch("hard_signal_" + std::to_string(sig));
     const fs::path rec = out / "record.csv";
-    const pid_t pid = fork();
-    REQUIRE(pid >= 0);
-    if (pid == 0) {
-      const int null = ::open("/dev/null", O_RDWR);
-      dup2(null, 0);
-      dup2(null, 1);
-      dup2(null, 2);
-      execl(binary.c_str(), binary.c_str(), "--duration", "3600", "--flow", "9400", "--iterations",
-            "50", "--quiet", "--record", rec.c_str(), "--out", (out / "run").c_str(),
-            static_cast<char*>(nullptr));
-      _exit(127);
-    }
+    const pid_t pid =
+        spawn(binary, {"--duration", "3600", "--flow", "9400", "--iterations", "50", "--quiet",
+                       "--record", rec.string(), "--out", (out / "run").string()});
+    REQUIRE(pid > 0);
     // Wait until the run is under way (its temporaries exist), then interrupt it.
     for (int i = 0; i < 300 && !fs::exists(out / "run" / ".trajectories.csv.partial"); ++i)
       std::this_thread::sleep_for(std::chrono::milliseconds(100));
     std::this_thread::sleep_for(std::chrono::milliseconds(500));
     kill(pid, sig);
-    int status = 0;
-    REQUIRE(waitpid(pid, &status, 0) == pid);
-    REQUIRE(WIFEXITED(status));
-    CHECK(WEXITSTATUS(status) == 128 + sig);
+    CHECK(exit_status_of(pid) == 128 + sig);
     const nlohmann::json s = summary_of(out / "run");
     CHECK(s["complete"] == false);
     CHECK(s["reason"].get<std::string>().find("interrupted by signal") != std::string::npos);
