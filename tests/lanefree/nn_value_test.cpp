@@ -133,7 +133,8 @@ TEST_CASE("nn value: mixed evaluation at lambda 0 is the rollout search, at lamb
   CHECK(h.search->root_value < tree_mixed1[1] / tree_mixed1[0]);  // below the network's mean
 }
 
-TEST_CASE("nn value: leaf evaluation needs a value head and a mix in [0, 1]", "[lanefree][nn]") {
+TEST_CASE("nn value: leaf evaluation needs a value head and a mix between 0 and 1",
+          "[lanefree][nn]") {
   using Catch::Contains;
   const nn::Mlp with_head = value_network(1.0f, 0.0f);
   const nn::Mlp no_head(with_head.layers(), with_head.input_mean(), with_head.input_scale());
