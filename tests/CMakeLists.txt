@@ -1,6 +1,25 @@
 find_package(Catch2 2 REQUIRED)
 include(Catch)
 
+# Test names catch_discover_tests cannot register (';' or '[' in them, or a leading "--") make
+# tests that silently never run under ctest: refuse them at configure time, naming file and
+# line (a regex over the sources, cmake/CheckTestNames.cmake).
+include(${PROJECT_SOURCE_DIR}/cmake/CheckTestNames.cmake)
+file(GLOB_RECURSE _test_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+lfmcts_require_good_test_names(${_test_sources})
+# Configuring again checks edits to existing files; so does this test, without configuring.
+add_test(NAME "test names: every Catch2 test name under tests/ registers"
+         COMMAND ${CMAKE_COMMAND} -DDIR=${CMAKE_CURRENT_SOURCE_DIR}
+                 -P ${PROJECT_SOURCE_DIR}/cmake/CheckTestNames.cmake)
+# The checker itself: it fails on a fixture of bad names, naming each one's line (marked
+# "// bad: WHY" in the fixture), and passes a fixture of good ones.
+foreach(case bad good)
+  add_test(NAME "test names: the checker on the ${case} fixture"
+           COMMAND ${CMAKE_COMMAND} -DCHECKER=${PROJECT_SOURCE_DIR}/cmake/CheckTestNames.cmake
+                   -DFIXTURE=${CMAKE_CURRENT_SOURCE_DIR}/cmake/${case}_names.cpp.in
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/check_test_names.cmake)
+endforeach()
+
 # One Catch2 main, shared by every test program.
 add_library(lfmcts_catch_main STATIC main.cpp)
 target_link_libraries(lfmcts_catch_main PUBLIC Catch2::Catch2 lfmcts_dev_flags)
