@@ -2,7 +2,8 @@
 # Soak test: one long run (3600 s simulated at 12000 veh/h by default) while sampling the
 # process's resident memory every INTERVAL seconds into OUT/rss.csv. After the warm-up (the road
 # fills in about 20 s simulated) memory should stay flat apart from the per-trip records
-# (about 150 bytes per vehicle, reserved up front for flow x duration).
+# (96 bytes per vehicle, sizeof(Trip) on x86-64, reserved up front for flow x duration, resident
+# as vehicles enter). docs/highway.md ("Soak") has measurements.
 #   usage: scripts/soak.sh [OUT_DIR] [INTERVAL_S] [highway flags...]
 #   e.g.   scripts/soak.sh out/soak 10 --iterations 200 --threads 2
 set -euo pipefail
