@@ -38,8 +38,9 @@
 /// stochastic step ignores the engine gives the closed-loop tree bit for bit.
 ///
 /// Memory: nodes live in a structure-of-arrays pool (states in one array, 32-byte statistics
-/// in another) whose capacity is kept between searches, so once warm a search allocates nothing
-/// per iteration. A node's children are contiguous, so a node's edge list is just
+/// in another, and selection's cached mean and unvisited-children count in two more; see
+/// bytes_per_node) whose capacity is kept between searches, so once warm a search allocates
+/// nothing per iteration. A node's children are contiguous, so a node's edge list is just
 /// (first_child, child_count), and each child carries its edge's action, prior, visits and value.
 ///
 /// Determinism: every random number comes from the caller's engine; the same engine state,
