@@ -7,7 +7,8 @@
 //               [--gui] [--sumo-arg OPTION]... [--connect-timeout S] [--no-trajectories]
 //               [--no-fcd] [--out DIR] [--quiet] [--print-config]
 //
-// --output-every and --gzip (shared with highway) are refused: SUMO writes fcd.xml itself.
+// --output-every and --gzip (shared with highway) are refused: SUMO writes fcd.xml itself; so is
+// output.dataset = true (the bridge records no training data).
 //
 // Without --sumocfg it runs the generated open highway of the configuration (the highway
 // binary's --config file and flags). Exit status: 0 done; 2 bad input or a SUMO failure (one

@@ -215,6 +215,7 @@ TEST_CASE("bad input and a missing SUMO: one line, exit 2, nothing written", "[s
       // The highway's output keys the bridge cannot honour (SUMO writes fcd.xml itself).
       {"", "--output-every 2", "output.every = 2: allowed 1 in sumo_bridge"},
       {"", "--gzip", "output.compress = \"gzip\": allowed \"none\" in sumo_bridge"},
+      {"", "--set output.dataset=true", "output.dataset = true: allowed false in sumo_bridge"},
   };
   int k = 0;
   for (const Case& c : cases) {

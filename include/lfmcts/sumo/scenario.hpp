@@ -146,6 +146,10 @@ inline void validate_for_sumo(const highway::HighwayConfig& c, const ScenarioOpt
   if (c.output.every != 1)
     throw BadInput("output.every = " + std::to_string(c.output.every) +
                    ": allowed 1 in sumo_bridge (SUMO writes fcd.xml at every step itself)");
+  if (c.output.dataset)
+    throw BadInput(
+        "output.dataset = true: allowed false in sumo_bridge (it records no training data; "
+        "record with highway --record)");
   if (c.output.compress != highway::Compression::none)
     throw BadInput(
         "output.compress = \"gzip\": allowed \"none\" in sumo_bridge (SUMO writes fcd.xml "
