@@ -60,6 +60,9 @@ struct RunFlags {
   std::vector<SwitchFlag> switch_flags = {
       {"--no-trajectories", "output.trajectories=false", "write no trajectories.csv"},
       {"--no-fcd", "output.fcd=false", "write no fcd.xml"},
+      {"--tree-reuse", "planner.tree_reuse=true",
+       "mcts kinds: a vehicle's tree goes on to the next step when the scene is the predicted "
+       "one (docs/highway.md)"},
       {"--gzip", "output.compress=gzip",
        "gzip-compress trajectories.csv.gz, fcd.xml.gz and dataset.csv.gz"}};
   std::uint64_t iterations = 0, seed = 0;

@@ -156,3 +156,73 @@ TEST_CASE("reuse: misuse is an error", "[search][reuse]") {
   search.run(toy::Corridor{}, {}, rng);
   CHECK_THROWS_WITH(search.advance(5), Catch::Matchers::Contains("no child under action 5"));
 }
+
+TEST_CASE("reuse: advance with a new observation derives the kept states again",
+          "[search][reuse][observed]") {
+  const toy::Corridor before{.length = 8, .horizon = 20};
+  Search<toy::Corridor> search(SearchConfig{.iterations = 3000, .expansion_threshold = 1});
+  DefaultRng rng(3);
+  const auto& r = search.run(before, {}, rng);
+  const std::vector<lfmcts::NodeStats> old_nodes(search.nodes().begin(), search.nodes().end());
+  const std::vector<toy::Corridor::State> old_states(search.states().begin(),
+                                                     search.states().end());
+  const lfmcts::Action a = r.action;
+  const std::uint32_t child = old_nodes[0].first_child + a;
+
+  SECTION("the predicted observation and the same model keep the tree as advance(action) does") {
+    Search<toy::Corridor> plain(SearchConfig{.iterations = 3000, .expansion_threshold = 1});
+    DefaultRng plain_rng(3);
+    plain.run(before, {}, plain_rng);
+    plain.advance(a);
+    search.advance(before, a, old_states[child]);
+    REQUIRE(search.nodes().size() == plain.nodes().size());
+    for (std::size_t i = 0; i < plain.nodes().size(); ++i) {
+      CHECK(search.states()[i] == plain.states()[i]);
+      CHECK(search.nodes()[i].visits == plain.nodes()[i].visits);
+      CHECK(search.nodes()[i].value_sum == plain.nodes()[i].value_sum);
+      CHECK(search.nodes()[i].terminal == plain.nodes()[i].terminal);
+    }
+  }
+
+  SECTION("another observation and model: states stepped from it, statistics kept") {
+    // The ego turns out one cell further right than predicted, and the corridor is shorter.
+    const toy::Corridor after{.length = 5, .horizon = 20};
+    toy::Corridor::State observed = old_states[child];
+    observed.position += 1;
+    search.advance(after, a, observed);
+    // Same shape and statistics as the old subtree (compared against advance(action) alone).
+    Search<toy::Corridor> plain(SearchConfig{.iterations = 3000, .expansion_threshold = 1});
+    DefaultRng plain_rng(3);
+    plain.run(before, {}, plain_rng);
+    plain.advance(a);
+    const auto nodes = search.nodes();
+    REQUIRE(nodes.size() == plain.nodes().size());
+    CHECK(search.states()[0] == observed);
+    std::size_t changed = 0, newly_terminal = 0;
+    for (std::size_t i = 0; i < nodes.size(); ++i) {
+      CHECK(nodes[i].visits == plain.nodes()[i].visits);
+      CHECK(nodes[i].value_sum == plain.nodes()[i].value_sum);
+      CHECK(nodes[i].child_count == plain.nodes()[i].child_count);
+      if (i == 0) continue;
+      const auto expected = after.step(search.states()[nodes[i].parent], nodes[i].action);
+      CHECK(search.states()[i] == expected);
+      CHECK(nodes[i].terminal == (after.is_terminal(expected) ? 1 : 0));
+      changed += search.states()[i] == plain.states()[i] ? 0 : 1;
+      newly_terminal += nodes[i].terminal != plain.nodes()[i].terminal ? 1 : 0;
+    }
+    CHECK(changed > 0);
+    CHECK(newly_terminal > 0);  // the shorter corridor ends earlier
+    std::vector<std::uint32_t> kept_visits;
+    for (std::uint32_t c = 0; c < nodes[0].child_count; ++c)
+      kept_visits.push_back(nodes[nodes[0].first_child + c].visits);
+    const auto& next = search.resume(after, rng);
+    CHECK(next.iterations == 3000);
+    CHECK(search.nodes()[0].visits == old_nodes[child].visits + 3000);
+    // The old statistics are kept and added to, not replaced: with this seed they even hold
+    // the search on the old model's choice (stay) where a fresh search goes right. That is
+    // why lanefree::Planner reuses a tree only when the observation matches the prediction.
+    for (std::uint32_t c = 0; c < nodes[0].child_count; ++c)
+      CHECK(next.children[search.nodes()[search.nodes()[0].first_child + c].action].visits >=
+            kept_visits[c]);
+  }
+}

@@ -280,3 +280,22 @@ TEST_CASE("config: first-play urgency modes and AlphaZero's PUCT reach the searc
              Contains("planner.policy") && Contains("puct_alphazero"));
   CHECK_THAT(error_of(R"({"planner": {"alphazero_c": -1}})"), Contains("planner.alphazero_c"));
 }
+
+TEST_CASE("config: tree reuse keys, and their errors", "[highway][config][reuse]") {
+  const hw::HighwayConfig c = resolved(
+      R"({"planner": {"kind": "mcts", "tree_reuse": true, "tree_reuse_position_m": 0.1,
+                      "tree_reuse_speed_mps": 0.2}})");
+  CHECK(c.planner.config.tree_reuse.enabled);
+  CHECK(c.planner.config.tree_reuse.position_tolerance_m == 0.1);
+  CHECK(c.planner.config.tree_reuse.speed_tolerance_mps == 0.2);
+  CHECK_FALSE(resolved("{}").planner.config.tree_reuse.enabled);  // off by default
+  using Catch::Contains;
+  CHECK_THAT(error_of(R"({"planner": {"kind": "nn-mcts", "tree_reuse": true}})"),
+             Contains("planner.tree_reuse") && Contains("mcts-nudging"));
+  CHECK_THAT(error_of(R"({"planner": {"tree_reuse": 1}})"),
+             Contains("planner.tree_reuse") && Contains("true or false"));
+  CHECK_THAT(error_of(R"({"planner": {"tree_reuse_position_m": -0.5}})"),
+             Contains("planner.tree_reuse_position_m") && Contains("[0, 100]"));
+  CHECK_THAT(error_of(R"({"planner": {"tree_reuse_speed_mps": 1000}})"),
+             Contains("planner.tree_reuse_speed_mps"));
+}

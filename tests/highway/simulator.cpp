@@ -1,3 +1,4 @@
+#include <atomic>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <vector>
@@ -187,27 +188,100 @@ TEST_CASE("simulator: same seed, same run on 1 and 3 threads", "[highway][determ
   CHECK(s1 == s1b);
 }
 
+namespace {
+/// A 5 s MCTS run at 9400 veh/h on `threads` threads: every vehicle's x, y and action at every
+/// step, and the decisions that went on from a kept tree.
+std::pair<std::vector<double>, std::uint64_t> mcts_run(std::size_t threads,
+                                                       lf::TreeReuse reuse = {}) {
+  hw::HighwayConfig c;
+  c.simulation.duration_s = 5.0;
+  c.simulation.threads = threads;
+  c.simulation.demand.flow_veh_per_h = 9400.0;
+  c.planner.config.search.iterations = 30;
+  c.planner.config.tree_reuse = reuse;
+  hw::resolve(c, hw::planner_registry());
+  hw::Simulator sim(c.simulation, hw::planner_maker(hw::planner_registry(), c.planner));
+  std::vector<double> states;
+  while (!sim.done()) {
+    sim.step();
+    for (std::size_t i = 0; i < sim.agents().size(); ++i) {
+      const auto& a = sim.agents()[i];
+      states.insert(states.end(), {a.vehicle.px_m, a.vehicle.py_m, double(a.action)});
+    }
+  }
+  return {states, sim.metrics().reused_decisions};
+}
+}  // namespace
+
 TEST_CASE("simulator: MCTS agents give the same run on 1 and 2 threads",
           "[highway][determinism][mcts]") {
-  auto run = [](std::size_t threads) {
-    hw::HighwayConfig c;
-    c.simulation.duration_s = 5.0;
-    c.simulation.threads = threads;
-    c.simulation.demand.flow_veh_per_h = 9400.0;
-    c.planner.config.search.iterations = 30;
-    hw::resolve(c, hw::planner_registry());
-    hw::Simulator sim(c.simulation, hw::planner_maker(hw::planner_registry(), c.planner));
-    std::vector<double> states;
-    while (!sim.done()) {
-      sim.step();
-      for (std::size_t i = 0; i < sim.agents().size(); ++i) {
-        const auto& a = sim.agents()[i];
-        states.insert(states.end(), {a.vehicle.px_m, a.vehicle.py_m, double(a.action)});
-      }
-    }
-    return states;
+  CHECK(mcts_run(1).first == mcts_run(2).first);
+}
+
+namespace {
+/// Keeps per vehicle its id and its decision count; checks the slot it gets is the vehicle's.
+class CountingMemory final : public hw::AgentPlanner {
+ public:
+  struct Memory final : hw::AgentMemory {
+    explicit Memory(std::uint32_t vehicle) : id(vehicle) { ++live; }
+    ~Memory() override { --live; }
+    std::uint32_t id;
+    std::uint64_t decisions = 0;
+    static inline std::atomic<long> live{0};
   };
-  CHECK(run(1) == run(2));
+  static inline std::atomic<long> wrong_slot{0};
+  hw::AgentDecision decide(const lf::Scene&, lfmcts::DefaultRng&) override {
+    ++wrong_slot;  // never called: uses_memory() is true
+    return {};
+  }
+  bool uses_memory() const noexcept override { return true; }
+  hw::AgentDecision decide_with_memory(const lf::Scene& scene, lfmcts::DefaultRng&,
+                                       std::unique_ptr<hw::AgentMemory>& memory) override {
+    if (!memory) memory = std::make_unique<Memory>(scene.ego.id);
+    auto& m = static_cast<Memory&>(*memory);
+    if (m.id != scene.ego.id) ++wrong_slot;
+    ++m.decisions;
+    // Keep lane, hold speed: a vehicle's decisions are its steps on the road.
+    return {0.0, 0.0, static_cast<std::int32_t>(lf::neutral_action), nullptr, m.decisions > 1};
+  }
+};
+}  // namespace
+
+TEST_CASE("simulator: a planner's per-vehicle memory follows its vehicle and leaves with it",
+          "[highway][memory][pool]") {
+  for (std::size_t threads : {1, 2}) {
+    CAPTURE(threads);
+    CountingMemory::wrong_slot = 0;
+    {
+      hw::SimulationConfig c;
+      c.duration_s = 60.0;  // long enough for the first vehicles to cross the 500 m road
+      c.threads = threads;
+      c.demand.flow_veh_per_h = 5400.0;
+      hw::Simulator sim(c, maker<CountingMemory>());
+      while (!sim.done()) sim.step();
+      const hw::RunMetrics m = sim.metrics();
+      REQUIRE(m.vehicles_exited > 0);
+      CHECK(CountingMemory::wrong_slot == 0);
+      // One memory per vehicle on the road; those that left took theirs with them.
+      CHECK(CountingMemory::Memory::live == static_cast<long>(m.vehicles_on_road));
+      // Every decision but each vehicle's first found its memory.
+      CHECK(m.reused_decisions == m.decisions() - (m.vehicles_exited + m.vehicles_on_road));
+    }
+    CHECK(CountingMemory::Memory::live == 0);
+  }
+}
+
+TEST_CASE("simulator: MCTS with tree reuse gives the same run on 1 and 2 threads",
+          "[highway][determinism][mcts][reuse]") {
+  // Tolerances wide enough that most decisions reuse (any neighbour acceleration passes).
+  const lf::TreeReuse reuse{
+      .enabled = true, .position_tolerance_m = 2.0, .speed_tolerance_mps = 3.0};
+  const auto [s1, reused1] = mcts_run(1, reuse);
+  const auto [s2, reused2] = mcts_run(2, reuse);
+  CHECK(s1 == s2);
+  CHECK(reused1 == reused2);
+  CHECK(reused1 > 0);
+  CHECK(s1 != mcts_run(1).first);  // reuse changes the run
 }
 
 TEST_CASE("metrics: latency histogram mean and p99", "[highway][metrics]") {

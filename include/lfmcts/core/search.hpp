@@ -285,6 +285,37 @@ class Search {
     states_[0] = observed;
   }
 
+  /// Tree reuse after a new observation, for a deterministic domain whose model the caller
+  /// changed between two decisions (a driving domain reset() with the scene seen one step
+  /// later): as advance(action), then the kept root takes `observed`, and every kept node's
+  /// state is derived again from its parent's with domain.step(parent, action), parents first;
+  /// its terminal flag (and, with player(), its mover) is taken again from the new state. The
+  /// statistics are kept as they are. They were gathered under the old model, so reuse a tree
+  /// this way only when the observation is close to what the tree predicted: lanefree::Planner's
+  /// tree reuse checks that within tolerances (docs/highway.md, "Tree reuse"). A kept node that
+  /// is terminal now ends the descent there, as any terminal node does; one that is no longer
+  /// terminal is a leaf that can be expanded. Costs one step() per kept node. Throws as
+  /// advance(action) does.
+  void advance(const D& domain, Action action, const State& observed) {
+    static_assert(!open_loop,
+                  "lfmcts::Search::advance(domain, action, observed): an open-loop tree "
+                  "(stochastic domain) simulates its states again on every iteration; call "
+                  "advance(action, observed_state)");
+    advance_subtree(action);
+    states_[0] = observed;
+    stats_[0].terminal = domain.is_terminal(observed) ? 1 : 0;
+    // Parents precede their children (breadth-first order), so each parent is already new.
+    for (std::size_t i = 1; i < states_.size(); ++i) {
+      NodeStats& n = stats_[i];
+      if constexpr (HasPlayer<D>)
+        n.mover = detail::checked_player(domain, states_[n.parent], n.parent);
+      states_[i] = domain.step(states_[n.parent], n.action);
+      n.terminal = domain.is_terminal(states_[i]) ? 1 : 0;
+    }
+    if constexpr (HasPlayer<D>)
+      stats_[0].mover = detail::checked_player(domain, observed, 0) == 0 ? 1 : 0;
+  }
+
   /// Tree reuse: searches on from the current tree (after advance(), from the kept subtree)
   /// for this configuration's budget, so the root gains exactly `iterations` visits (with an
   /// iteration budget). The prior provider's begin() is called with the root's state. A root

@@ -8,8 +8,15 @@
 /// one thread at a time (the simulator keeps one per worker thread) and its decision must depend
 /// only on the scene and the engine, never on earlier calls, so that a run gives the same result
 /// on any number of threads.
+///
+/// A planner that keeps something per vehicle between that vehicle's decisions (a search tree,
+/// for tree reuse) says so with uses_memory(). The simulator then calls decide_with_memory()
+/// with the vehicle's own AgentMemory slot: empty at the vehicle's first decision, emptied when
+/// it leaves the road. What a vehicle's slot holds depends only on that vehicle's scenes and
+/// engines, so the run still gives the same result on any number of threads.
 
 #include <cstdint>
+#include <memory>
 
 #include "../core/random.hpp"
 #include "../core/search.hpp"
@@ -25,6 +32,7 @@ struct AgentDecision {
   /// The search behind the decision (root visits, Q), for recorders; null for planners that do
   /// not search. Owned by the planner, valid until its next decide().
   const SearchResult* search = nullptr;
+  bool reused = false;  ///< the search went on from the vehicle's previous tree (tree reuse)
 };
 
 /// Sees every decision as it is made (e.g. a self-play recorder). Called on the worker thread
@@ -36,12 +44,27 @@ class DecisionObserver {
                            const AgentDecision& decision) = 0;
 };
 
+/// What a planner keeps for one vehicle between its decisions (see the file comment).
+class AgentMemory {
+ public:
+  virtual ~AgentMemory() = default;
+};
+
 /// Drives one vehicle for one step from its local view. Not thread-safe: one per thread.
 class AgentPlanner {
  public:
   virtual ~AgentPlanner() = default;
   /// Decides the accelerations of scene.ego for the next step.
   virtual AgentDecision decide(const lanefree::Scene& scene, DefaultRng& rng) = 0;
+  /// Whether the planner wants a memory slot per vehicle (then decide_with_memory is called).
+  virtual bool uses_memory() const noexcept { return false; }
+  /// Decides for scene.ego with that vehicle's memory slot, which the planner may fill or
+  /// change. The default ignores the slot.
+  virtual AgentDecision decide_with_memory(const lanefree::Scene& scene, DefaultRng& rng,
+                                           std::unique_ptr<AgentMemory>& memory) {
+    (void)memory;
+    return decide(scene, rng);
+  }
 };
 
 }  // namespace lfmcts::highway

@@ -272,30 +272,34 @@ inline HighwayConfig parse_config(const nlohmann::ordered_json& root) {
   }
   lanefree::PlannerConfig& pc = c.planner.config;
   if (const json* p = member(root, "planner")) {
-    check_object(*p, "planner", {"kind",
-                                 "model",
-                                 "iterations",
-                                 "time_budget_s",
-                                 "expansion_threshold",
-                                 "max_nodes",
-                                 "root_action",
-                                 "first_play_urgency",
-                                 "fpu_mode",
-                                 "fpu_reduction",
-                                 "policy",
-                                 "uct_c",
-                                 "puct_c_b",
-                                 "puct_c_pb",
-                                 "alphazero_c",
-                                 "rollout_depth",
-                                 "rollout_policy",
-                                 "normalize_q",
-                                 "visibility_m",
-                                 "nudging",
-                                 "prior_form",
-                                 "prior_depth",
-                                 "leaf_evaluation",
-                                 "value_mix"});
+    check_object(*p, "planner",
+                 {"kind",
+                  "model",
+                  "iterations",
+                  "time_budget_s",
+                  "expansion_threshold",
+                  "max_nodes",
+                  "root_action",
+                  "first_play_urgency",
+                  "fpu_mode",
+                  "fpu_reduction",
+                  "policy",
+                  "uct_c",
+                  "puct_c_b",
+                  "puct_c_pb",
+                  "alphazero_c",
+                  "rollout_depth",
+                  "rollout_policy",
+                  "normalize_q",
+                  "visibility_m",
+                  "nudging",
+                  "prior_form",
+                  "prior_depth",
+                  "leaf_evaluation",
+                  "value_mix",
+                  "tree_reuse",
+                  "tree_reuse_position_m",
+                  "tree_reuse_speed_mps"});
     read(*p, "planner", "kind", c.planner.kind);
     read(*p, "planner", "model", c.planner.model_path);
     read_unsigned(*p, "planner", "iterations", pc.search.iterations);
@@ -329,6 +333,9 @@ inline HighwayConfig parse_config(const nlohmann::ordered_json& root) {
     read_unsigned(*p, "planner", "prior_depth", c.planner.prior_depth);
     read_enum(*p, "planner", "leaf_evaluation", c.planner.leaf_evaluation, leaf_evaluation_names);
     read(*p, "planner", "value_mix", c.planner.value_mix);
+    read(*p, "planner", "tree_reuse", pc.tree_reuse.enabled);
+    read(*p, "planner", "tree_reuse_position_m", pc.tree_reuse.position_tolerance_m);
+    read(*p, "planner", "tree_reuse_speed_mps", pc.tree_reuse.speed_tolerance_mps);
     read(*p, "planner", "visibility_m", pc.mdp.visibility_m);
     if (member(*p, "nudging")) {
       bool nudging = false;
@@ -510,6 +517,17 @@ inline void resolve(HighwayConfig& c, const PlannerRegistry& registry) {
                               detail::enum_name(c.planner.prior_form, detail::prior_form_names) +
                               "\" (the network's values come with the memoized form)");
   }
+  if (c.planner.config.tree_reuse.enabled && c.planner.kind != "mcts" &&
+      c.planner.kind != "mcts-nudging")
+    detail::config_fail("planner.tree_reuse", "true",
+                        "false with planner.kind = \"" + c.planner.kind +
+                            "\" (tree reuse is for mcts and mcts-nudging)");
+  for (const auto& [key, v] :
+       {std::pair{"planner.tree_reuse_position_m",
+                  c.planner.config.tree_reuse.position_tolerance_m},
+        std::pair{"planner.tree_reuse_speed_mps", c.planner.config.tree_reuse.speed_tolerance_mps}})
+    if (!(std::isfinite(v) && v >= 0.0 && v <= 100.0))
+      detail::config_fail(key, detail::num(v), "a number in [0, 100]");
   if (!(c.planner.value_mix >= 0.0 && c.planner.value_mix <= 1.0))
     detail::config_fail("planner.value_mix", detail::num(c.planner.value_mix),
                         "a number in [0, 1] (the network's weight in mixed leaf evaluation)");
@@ -587,7 +605,10 @@ inline nlohmann::ordered_json to_json(const HighwayConfig& c) {
       {"prior_form", enum_name(c.planner.prior_form, detail::prior_form_names)},
       {"prior_depth", c.planner.prior_depth},
       {"leaf_evaluation", enum_name(c.planner.leaf_evaluation, detail::leaf_evaluation_names)},
-      {"value_mix", c.planner.value_mix}};
+      {"value_mix", c.planner.value_mix},
+      {"tree_reuse", p.tree_reuse.enabled},
+      {"tree_reuse_position_m", p.tree_reuse.position_tolerance_m},
+      {"tree_reuse_speed_mps", p.tree_reuse.speed_tolerance_mps}};
   if (p.search.first_play_urgency) planner["first_play_urgency"] = *p.search.first_play_urgency;
   j["planner"] = planner;
   j["reward"] = {{"collision_constant_d", m.collision_constant_d},

@@ -206,8 +206,9 @@ struct RunMetrics {
   std::uint64_t max_insertion_backlog = 0;  ///< its maximum over the run
   double vx_sum_mps = 0.0;                  ///< over vehicle-steps
   std::uint64_t vehicle_steps = 0;
-  double delay_sum_s = 0.0;      ///< over exited trips
-  LatencyHistogram decision_us;  ///< one sample per planner call
+  double delay_sum_s = 0.0;            ///< over exited trips
+  LatencyHistogram decision_us;        ///< one sample per planner call
+  std::uint64_t reused_decisions = 0;  ///< decisions that went on from a kept tree (tree reuse)
   double wall_time_s = 0.0;
   SafetyMetrics safety{};
 

@@ -136,16 +136,31 @@ class PlannerRegistry {
   std::vector<PlannerEntry> entries_;
 };
 
-/// Drives a vehicle with the lane-free MCTS planner (lanefree::Planner, uniform prior).
+/// Drives a vehicle with the lane-free MCTS planner (lanefree::Planner, uniform prior). With
+/// config.tree_reuse.enabled every vehicle has its own lanefree::Planner in its memory slot,
+/// so that its tree can go on from one step to the next.
 class MctsAgentPlanner final : public AgentPlanner {
  public:
   explicit MctsAgentPlanner(const lanefree::PlannerConfig& config) : planner_(config) {}
   AgentDecision decide(const lanefree::Scene& scene, DefaultRng& rng) override {
-    const lanefree::Decision d = planner_.decide(scene, rng);
-    return {d.ax_mps2, d.ay_mps2, static_cast<std::int32_t>(d.action), d.search};
+    return to_agent_decision(planner_.decide(scene, rng));
+  }
+  bool uses_memory() const noexcept override { return planner_.config().tree_reuse.enabled; }
+  AgentDecision decide_with_memory(const lanefree::Scene& scene, DefaultRng& rng,
+                                   std::unique_ptr<AgentMemory>& memory) override {
+    if (!uses_memory()) return decide(scene, rng);
+    if (!memory) memory = std::make_unique<VehicleTree>(planner_.config());
+    return to_agent_decision(static_cast<VehicleTree&>(*memory).planner.decide(scene, rng));
   }
 
  private:
+  struct VehicleTree final : AgentMemory {
+    explicit VehicleTree(const lanefree::PlannerConfig& config) : planner(config) {}
+    lanefree::Planner planner;
+  };
+  static AgentDecision to_agent_decision(const lanefree::Decision& d) {
+    return {d.ax_mps2, d.ay_mps2, static_cast<std::int32_t>(d.action), d.search, d.reused};
+  }
   lanefree::Planner planner_;
 };
 

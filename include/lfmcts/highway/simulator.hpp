@@ -309,10 +309,12 @@ class Simulator {
     if (needs_planner) {
       if (!make_planner) throw std::invalid_argument("Simulator: vehicles plan but no planner");
       for (std::size_t w = 0; w < pool_.size(); ++w) planners_.push_back(make_planner());
+      uses_memory_ = planners_.front()->uses_memory();
     }
     scratch_.resize(pool_.size());
     for (auto& s : scratch_) s.reserve(config_.capacity);
     histograms_.resize(pool_.size());
+    reused_.assign(pool_.size(), 0);
     blocked_.reserve(config_.capacity);
     order_.reserve(config_.capacity);
     free_.reserve(config_.capacity + 1);
@@ -367,6 +369,7 @@ class Simulator {
   RunMetrics metrics() const {
     RunMetrics m = metrics_;
     for (const LatencyHistogram& h : histograms_) m.decision_us.merge(h);
+    for (const std::uint64_t n : reused_) m.reused_decisions += n;
     m.wall_time_s = wall_time_s_;
     return m;
   }
@@ -418,6 +421,7 @@ class Simulator {
     trip.entry_x_m = v.px_m;
     trip.desired_speed_mps = v.desired_speed_mps;
     trips_.push_back(trip);
+    if (uses_memory_) memories_.emplace_back();  // indexed by trip, like trips_
     max_length_m_ = std::max(max_length_m_, v.length_m);
   }
 
@@ -513,10 +517,13 @@ class Simulator {
     const lanefree::Scene scene{a.vehicle, std::span<const lanefree::Vehicle>(view), config_.road};
     DefaultRng rng(derive_seed(config_.seed, a.vehicle.id, step_));
     const auto start = std::chrono::steady_clock::now();
-    const AgentDecision d = planners_[worker]->decide(scene, rng);
+    const AgentDecision d =
+        uses_memory_ ? planners_[worker]->decide_with_memory(scene, rng, memories_[a.trip])
+                     : planners_[worker]->decide(scene, rng);
     const auto stop = std::chrono::steady_clock::now();
     const double us = std::chrono::duration<double, std::micro>(stop - start).count();
     histograms_[worker].add(us);
+    reused_[worker] += d.reused ? 1 : 0;
     a.last_decision_us = static_cast<float>(us);
     a.ax_mps2 = d.ax_mps2;
     a.ay_mps2 = d.ay_mps2;
@@ -558,6 +565,7 @@ class Simulator {
       trip.exit_time_s = agents_.front().exit_time_s;
       metrics_.delay_sum_s += trip.delay_s(length_m);
       ++metrics_.vehicles_exited;
+      if (uses_memory_) memories_[agents_.front().trip].reset();
       agents_.pop_front();
     }
   }
@@ -698,6 +706,7 @@ class Simulator {
       Trip& trip = trips_[agents_[i].trip];
       trip.removed_time_s = t;
       ++metrics_.vehicles_removed;
+      if (uses_memory_) memories_[agents_[i].trip].reset();
     }
     std::size_t k = 0;
     agents_.remove_if([&](std::size_t index, const AgentState&) {
@@ -712,8 +721,11 @@ class Simulator {
   SimulationConfig config_;
   ThreadPool pool_;
   std::vector<std::unique_ptr<AgentPlanner>> planners_;  // one per worker
+  bool uses_memory_ = false;                             // planners_ keep per-vehicle memory
+  std::vector<std::unique_ptr<AgentMemory>> memories_;   // per trip, while it is on the road
   std::vector<std::vector<lanefree::Vehicle>> scratch_;  // one Scene buffer per worker
   std::vector<LatencyHistogram> histograms_;             // one per worker
+  std::vector<std::uint64_t> reused_;  // per worker: decisions that went on from a kept tree
   RingBuffer<AgentState> agents_;
   ArrivalSchedule schedule_;
   std::vector<Trip> trips_;

@@ -358,6 +358,7 @@ inline nlohmann::ordered_json metrics_json(const RunMetrics& m) {
           {"steps", m.steps},
           {"simulated_time_s", m.simulated_time_s},
           {"decisions", m.decisions()},
+          {"reused_decisions", m.reused_decisions},
           {"mean_decision_us", m.decision_us.mean_us()},
           {"p99_decision_us", m.decision_us.quantile_us(0.99)},
           {"wall_time_s", m.wall_time_s},

@@ -15,7 +15,19 @@
 /// Reuse: a Planner keeps its tree pool, result and neighbour buffer between decisions, so once
 /// warm a decision allocates nothing. Thread safety: a Planner is not thread-safe; use one per
 /// thread (a simulator running agents in parallel keeps one Planner per worker thread).
+///
+/// Tree reuse (tree_reuse.enabled, off by default): a Planner that decides for one vehicle step
+/// after step may keep the chosen child's subtree as the next root. It does so only when the new
+/// scene is the one the tree predicted: the ego where the chosen action took it, the same
+/// observed neighbours (by id), each where constant velocity took it, all within the position
+/// and speed tolerances. The kept states are then derived again from the new observation
+/// (Search::advance(domain, action, observed)), their statistics are kept, and the search adds
+/// its configured iterations to them. Otherwise the decision searches a new tree, as without
+/// reuse. Such a Planner must see one vehicle only: with reuse on, a decision depends on the
+/// previous one.
 
+#include <array>
+#include <cmath>
 #include <cstdint>
 #include <stdexcept>
 #include <string>
@@ -29,6 +41,7 @@
 #include "../core/search.hpp"
 #include "actions.hpp"
 #include "domain.hpp"
+#include "kinematics.hpp"
 #include "params.hpp"
 #include "vehicle.hpp"
 
@@ -41,6 +54,15 @@ enum class PolicyKind : std::uint8_t {
   puct_alphazero,  ///< lfmcts::PuctAlphaZero{.c = alphazero_c}
 };
 
+/// When a Planner keeps its tree from one decision to the next (see the file comment).
+struct TreeReuse {
+  bool enabled = false;
+  /// Largest |observed - predicted| of px and of py, for the ego and every neighbour, in m.
+  double position_tolerance_m = 0.05;
+  /// Largest |observed - predicted| of vx and of vy, for the ego and every neighbour, in m/s.
+  double speed_tolerance_mps = 0.05;
+};
+
 /// Everything a Planner needs. Use designated initialisers.
 struct PlannerConfig {
   MdpParams mdp{};        ///< the MDP (params.hpp)
@@ -50,6 +72,7 @@ struct PlannerConfig {
   double puct_c_b = 1.0;      ///< PUCT variant 4 exploration constant C_b (ours)
   double puct_c_pb = 1.0;     ///< PUCT variant 4 prior weight C_pb (ours)
   double alphazero_c = 1.25;  ///< AlphaZero PUCT constant C (MuZero's c_1; untuned here)
+  TreeReuse tree_reuse{};     ///< off by default: every decision searches a new tree
 
   /// Throws std::invalid_argument naming the first bad field, its value and the allowed range.
   void validate() const {
@@ -59,6 +82,8 @@ struct PlannerConfig {
     check("puct_c_b", puct_c_b);
     check("puct_c_pb", puct_c_pb);
     check("alphazero_c", alphazero_c);
+    check("tree_reuse.position_tolerance_m", tree_reuse.position_tolerance_m);
+    check("tree_reuse.speed_tolerance_mps", tree_reuse.speed_tolerance_mps);
     if (policy != PolicyKind::uct && policy != PolicyKind::puct_variant_4 &&
         policy != PolicyKind::puct_alphazero)
       throw std::invalid_argument(
@@ -85,6 +110,8 @@ struct Decision {
   std::size_t nodes = 0;           ///< tree nodes, root included
   std::size_t max_depth = 0;       ///< deepest tree node
   double elapsed_s = 0.0;          ///< wall time of the search
+  /// With tree reuse: the search went on from the previous decision's subtree.
+  bool reused = false;
   /// The full search statistics (per-child visits and Q, visit distribution); owned by the
   /// Planner and valid until its next decide().
   const SearchResult* search = nullptr;
@@ -117,13 +144,7 @@ class Planner {
   /// Decides with any prior provider of core/prior.hpp (meaningful with PUCT).
   template <class Prior>
   Decision decide(const Scene& scene, DefaultRng& rng, Prior&& prior) {
-    const NodeState root = domain_.reset(scene);
-    const SearchResult& r = std::visit(
-        [&](auto& search) -> const SearchResult& {
-          return search.run(domain_, root, rng, std::forward<Prior>(prior));
-        },
-        search_);
-    return to_decision(r);
+    return decide(scene, rng, std::forward<Prior>(prior), DomainEvaluation{});
   }
 
   /// Decides with a prior provider and a leaf evaluator (core/search.hpp LeafEvaluator), e.g.
@@ -131,14 +152,33 @@ class Planner {
   template <class Prior, class Evaluator>
   Decision decide(const Scene& scene, DefaultRng& rng, Prior&& prior, Evaluator&& evaluator) {
     const NodeState root = domain_.reset(scene);
+    const bool reuse = config_.tree_reuse.enabled && predicted_valid_ && matches_prediction(root);
     const SearchResult& r = std::visit(
         [&](auto& search) -> const SearchResult& {
-          return search.run(domain_, root, rng, std::forward<Prior>(prior),
-                            std::forward<Evaluator>(evaluator));
+          if (!reuse)
+            return search.run(domain_, root, rng, std::forward<Prior>(prior),
+                              std::forward<Evaluator>(evaluator));
+          search.advance(domain_, predicted_action_, root);
+          return search.resume(domain_, rng, std::forward<Prior>(prior),
+                               std::forward<Evaluator>(evaluator));
         },
         search_);
-    return to_decision(r);
+    if (config_.tree_reuse.enabled) remember_prediction(r.action);
+    ++(reuse ? reuse_counts_.reused : reuse_counts_.fresh);
+    Decision d = to_decision(r);
+    d.reused = reuse;
+    return d;
   }
+
+  /// How many decisions went on from the previous tree (tree reuse) and how many did not.
+  struct ReuseCounts {
+    std::uint64_t reused = 0;
+    std::uint64_t fresh = 0;
+  };
+  ReuseCounts reuse_counts() const noexcept { return reuse_counts_; }
+
+  /// Forgets the previous decision, so the next one searches a new tree (tree reuse).
+  void forget() noexcept { predicted_valid_ = false; }
 
   /// The tree of the last decision (node 0 = root), for inspection.
   std::span<const NodeStats> nodes() const noexcept {
@@ -175,9 +215,62 @@ class Planner {
                      PuctVariant4{.c_b = c.puct_c_b, .c_pb = c.puct_c_pb});
   }
 
+  /// Tree reuse: keeps what the last tree predicts for the next observation, `action` taken.
+  void remember_prediction(Action action) {
+    predicted_action_ = action;
+    const double t = config_.mdp.time_step_s;
+    const Acceleration acc = action_table[action];
+    const Vehicle& ego = domain_.ego();
+    predicted_ego_ =
+        integrate({ego.px_m, ego.py_m, ego.vx_mps, ego.vy_mps}, acc.ax_mps2, acc.ay_mps2, t);
+    predicted_ego_id_ = ego.id;
+    predicted_count_ = domain_.observed_count();
+    for (std::size_t i = 0; i < predicted_count_; ++i) {
+      Vehicle v = domain_.observed(i);
+      v.px_m += v.vx_mps * t;
+      v.py_m += v.vy_mps * t;
+      predicted_[i] = v;
+    }
+    predicted_valid_ = true;
+  }
+
+  /// Tree reuse: whether the scene just observed (domain_, `root`) is the predicted one.
+  bool matches_prediction(const NodeState& root) const noexcept {
+    const double dp = config_.tree_reuse.position_tolerance_m;
+    const double dv = config_.tree_reuse.speed_tolerance_mps;
+    auto near = [&](double px, double py, double vx, double vy, const Kinematics& k) {
+      return std::abs(px - k.px_m) <= dp && std::abs(py - k.py_m) <= dp &&
+             std::abs(vx - k.vx_mps) <= dv && std::abs(vy - k.vy_mps) <= dv;
+    };
+    if (domain_.ego().id != predicted_ego_id_ ||
+        !near(root.px_m, root.py_m, root.vx_mps, root.vy_mps, predicted_ego_))
+      return false;
+    if (domain_.observed_count() != predicted_count_) return false;
+    for (std::size_t i = 0; i < predicted_count_; ++i) {
+      const Vehicle& v = domain_.observed(i);
+      bool found = false;
+      for (std::size_t j = 0; j < predicted_count_ && !found; ++j) {
+        const Vehicle& p = predicted_[j];
+        if (p.id != v.id) continue;
+        found = near(v.px_m, v.py_m, v.vx_mps, v.vy_mps, {p.px_m, p.py_m, p.vx_mps, p.vy_mps});
+        if (!found) return false;
+      }
+      if (!found) return false;
+    }
+    return true;
+  }
+
   PlannerConfig config_;
   LaneFreeDomain domain_;
   AnySearch search_;
+  // Tree reuse: the previous decision's action and what its tree predicted.
+  bool predicted_valid_ = false;
+  Action predicted_action_ = neutral_action;
+  Kinematics predicted_ego_{};
+  std::uint32_t predicted_ego_id_ = 0;
+  std::size_t predicted_count_ = 0;
+  std::array<Vehicle, LaneFreeDomain::max_neighbours> predicted_{};
+  ReuseCounts reuse_counts_{};
 };
 
 }  // namespace lfmcts::lanefree
