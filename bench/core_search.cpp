@@ -6,6 +6,8 @@
 // BM_RootParallel: the same decision by lfmcts::RootParallelSearch on 1 and 2 threads (wall
 // time, UseRealTime), for the speed-up of root parallelism; on Cheap15 and on Rollout15, whose
 // leaves take a 200-step random rollout (a leaf cost closer to a real domain's).
+// BM_RootParallelThreadsPerRun: the same trees on threads started and joined per decision, the
+// baseline of the search's kept fork-join team (fork_join.hpp).
 // BM_TreeParallel: the same with lfmcts::TreeParallelSearch (one tree, virtual loss). With one
 // thread, BM_RootParallel is Search::run itself, the baseline of both speed-ups.
 //
@@ -16,6 +18,8 @@
 #include <lfmcts/core/core.hpp>
 #include <lfmcts/core/root_parallel.hpp>
 #include <lfmcts/core/tree_parallel.hpp>
+#include <thread>
+#include <vector>
 
 namespace {
 
@@ -84,6 +88,36 @@ void BM_RootParallel(benchmark::State& state) {
                          benchmark::Counter::kIsRate);
 }
 
+/// The baseline of BM_RootParallel's kept threads: the same trees, seeds and shares, on threads
+/// started and joined for every decision (what RootParallelSearch did before it kept a
+/// fork-join team), without the merge. Arguments: threads, total iterations per decision.
+template <class Domain>
+void BM_RootParallelThreadsPerRun(benchmark::State& state) {
+  const auto threads = static_cast<std::size_t>(state.range(0));
+  const auto iterations = static_cast<std::uint64_t>(state.range(1));
+  std::vector<lfmcts::Search<Domain, lfmcts::Uct>> trees;
+  for (std::size_t i = 0; i < threads; ++i)
+    trees.emplace_back(
+        lfmcts::SearchConfig{.iterations = lfmcts::root_parallel_share(iterations, threads, i)});
+  const Domain domain;
+  std::uint64_t seed = 1;
+  for (auto _ : state) {
+    auto work = [&](std::size_t i) {
+      lfmcts::DefaultRng rng(lfmcts::root_parallel_seed(seed, i));
+      benchmark::DoNotOptimize(trees[i].run(domain, {}, rng).action);
+    };
+    {
+      std::vector<std::jthread> workers;
+      for (std::size_t i = 1; i < threads; ++i) workers.emplace_back(work, i);
+      work(0);
+    }
+    ++seed;
+  }
+  state.counters["iterations_per_s"] =
+      benchmark::Counter(static_cast<double>(iterations) * static_cast<double>(state.iterations()),
+                         benchmark::Counter::kIsRate);
+}
+
 /// Arguments: threads, total iterations per decision.
 template <class Domain>
 void BM_TreeParallel(benchmark::State& state) {
@@ -108,12 +142,17 @@ BENCHMARK(BM_CoreSearch<lfmcts::Uct>)->Arg(30)->Arg(100)->Arg(200)->Arg(500)->Ar
 BENCHMARK(BM_CoreSearch<lfmcts::PuctVariant4>)->Arg(30)->Arg(100)->Arg(200)->Arg(500)->Arg(1000);
 BENCHMARK(BM_RootParallel<Cheap15>)
     ->ArgNames({"threads", "iterations"})
-    ->ArgsProduct({{1, 2}, {1000, 10000}})
+    ->ArgsProduct({{1, 2}, {100, 1000, 10000}})
     ->UseRealTime()
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_RootParallel<Rollout15>)
     ->ArgNames({"threads", "iterations"})
     ->ArgsProduct({{1, 2}, {1000, 10000}})
+    ->UseRealTime()
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_RootParallelThreadsPerRun<Cheap15>)
+    ->ArgNames({"threads", "iterations"})
+    ->ArgsProduct({{2}, {100, 1000, 10000}})
     ->UseRealTime()
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_TreeParallel<Cheap15>)

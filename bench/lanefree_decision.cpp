@@ -50,6 +50,71 @@ void arguments(benchmark::internal::Benchmark* b) {
 
 BENCHMARK(decision)->Apply(arguments);
 
+/// Tree reuse on a drive of `steps` decisions among 8 constant-velocity neighbours, the case in
+/// which the tree's prediction holds exactly (until a neighbour leaves the view): the ego takes
+/// each decision's action, and with reuse its tree goes on to the next step. Timed: the drive's
+/// decisions. Counters, from 5 drives run before the timing (seeds 1 .. 5): "reused", the share
+/// of decisions that went on from a kept tree, and "agreement", the share of decisions that
+/// take the action of a 50000-iteration search of the same scene, and "regret", the mean of that
+/// search's best Q minus its Q of the action taken (the decision quality at equal iterations per
+/// step; 0 is the reference's own choice).
+constexpr int drive_steps = 40;
+
+template <class OnDecision>
+void drive(Planner& planner, std::uint64_t seed, OnDecision&& on_decision) {
+  Vehicle ego = bench::ego();
+  std::vector<Vehicle> others = bench::neighbours(8);
+  const double step_s = planner.config().mdp.time_step_s;
+  planner.forget();
+  for (int k = 0; k < drive_steps; ++k) {
+    lfmcts::DefaultRng rng(lfmcts::derive_seed(seed, static_cast<std::uint64_t>(k)));
+    const Scene scene{ego, others, Road{}};
+    const Decision d = planner.decide(scene, rng);
+    on_decision(scene, d);
+    advance(ego, d.ax_mps2, d.ay_mps2, step_s);
+    for (Vehicle& o : others) advance(o, 0.0, 0.0, step_s);
+  }
+}
+
+void reuse_drive(benchmark::State& state) {
+  const auto iterations = static_cast<std::uint64_t>(state.range(0));
+  const bool reuse = state.range(1) != 0;
+  const PlannerConfig config{.mdp = {.nudging = true},
+                             .search = {.iterations = iterations},
+                             .tree_reuse = {.enabled = reuse}};
+  Planner planner(config);
+  PlannerConfig reference_config = config;
+  reference_config.search.iterations = 50000;
+  reference_config.tree_reuse.enabled = false;
+  Planner reference(reference_config);
+  std::uint64_t decisions = 0, reused = 0, agreed = 0;
+  double regret = 0.0;
+  for (std::uint64_t seed = 1; seed <= 5; ++seed)
+    drive(planner, seed, [&](const Scene& scene, const Decision& d) {
+      lfmcts::DefaultRng rng(lfmcts::derive_seed(seed, 999));
+      const Decision best = reference.decide(scene, rng);
+      agreed += best.action == d.action ? 1 : 0;
+      regret += best.q - best.search->children[d.action].q;
+      reused += d.reused ? 1 : 0;
+      ++decisions;
+    });
+  std::uint64_t timed = 0;
+  for (auto _ : state)
+    drive(planner, 1, [&](const Scene&, const Decision& d) {
+      benchmark::DoNotOptimize(d.action);
+      ++timed;
+    });
+  state.SetItemsProcessed(static_cast<std::int64_t>(timed));
+  state.counters["reused"] = static_cast<double>(reused) / static_cast<double>(decisions);
+  state.counters["agreement"] = static_cast<double>(agreed) / static_cast<double>(decisions);
+  state.counters["regret"] = regret / static_cast<double>(decisions);
+  state.SetLabel(reuse ? "tree reuse" : "fresh trees");
+}
+BENCHMARK(reuse_drive)
+    ->ArgsProduct({{100, 1000}, {0, 1}})
+    ->ArgNames({"iterations", "reuse"})
+    ->Unit(benchmark::kMillisecond);
+
 /// The rollout alone (evaluate of a root child), 8 neighbours: the hot path.
 void rollout(benchmark::State& state) {
   const std::vector<Vehicle> others = bench::neighbours(8);

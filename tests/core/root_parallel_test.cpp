@@ -300,3 +300,32 @@ TEST_CASE("root parallel: a time budget applies to every tree", "[root_parallel]
   CHECK(visit_sum(r) == r.iterations);
   CHECK(r.elapsed_s >= 0.02);
 }
+
+TEST_CASE("fork-join team: every member runs once per run, on threads kept between runs",
+          "[root_parallel][team]") {
+  lfmcts::detail::ForkJoinTeam team(3);
+  CHECK(team.started_threads() == 0);  // nothing started before the first run
+  std::vector<std::thread::id> first_ids(3);
+  std::vector<int> calls(3, 0);
+  for (int run = 0; run < 200; ++run) {
+    std::vector<std::thread::id> ids(3);
+    auto task = [&](std::size_t i) {
+      ids[i] = std::this_thread::get_id();
+      ++calls[i];
+    };
+    team.run(task);
+    CHECK(team.started_threads() == 2);
+    CHECK(ids[0] == std::this_thread::get_id());  // member 0 is the caller
+    CHECK(ids[1] != ids[0]);
+    CHECK(ids[2] != ids[1]);
+    if (run == 0) first_ids = ids;
+    CHECK(ids == first_ids);  // the same threads every run
+  }
+  CHECK(calls == std::vector<int>{200, 200, 200});
+  lfmcts::detail::ForkJoinTeam alone(1);
+  int ran = 0;
+  auto count = [&](std::size_t) { ++ran; };
+  alone.run(count);
+  CHECK(ran == 1);
+  CHECK(alone.started_threads() == 0);
+}

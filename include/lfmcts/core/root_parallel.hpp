@@ -11,7 +11,8 @@
 ///     one more for the first iterations % T trees (so the trees add up to `iterations`); with a
 ///     time budget, every tree gets the whole budget (they run at the same time);
 ///   - max_nodes caps each tree (memory up to T times one tree's);
-///   - tree 0 runs on the calling thread, trees 1 .. T-1 on threads started for the run;
+///   - tree 0 runs on the calling thread, trees 1 .. T-1 on T-1 threads that the search starts
+///     at its first run and keeps until it is destroyed (detail::ForkJoinTeam, fork_join.hpp);
 ///   - the root statistics are merged per action: visits summed, Q = (sum of the trees' value
 ///     sums) / (sum of their visits), i.e. the visit-weighted mean of the trees' Q; the priors
 ///     and legal flags are tree 0's (every tree expands the same root). The root action is then
@@ -37,6 +38,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <exception>
+#include <memory>
 #include <stdexcept>
 #include <string>
 #include <thread>
@@ -44,6 +46,7 @@
 #include <utility>
 #include <vector>
 
+#include "fork_join.hpp"
 #include "search.hpp"
 
 namespace lfmcts {
@@ -154,6 +157,7 @@ class RootParallelSearch {
     }
     errors_.resize(threads);
     results_.resize(threads);
+    team_ = std::make_unique<detail::ForkJoinTeam>(threads);
   }
 
   const SearchConfig& config() const noexcept { return config_; }
@@ -208,13 +212,7 @@ class RootParallelSearch {
         errors_[i] = std::current_exception();
       }
     };
-    {
-      // If a thread cannot start, the exception leaves this scope and the started ones join.
-      std::vector<std::jthread> workers;
-      workers.reserve(n - 1);
-      for (std::size_t i = 1; i < n; ++i) workers.emplace_back(work, i);
-      work(0);
-    }  // joins trees 1 .. n-1
+    team_->run(work);  // tree 0 here, trees 1 .. n-1 on the team's threads; joins them all
     for (const std::exception_ptr& e : errors_)
       if (e) std::rethrow_exception(e);
     merge(domain, started);
@@ -283,6 +281,9 @@ class RootParallelSearch {
   std::vector<double> value_sums_;            // merge: per action
   std::vector<std::uint64_t> visits_;
   SearchResult result_;
+  // Kept between runs: trees 1 .. T-1 run on its threads, started at the first run. Held by
+  // pointer, so that moving the search does not move what the threads refer to.
+  std::unique_ptr<detail::ForkJoinTeam> team_;
 };
 
 }  // namespace lfmcts

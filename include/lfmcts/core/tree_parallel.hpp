@@ -56,6 +56,7 @@
 #include <utility>
 #include <vector>
 
+#include "fork_join.hpp"
 #include "root_parallel.hpp"
 #include "search.hpp"
 
@@ -249,12 +250,7 @@ class TreeParallelSearch {
         stop_.store(stop_error, std::memory_order_relaxed);
       }
     };
-    {
-      std::vector<std::jthread> workers;
-      workers.reserve(threads_ - 1);
-      for (std::size_t i = 1; i < threads_; ++i) workers.emplace_back(work, i);
-      work(0);
-    }
+    team_->run(work);  // thread 0 is this one; 1 .. T-1 are the team's, kept between runs
     for (const std::exception_ptr& e : errors_)
       if (e) std::rethrow_exception(e);
     const std::uint64_t done = completed_.load(std::memory_order_relaxed);
@@ -536,6 +532,8 @@ class TreeParallelSearch {
   std::atomic<int> stop_{0};
   std::vector<std::exception_ptr> errors_;
   SearchResult result_;
+  // Kept between runs (fork_join.hpp); by pointer, so that a move leaves the threads' target.
+  std::unique_ptr<detail::ForkJoinTeam> team_ = std::make_unique<detail::ForkJoinTeam>(threads_);
 };
 
 }  // namespace lfmcts
