@@ -329,3 +329,31 @@ TEST_CASE("fork-join team: every member runs once per run, on threads kept betwe
   CHECK(ran == 1);
   CHECK(alone.started_threads() == 0);
 }
+
+TEST_CASE("root parallel: advance and resume go on with every tree, deterministically",
+          "[root_parallel][reuse]") {
+  const toy::Corridor corridor{.length = 8, .horizon = 20};
+  auto walk = [&] {
+    RootParallelSearch<toy::Corridor> search(SearchConfig{.iterations = 2000}, 2);
+    const SearchResult& r = search.run(corridor, {}, 11);
+    const lfmcts::Action a = r.action;
+    std::vector<std::uint32_t> kept;
+    for (std::size_t t = 0; t < 2; ++t) {
+      const auto nodes = search.tree(t).nodes();
+      kept.push_back(nodes[nodes[0].first_child + a].visits);
+    }
+    search.advance(a);
+    for (std::size_t t = 0; t < 2; ++t) CHECK(search.tree(t).nodes()[0].visits == kept[t]);
+    const SearchResult& next = search.resume(corridor, 12);
+    CHECK(next.iterations == 2000);
+    CHECK(search.tree(0).nodes()[0].visits == kept[0] + 1000);
+    CHECK(search.tree(1).nodes()[0].visits == kept[1] + 1000);
+    std::vector<double> out{static_cast<double>(next.action)};
+    for (const auto& c : next.children) out.insert(out.end(), {double(c.visits), c.q});
+    return out;
+  };
+  CHECK(walk() == walk());
+  RootParallelSearch<toy::Corridor> fresh(SearchConfig{.iterations = 2000}, 2);
+  CHECK_THROWS_WITH(fresh.resume(corridor, 1), Catch::Matchers::Contains("no tree yet"));
+  CHECK_THROWS_AS(fresh.advance(0), std::logic_error);
+}

@@ -187,6 +187,37 @@ class RootParallelSearch {
   template <class Prior = UniformPrior, class Evaluator = DomainEvaluation>
   const SearchResult& run(const D& domain, const State& root, std::uint64_t seed,
                           Prior&& prior = {}, Evaluator&& evaluator = {}) {
+    return search(domain, &root, seed, prior, evaluator);
+  }
+
+  /// Tree reuse: every tree keeps its root's child under `action` as its new root, with its
+  /// subtree and statistics (Search::advance(action)). Follow with resume(). Throws as
+  /// Search::advance does (before the first run, or for an action with no child; every tree
+  /// expands the same root, so an action has a child in all of them or in none).
+  void advance(Action action) {
+    for (Tree& t : trees_) t.advance(action);
+  }
+
+  /// Tree reuse: every tree searches on from its current tree (after advance(), its kept
+  /// subtree) for its share of the budget, with the engine Rng(root_parallel_seed(seed, i)),
+  /// on the same threads as run(); the merged result as run() gives it. Deterministic in the
+  /// same way. Throws std::logic_error before the first run.
+  template <class Prior = UniformPrior, class Evaluator = DomainEvaluation>
+  const SearchResult& resume(const D& domain, std::uint64_t seed, Prior&& prior = {},
+                             Evaluator&& evaluator = {}) {
+    return search(domain, nullptr, seed, prior, evaluator);
+  }
+
+  /// The merged result of the last run.
+  const SearchResult& result() const noexcept { return result_; }
+
+ private:
+  /// run() (root given) or resume() (root null): every tree on the team, then the merge.
+  template <class Prior, class Evaluator>
+  const SearchResult& search(const D& domain, const State* root, std::uint64_t seed, Prior& prior,
+                             Evaluator& evaluator) {
+    if (root == nullptr && trees_[0].nodes().empty())
+      throw std::logic_error("lfmcts::RootParallelSearch::resume: no tree yet (call run())");
     const auto started = std::chrono::steady_clock::now();
     using TreePrior = decltype(detail::tree_prior<D>(prior, 0));
     using TreeEvaluator = decltype(detail::tree_evaluator<State, Rng>(evaluator, 0));
@@ -207,7 +238,8 @@ class RootParallelSearch {
     }
     auto work = [&](std::size_t i) {
       try {
-        results_[i] = &trees_[i].run(domain, root, engines[i], priors[i], evaluators[i]);
+        results_[i] = root ? &trees_[i].run(domain, *root, engines[i], priors[i], evaluators[i])
+                           : &trees_[i].resume(domain, engines[i], priors[i], evaluators[i]);
       } catch (...) {
         errors_[i] = std::current_exception();
       }
@@ -219,10 +251,6 @@ class RootParallelSearch {
     return result_;
   }
 
-  /// The merged result of the last run.
-  const SearchResult& result() const noexcept { return result_; }
-
- private:
   void merge(const D& domain, std::chrono::steady_clock::time_point started) {
     const std::size_t actions = action_count_of(domain);
     SearchResult& r = result_;
