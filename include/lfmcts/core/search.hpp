@@ -38,8 +38,8 @@
 /// stochastic step ignores the engine gives the closed-loop tree bit for bit.
 ///
 /// Memory: nodes live in a structure-of-arrays pool (states in one array, 32-byte statistics
-/// in another, and selection's cached mean and unvisited-children count in two more; see
-/// bytes_per_node) whose capacity is kept between searches, so once warm a search allocates
+/// in another, and selection's cached mean, visit count (as a double) and unvisited-children
+/// count in three more; see bytes_per_node) whose capacity is kept between searches, so once warm a search allocates
 /// nothing per iteration. A node's children are contiguous, so a node's edge list is just
 /// (first_child, child_count), and each child carries its edge's action, prior, visits and value.
 ///
@@ -232,13 +232,14 @@ class Search {
     states_.reserve(nodes);
     stats_.reserve(nodes);
     q_.reserve(nodes);
+    n_.reserve(nodes);
     unvisited_.reserve(nodes);
   }
 
-  /// Bytes the tree holds per node: its state, its NodeStats, and the selection's cached mean
-  /// and unvisited-children count.
+  /// Bytes the tree holds per node: its state, its NodeStats, and the selection's cached mean,
+  /// visit count as a double and unvisited-children count.
   static constexpr std::size_t bytes_per_node =
-      sizeof(State) + sizeof(NodeStats) + sizeof(double) + sizeof(std::uint16_t);
+      sizeof(State) + sizeof(NodeStats) + 2 * sizeof(double) + sizeof(std::uint16_t);
 
   /// Runs one search from `root`, in a new tree, and returns its result. The result is owned by
   /// this Search and overwritten by its next run() or resume(): copy what you keep.
@@ -423,6 +424,7 @@ class Search {
     states_.clear();
     stats_.clear();
     q_.clear();
+    n_.clear();
     unvisited_.clear();
     path_.clear();
     max_depth_ = 0;
@@ -436,6 +438,7 @@ class Search {
       root_stats.mover = detail::checked_player(domain, root, 0) == 0 ? 1 : 0;
     stats_.push_back(root_stats);
     q_.push_back(0.0);
+    n_.push_back(0.0);
     unvisited_.push_back(0);
     prior.begin(domain, root);
     expand(domain, 0, actions, prior, rng);
@@ -453,8 +456,6 @@ class Search {
                                   ": allowed >= 1 + action count (" + std::to_string(1 + actions) +
                                   ") so that the root can be expanded");
     scratch_priors_.resize(actions);
-    scratch_visits_.resize(actions);
-    scratch_scores_.resize(actions);
     scratch_priors_d_.resize(actions);
     if constexpr (HasLegalActions<D>) {
       if (legal_capacity_ < actions) {
@@ -531,6 +532,7 @@ class Search {
         if (node == 0) break;
         const double q = s.value_sum / static_cast<double>(s.visits);
         q_[node] = q;  // the mean selection reads, computed once here
+        n_[node] = static_cast<double>(s.visits);
         if (s.visits == 1) --unvisited_[s.parent];
         if (config_.normalize_q) {
           if (q < q_min_) q_min_ = q;
@@ -584,6 +586,7 @@ class Search {
       child.mover = mover;
       stats_.push_back(child);
       q_.push_back(0.0);
+      n_.push_back(0.0);
       unvisited_.push_back(0);
     }
     unvisited_[node] = static_cast<std::uint16_t>(count);
@@ -676,17 +679,21 @@ class Search {
         // same operations in the same order (IEEE division and square root are exact in
         // either form), so the scores and the choice are those of policy_.score.
         const std::size_t count = parent.child_count;
-        double* n = scratch_visits_.data();
-        double* out = scratch_scores_.data();
+        const double* n = n_.data() + first;  // the children's N as doubles
         double* prior = scratch_priors_d_.data();
-        for (std::size_t i = 0; i < count; ++i) {
-          n[i] = static_cast<double>(stats_[first + i].visits);
-          if constexpr (std::is_same_v<P, PuctVariant4>)
+        if constexpr (std::is_same_v<P, PuctVariant4>)
+          for (std::size_t i = 0; i < count; ++i)
             prior[i] = static_cast<double>(stats_[first + i].prior);
-        }
         const double* q = q_.data() + first;
         const __m128d vscale = _mm_set1_pd(scale), voffset = _mm_set1_pd(offset);
         const __m128d vlog = _mm_set1_pd(s.log_parent_visits);
+        // The argmax two lanes at a time: lane 0 sees the even children, lane 1 the odd ones,
+        // each keeping its first maximum (strict >); the lanes are then merged keeping the
+        // lower index on equal scores, which is the first maximum of the whole sequential scan.
+        __m128d best_v = _mm_set1_pd(-std::numeric_limits<double>::infinity());
+        __m128d best_i = _mm_setzero_pd();
+        __m128d index = _mm_set_pd(1.0, 0.0);
+        const __m128d two = _mm_set1_pd(2.0);
         std::size_t i = 0;
         for (; i + 2 <= count; i += 2) {
           const __m128d qi =
@@ -706,19 +713,32 @@ class Search {
                            _mm_add_pd(ni, _mm_set1_pd(1.0)));
             score = _mm_add_pd(_mm_add_pd(qi, uct), bonus);
           }
-          _mm_storeu_pd(out + i, score);
+          const __m128d better = _mm_cmpgt_pd(score, best_v);
+          best_v = _mm_or_pd(_mm_and_pd(better, score), _mm_andnot_pd(better, best_v));
+          best_i = _mm_or_pd(_mm_and_pd(better, index), _mm_andnot_pd(better, best_i));
+          index = _mm_add_pd(index, two);
         }
-        for (; i < count; ++i) {
+        double lane_v[2], lane_i[2];
+        _mm_storeu_pd(lane_v, best_v);
+        _mm_storeu_pd(lane_i, best_i);
+        std::size_t best_index = 0;
+        if (i > 0) {  // at least one pair: the better lane, the lower index on a tie
+          const bool odd =
+              lane_v[1] > lane_v[0] || (lane_v[1] == lane_v[0] && lane_i[1] < lane_i[0]);
+          best_score = odd ? lane_v[1] : lane_v[0];
+          best_index = static_cast<std::size_t>(odd ? lane_i[1] : lane_i[0]);
+        }
+        for (; i < count; ++i) {  // the odd one out, last in index order
           s.child_visits = stats_[first + i].visits;
           s.prior = stats_[first + i].prior;
           s.q = q[i] * scale + offset;
-          out[i] = static_cast<double>(policy_.score(s));
-        }
-        for (i = 0; i < count; ++i)
-          if (out[i] > best_score) {
-            best_score = out[i];
-            best = first + static_cast<std::uint32_t>(i);
+          const double score = static_cast<double>(policy_.score(s));
+          if (score > best_score) {
+            best_score = score;
+            best_index = i;
           }
+        }
+        best = first + static_cast<std::uint32_t>(best_index);
         return best;
       }
     }
@@ -747,13 +767,16 @@ class Search {
     return best;
   }
 
-  /// Recomputes the selection's cached means and unvisited counts from stats_ (after advance).
+  /// Recomputes the selection's cached means, visit counts and unvisited counts from stats_
+  /// (after advance).
   void rebuild_selection_cache() {
     q_.resize(stats_.size());
+    n_.resize(stats_.size());
     unvisited_.resize(stats_.size());
     for (std::size_t i = 0; i < stats_.size(); ++i) {
       const NodeStats& n = stats_[i];
       q_[i] = n.visits ? n.value_sum / static_cast<double>(n.visits) : 0.0;
+      n_[i] = static_cast<double>(n.visits);
       std::uint16_t unvisited = 0;
       for (std::uint32_t c = n.first_child; c < n.first_child + n.child_count; ++c)
         if (stats_[c].visits == 0) ++unvisited;
@@ -811,9 +834,8 @@ class Search {
   std::vector<Action> path_;
   std::vector<float> scratch_priors_;
   std::vector<double> q_;  // per node: value_sum / visits (0 unvisited), for selection
-  std::vector<std::uint16_t> unvisited_;        // per node: children not yet visited
-  mutable std::vector<double> scratch_visits_;  // select_child: the children's N as doubles
-  mutable std::vector<double> scratch_scores_;
+  std::vector<double> n_;  // per node: visits as a double (0 unvisited), for selection
+  std::vector<std::uint16_t> unvisited_;  // per node: children not yet visited
   mutable std::vector<double> scratch_priors_d_;
   std::unique_ptr<bool[]> legal_mask_;  // legal_actions() output (HasLegalActions domains)
   std::vector<Action> legal_actions_;   // the legal actions of the node being expanded
