@@ -47,6 +47,10 @@
 #include <limits>
 #include <stdexcept>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "../core/domain.hpp"
 #include "../core/random.hpp"
 #include "actions.hpp"
@@ -245,7 +249,31 @@ class LaneFreeDomain {
   Outcome classify(const Kinematics& k, std::uint32_t depth) const noexcept {
     const double t = static_cast<double>(depth) * params_.time_step_s;
     bool hit = false;
-    for (std::size_t j = 0; j < collision_count_; ++j) hit |= overlaps(j, k, t);
+    std::size_t j = 0;
+#if defined(__SSE2__)
+    {  // Two neighbours at a time: |dx| < l and |dy| < w, as rectangles_overlap tests them.
+      const __m128d vt = _mm_set1_pd(t), vpx = _mm_set1_pd(k.px_m), vpy = _mm_set1_pd(k.py_m);
+      const __m128d sign = _mm_set1_pd(-0.0);
+      __m128d any = _mm_setzero_pd();
+      for (; j + 2 <= collision_count_; j += 2) {
+        const __m128d dx = _mm_sub_pd(
+            _mm_add_pd(_mm_loadu_pd(px0_.data() + j), _mm_mul_pd(_mm_loadu_pd(vx_.data() + j), vt)),
+            vpx);
+        const __m128d dy = _mm_sub_pd(
+            _mm_add_pd(_mm_loadu_pd(py0_.data() + j), _mm_mul_pd(_mm_loadu_pd(vy_.data() + j), vt)),
+            vpy);
+        const __m128d hl = _mm_loadu_pd(half_length_sum_.data() + j);
+        const __m128d hw = _mm_loadu_pd(half_width_sum_.data() + j);
+        const __m128d in_x =
+            _mm_and_pd(_mm_cmplt_pd(dx, hl), _mm_cmplt_pd(_mm_xor_pd(dx, sign), hl));
+        const __m128d in_y =
+            _mm_and_pd(_mm_cmplt_pd(dy, hw), _mm_cmplt_pd(_mm_xor_pd(dy, sign), hw));
+        any = _mm_or_pd(any, _mm_and_pd(in_x, in_y));
+      }
+      hit = _mm_movemask_pd(any) != 0;
+    }
+#endif
+    for (; j < collision_count_; ++j) hit |= overlaps(j, k, t);
     if (hit) return Outcome::collision;
     if (off_road(k.py_m)) return Outcome::road_exit;
     return Outcome::none;
@@ -266,7 +294,39 @@ class LaneFreeDomain {
     const double reach_x = 0.5 * max_abs_ax_mps2 * tau * tau + margin_m;
     const double reach_y = 0.5 * max_abs_ay_mps2 * tau * tau + margin_m;
     std::size_t n = 0;
-    for (std::size_t j = 0; j < collision_count_; ++j) {
+    std::size_t j = 0;
+#if defined(__SSE2__)
+    {  // Two neighbours at a time, with the scalar loop's operations (the same tests, exactly).
+      const __m128d vt0 = _mm_set1_pd(t0), vtau = _mm_set1_pd(tau);
+      const __m128d vpx = _mm_set1_pd(s.px_m), vpy = _mm_set1_pd(s.py_m);
+      const __m128d vvx = _mm_set1_pd(s.vx_mps), vvy = _mm_set1_pd(s.vy_mps);
+      const __m128d rx = _mm_set1_pd(reach_x), ry = _mm_set1_pd(reach_y);
+      const __m128d sign = _mm_set1_pd(-0.0);
+      for (; j + 2 <= collision_count_; j += 2) {
+        const __m128d nvx = _mm_loadu_pd(vx_.data() + j), nvy = _mm_loadu_pd(vy_.data() + j);
+        const __m128d dx0 =
+            _mm_sub_pd(_mm_add_pd(_mm_loadu_pd(px0_.data() + j), _mm_mul_pd(nvx, vt0)), vpx);
+        const __m128d dx1 = _mm_add_pd(dx0, _mm_mul_pd(_mm_sub_pd(nvx, vvx), vtau));
+        const __m128d dy0 =
+            _mm_sub_pd(_mm_add_pd(_mm_loadu_pd(py0_.data() + j), _mm_mul_pd(nvy, vt0)), vpy);
+        const __m128d dy1 = _mm_add_pd(dy0, _mm_mul_pd(_mm_sub_pd(nvy, vvy), vtau));
+        const __m128d hl = _mm_loadu_pd(half_length_sum_.data() + j);
+        const __m128d hw = _mm_loadu_pd(half_width_sum_.data() + j);
+        const __m128d clear_x =
+            _mm_or_pd(_mm_cmpge_pd(_mm_sub_pd(_mm_min_pd(dx0, dx1), rx), hl),
+                      _mm_cmple_pd(_mm_add_pd(_mm_max_pd(dx0, dx1), rx), _mm_xor_pd(hl, sign)));
+        const __m128d clear_y =
+            _mm_or_pd(_mm_cmpge_pd(_mm_sub_pd(_mm_min_pd(dy0, dy1), ry), hw),
+                      _mm_cmple_pd(_mm_add_pd(_mm_max_pd(dy0, dy1), ry), _mm_xor_pd(hw, sign)));
+        const int clear = _mm_movemask_pd(_mm_or_pd(clear_x, clear_y));
+        out[n] = static_cast<std::uint8_t>(j);
+        n += (clear & 1) ? 0 : 1;
+        out[n] = static_cast<std::uint8_t>(j + 1);
+        n += (clear & 2) ? 0 : 1;
+      }
+    }
+#endif
+    for (; j < collision_count_; ++j) {
       const double dx0 = px0_[j] + vx_[j] * t0 - s.px_m;
       const double dx1 = dx0 + (vx_[j] - s.vx_mps) * tau;
       const double dy0 = py0_[j] + vy_[j] * t0 - s.py_m;
@@ -284,14 +344,24 @@ class LaneFreeDomain {
 
   // --- what was observed ----------------------------------------------------------------------
   /// The ego as observed at the root (its size and desired speed hold at every depth).
-  const Vehicle& ego() const noexcept { return ego_; }
-  const Road& road() const noexcept { return road_; }
+  const Vehicle& ego() const noexcept {
+    return ego_;
+  }
+  const Road& road() const noexcept {
+    return road_;
+  }
   /// Neighbours within visibility at the root (both sides), in scene order.
-  std::size_t observed_count() const noexcept { return observed_count_; }
+  std::size_t observed_count() const noexcept {
+    return observed_count_;
+  }
   /// Observed neighbour i at the root.
-  const Vehicle& observed(std::size_t i) const noexcept { return observed_[i]; }
+  const Vehicle& observed(std::size_t i) const noexcept {
+    return observed_[i];
+  }
   /// Neighbours in the MDP state (collisions, r_f): all observed with nudging, else front ones.
-  std::size_t state_neighbour_count() const noexcept { return active_count_; }
+  std::size_t state_neighbour_count() const noexcept {
+    return active_count_;
+  }
 
   /// Observed neighbour i predicted at depth k (constant velocity, formula in the file comment).
   Vehicle predicted(std::size_t i, std::uint32_t depth) const noexcept {
