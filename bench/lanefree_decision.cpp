@@ -8,6 +8,7 @@
 
 #include <cstdint>
 #include <lfmcts/lanefree/lanefree.hpp>
+#include <limits>
 #include <vector>
 
 #include "bench_scenes.hpp"
@@ -56,8 +57,8 @@ BENCHMARK(decision)->Apply(arguments);
 /// decisions. Counters, from 5 drives run before the timing (seeds 1 .. 5): "reused", the share
 /// of decisions that went on from a kept tree, and "agreement", the share of decisions that
 /// take the action of a 50000-iteration search of the same scene, and "regret", the mean of that
-/// search's best Q minus its Q of the action taken (the decision quality at equal iterations per
-/// step; 0 is the reference's own choice).
+/// search's largest Q (over its visited root children) minus its Q of the action taken (the
+/// decision quality at equal iterations per step; 0 is the reference's own choice).
 constexpr int drive_steps = 40;
 
 template <class OnDecision>
@@ -94,7 +95,10 @@ void reuse_drive(benchmark::State& state) {
       lfmcts::DefaultRng rng(lfmcts::derive_seed(seed, 999));
       const Decision best = reference.decide(scene, rng);
       agreed += best.action == d.action ? 1 : 0;
-      regret += best.q - best.search->children[d.action].q;
+      double best_q = -std::numeric_limits<double>::infinity();
+      for (const auto& c : best.search->children)
+        if (c.visits > 0 && c.q > best_q) best_q = c.q;
+      regret += best_q - best.search->children[d.action].q;
       reused += d.reused ? 1 : 0;
       ++decisions;
     });

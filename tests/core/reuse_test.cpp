@@ -144,7 +144,8 @@ TEST_CASE("reuse: two players and legal actions", "[search][reuse][two_players][
   CHECK(next.iterations == 2000);
   CHECK(next.children[next.action].legal);
   CHECK(search.nodes()[0].visits == old_nodes[child].visits + 2000);
-  // Column 3 now holds two stones; it is still legal, and o's Q values are for o.
+  // Column 3 now holds two stones; it is still legal, and o's Q values are for o. There is no
+  // column 7 (0 .. 6): no child under that action.
   CHECK_THROWS_AS(search.advance(7), std::invalid_argument);
 }
 
@@ -190,39 +191,59 @@ TEST_CASE("reuse: advance with a new observation derives the kept states again",
     toy::Corridor::State observed = old_states[child];
     observed.position += 1;
     search.advance(after, a, observed);
-    // Same shape and statistics as the old subtree (compared against advance(action) alone).
+    // Compared node by node with advance(action) alone, following the same action paths.
     Search<toy::Corridor> plain(SearchConfig{.iterations = 3000, .expansion_threshold = 1});
     DefaultRng plain_rng(3);
     plain.run(before, {}, plain_rng);
     plain.advance(a);
     const auto nodes = search.nodes();
-    REQUIRE(nodes.size() == plain.nodes().size());
-    CHECK(search.states()[0] == observed);
-    std::size_t changed = 0, newly_terminal = 0;
-    for (std::size_t i = 0; i < nodes.size(); ++i) {
-      CHECK(nodes[i].visits == plain.nodes()[i].visits);
-      CHECK(nodes[i].value_sum == plain.nodes()[i].value_sum);
-      CHECK(nodes[i].child_count == plain.nodes()[i].child_count);
-      if (i == 0) continue;
-      const auto expected = after.step(search.states()[nodes[i].parent], nodes[i].action);
-      CHECK(search.states()[i] == expected);
-      CHECK(nodes[i].terminal == (after.is_terminal(expected) ? 1 : 0));
-      changed += search.states()[i] == plain.states()[i] ? 0 : 1;
-      newly_terminal += nodes[i].terminal != plain.nodes()[i].terminal ? 1 : 0;
+    const auto states = search.states();
+    const auto old = plain.nodes();
+    CHECK(states[0] == observed);
+    std::size_t reached = 0, changed = 0, cut = 0;
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> todo{{0, 0}};  // (new id, plain id)
+    while (!todo.empty()) {
+      const auto [n, o] = todo.back();
+      todo.pop_back();
+      ++reached;
+      CHECK(nodes[n].visits == old[o].visits);
+      CHECK(nodes[n].value_sum == old[o].value_sum);
+      CHECK(nodes[n].action == old[o].action);
+      if (n != 0) {
+        const auto expected = after.step(states[nodes[n].parent], nodes[n].action);
+        CHECK(states[n] == expected);
+        CHECK(nodes[n].terminal == (after.is_terminal(expected) ? 1 : 0));
+        changed += states[n] == plain.states()[o] ? 0 : 1;
+      }
+      if (n != 0 && nodes[n].terminal) {
+        CHECK(nodes[n].child_count == 0);  // a terminal node keeps no children
+        cut += old[o].child_count != 0 ? 1 : 0;
+        continue;
+      }
+      REQUIRE(nodes[n].child_count == old[o].child_count);
+      for (std::uint32_t c = 0; c < nodes[n].child_count; ++c) {
+        CHECK(nodes[nodes[n].first_child + c].parent == n);
+        todo.push_back({nodes[n].first_child + c, old[o].first_child + c});
+      }
     }
+    CHECK(reached == nodes.size());  // every kept node is on a path from the root
     CHECK(changed > 0);
-    CHECK(newly_terminal > 0);  // the shorter corridor ends earlier
+    CHECK(cut > 0);  // the shorter corridor ends earlier: some subtrees were dropped
+    CHECK(nodes.size() < old.size());
     std::vector<std::uint32_t> kept_visits;
     for (std::uint32_t c = 0; c < nodes[0].child_count; ++c)
       kept_visits.push_back(nodes[nodes[0].first_child + c].visits);
     const auto& next = search.resume(after, rng);
     CHECK(next.iterations == 3000);
     CHECK(search.nodes()[0].visits == old_nodes[child].visits + 3000);
+    // No search goes on below a terminal node.
+    for (std::size_t i = 1; i < search.nodes().size(); ++i)
+      if (search.nodes()[i].terminal) CHECK(search.nodes()[i].child_count == 0);
     // The old statistics are kept and added to, not replaced: with this seed they even hold
     // the search on the old model's choice (stay) where a fresh search goes right. That is
     // why lanefree::Planner reuses a tree only when the observation matches the prediction.
-    for (std::uint32_t c = 0; c < nodes[0].child_count; ++c)
-      CHECK(next.children[search.nodes()[search.nodes()[0].first_child + c].action].visits >=
-            kept_visits[c]);
+    const auto grown = search.nodes();  // the pool may have moved: nodes is stale now
+    for (std::uint32_t c = 0; c < kept_visits.size(); ++c)
+      CHECK(next.children[grown[grown[0].first_child + c].action].visits >= kept_visits[c]);
   }
 }

@@ -318,6 +318,7 @@ TEST_CASE("fork-join team: every member runs once per run, on threads kept betwe
     CHECK(ids[0] == std::this_thread::get_id());  // member 0 is the caller
     CHECK(ids[1] != ids[0]);
     CHECK(ids[2] != ids[1]);
+    CHECK(ids[2] != ids[0]);
     if (run == 0) first_ids = ids;
     CHECK(ids == first_ids);  // the same threads every run
   }

@@ -61,10 +61,16 @@ class ForkJoinTeam {
  private:
   void start() {
     threads_.reserve(size_ - 1);
-    // If a thread cannot start, the exception leaves here and the started ones stop and join
-    // when the team is destroyed (they wait on their stop token too).
-    for (std::size_t i = 1; i < size_; ++i)
-      threads_.emplace_back([this, i](std::stop_token stop) { member(i, stop); });
+    try {
+      for (std::size_t i = 1; i < size_; ++i)
+        threads_.emplace_back([this, i](std::stop_token stop) { member(i, stop); });
+    } catch (...) {
+      // A thread could not start: stop and join the started ones (they wait on their stop
+      // token), so that the next run starts the whole team again instead of waiting for
+      // members that do not exist.
+      threads_.clear();
+      throw;
+    }
   }
 
   void member(std::size_t i, const std::stop_token& stop) {

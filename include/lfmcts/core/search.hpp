@@ -39,9 +39,10 @@
 ///
 /// Memory: nodes live in a structure-of-arrays pool (states in one array, 32-byte statistics
 /// in another, and selection's cached mean, visit count (as a double) and unvisited-children
-/// count in three more; see bytes_per_node) whose capacity is kept between searches, so once warm a search allocates
-/// nothing per iteration. A node's children are contiguous, so a node's edge list is just
-/// (first_child, child_count), and each child carries its edge's action, prior, visits and value.
+/// count in three more; see bytes_per_node) whose capacity is kept between searches, so once warm a
+/// search allocates nothing per iteration. A node's children are contiguous, so a node's edge list
+/// is just (first_child, child_count), and each child carries its edge's action, prior, visits and
+/// value.
 ///
 /// Determinism: every random number comes from the caller's engine; the same engine state,
 /// root and configuration give the same search, bit for bit (with an iteration budget; a time
@@ -294,27 +295,20 @@ class Search {
   /// statistics are kept as they are. They were gathered under the old model, so reuse a tree
   /// this way only when the observation is close to what the tree predicted: lanefree::Planner's
   /// tree reuse checks that within tolerances (docs/highway.md, "Tree reuse"). A kept node that
-  /// is terminal now ends the descent there, as any terminal node does; one that is no longer
-  /// terminal is a leaf that can be expanded. Costs one step() per kept node. Throws as
-  /// advance(action) does.
+  /// is terminal now becomes a leaf, and its subtree is dropped (terminal nodes have no
+  /// children); one that is no longer terminal is a leaf that can be expanded. Costs one step()
+  /// per kept node. Not for domains with legal_actions() (a compile-time error: their kept
+  /// children were chosen by the old states). Throws as advance(action) does.
   void advance(const D& domain, Action action, const State& observed) {
     static_assert(!open_loop,
                   "lfmcts::Search::advance(domain, action, observed): an open-loop tree "
                   "(stochastic domain) simulates its states again on every iteration; call "
                   "advance(action, observed_state)");
-    advance_subtree(action);
-    states_[0] = observed;
-    stats_[0].terminal = domain.is_terminal(observed) ? 1 : 0;
-    // Parents precede their children (breadth-first order), so each parent is already new.
-    for (std::size_t i = 1; i < states_.size(); ++i) {
-      NodeStats& n = stats_[i];
-      if constexpr (HasPlayer<D>)
-        n.mover = detail::checked_player(domain, states_[n.parent], n.parent);
-      states_[i] = domain.step(states_[n.parent], n.action);
-      n.terminal = domain.is_terminal(states_[i]) ? 1 : 0;
-    }
-    if constexpr (HasPlayer<D>)
-      stats_[0].mover = detail::checked_player(domain, observed, 0) == 0 ? 1 : 0;
+    static_assert(!HasLegalActions<D>,
+                  "lfmcts::Search::advance(domain, action, observed): the kept nodes' children "
+                  "were expanded under the old states' legal actions; with legal_actions() use "
+                  "advance(action) when the state is the predicted one, or run() afresh");
+    advance_subtree(action, &domain, &observed);
   }
 
   /// Tree reuse: searches on from the current tree (after advance(), from the kept subtree)
@@ -359,8 +353,11 @@ class Search {
   std::span<const State> states() const noexcept { return states_; }
 
  private:
-  /// advance(): the subtree under the root's child `action` becomes the tree.
-  void advance_subtree(Action action) {
+  /// advance(): the subtree under the root's child `action` becomes the tree. With `domain`
+  /// and `observed` (advance(domain, action, observed)), the kept root takes `observed` and
+  /// every kept node's state is stepped again from its parent's new one, breadth first; a node
+  /// that is terminal then keeps no children.
+  void advance_subtree(Action action, const D* domain = nullptr, const State* observed = nullptr) {
     if (stats_.empty()) throw std::logic_error("lfmcts::Search::advance: no tree yet (call run())");
     const NodeStats& root = stats_[0];
     std::uint32_t kept = 0;
@@ -375,24 +372,47 @@ class Search {
     reuse_stats_.clear();
     reuse_order_.clear();
     reuse_order_.push_back(kept);
-    reuse_states_.push_back(states_[kept]);
+    reuse_states_.push_back(observed ? *observed : states_[kept]);
     reuse_stats_.push_back(stats_[kept]);
     reuse_stats_[0].parent = 0;
+    if (domain) {
+      reuse_stats_[0].terminal = domain->is_terminal(*observed) ? 1 : 0;
+      if constexpr (HasPlayer<D>)
+        reuse_stats_[0].mover = detail::checked_player(*domain, *observed, 0) == 0 ? 1 : 0;
+    }
     std::size_t max_depth = 0;
     for (std::size_t i = 0; i < reuse_order_.size(); ++i) {
       const NodeStats& old = stats_[reuse_order_[i]];
       reuse_stats_[i].depth = static_cast<std::uint16_t>(old.depth - base_depth);
       if (reuse_stats_[i].depth > max_depth) max_depth = reuse_stats_[i].depth;
-      if (old.child_count == 0) {
+      // A re-derived node that is terminal now keeps no children (i > 0: the root is always
+      // expanded, even when terminal).
+      const bool cut = domain && i > 0 && reuse_stats_[i].terminal != 0;
+      if (old.child_count == 0 || cut) {
         reuse_stats_[i].first_child = 0;
+        reuse_stats_[i].child_count = 0;
         continue;
       }
       reuse_stats_[i].first_child = static_cast<std::uint32_t>(reuse_stats_.size());
+      std::uint8_t mover = 0;
+      if constexpr (HasPlayer<D>)
+        if (domain) mover = detail::checked_player(*domain, reuse_states_[i], 0);
       for (std::uint32_t c = old.first_child; c < old.first_child + old.child_count; ++c) {
         reuse_order_.push_back(c);
-        reuse_states_.push_back(states_[c]);
         NodeStats child = stats_[c];
         child.parent = static_cast<std::uint32_t>(i);
+        bool derived = false;
+        if constexpr (!open_loop) {  // advance(domain, action, observed) is closed-loop only
+          if (domain) {
+            // The successor is computed before push_back runs: a reallocation cannot touch it.
+            const State next = domain->step(reuse_states_[i], child.action);
+            reuse_states_.push_back(next);
+            child.terminal = domain->is_terminal(next) ? 1 : 0;
+            if constexpr (HasPlayer<D>) child.mover = mover;
+            derived = true;
+          }
+        }
+        if (!derived) reuse_states_.push_back(states_[c]);
         reuse_stats_.push_back(child);
       }
     }

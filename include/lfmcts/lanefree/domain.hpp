@@ -296,7 +296,8 @@ class LaneFreeDomain {
     std::size_t n = 0;
     std::size_t j = 0;
 #if defined(__SSE2__)
-    {  // Two neighbours at a time, with the scalar loop's operations (the same tests, exactly).
+    {  // Two neighbours at a time, with the scalar loop's operations (the same tests, exactly:
+       // _mm_min_pd(b, a) is b < a ? b : a, which is std::min(a, b), NaN included; so for max).
       const __m128d vt0 = _mm_set1_pd(t0), vtau = _mm_set1_pd(tau);
       const __m128d vpx = _mm_set1_pd(s.px_m), vpy = _mm_set1_pd(s.py_m);
       const __m128d vvx = _mm_set1_pd(s.vx_mps), vvy = _mm_set1_pd(s.vy_mps);
@@ -313,11 +314,11 @@ class LaneFreeDomain {
         const __m128d hl = _mm_loadu_pd(half_length_sum_.data() + j);
         const __m128d hw = _mm_loadu_pd(half_width_sum_.data() + j);
         const __m128d clear_x =
-            _mm_or_pd(_mm_cmpge_pd(_mm_sub_pd(_mm_min_pd(dx0, dx1), rx), hl),
-                      _mm_cmple_pd(_mm_add_pd(_mm_max_pd(dx0, dx1), rx), _mm_xor_pd(hl, sign)));
+            _mm_or_pd(_mm_cmpge_pd(_mm_sub_pd(_mm_min_pd(dx1, dx0), rx), hl),
+                      _mm_cmple_pd(_mm_add_pd(_mm_max_pd(dx1, dx0), rx), _mm_xor_pd(hl, sign)));
         const __m128d clear_y =
-            _mm_or_pd(_mm_cmpge_pd(_mm_sub_pd(_mm_min_pd(dy0, dy1), ry), hw),
-                      _mm_cmple_pd(_mm_add_pd(_mm_max_pd(dy0, dy1), ry), _mm_xor_pd(hw, sign)));
+            _mm_or_pd(_mm_cmpge_pd(_mm_sub_pd(_mm_min_pd(dy1, dy0), ry), hw),
+                      _mm_cmple_pd(_mm_add_pd(_mm_max_pd(dy1, dy0), ry), _mm_xor_pd(hw, sign)));
         const int clear = _mm_movemask_pd(_mm_or_pd(clear_x, clear_y));
         out[n] = static_cast<std::uint8_t>(j);
         n += (clear & 1) ? 0 : 1;
