@@ -26,9 +26,11 @@
 /// reuse. Such a Planner must see one vehicle only: with reuse on, a decision depends on the
 /// previous one.
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -218,19 +220,13 @@ class Planner {
   /// Tree reuse: keeps what the last tree predicts for the next observation, `action` taken.
   void remember_prediction(Action action) {
     predicted_action_ = action;
-    const double t = config_.mdp.time_step_s;
     const Acceleration acc = action_table[action];
     const Vehicle& ego = domain_.ego();
     predicted_ego_ =
-        integrate({ego.px_m, ego.py_m, ego.vx_mps, ego.vy_mps}, acc.ax_mps2, acc.ay_mps2, t);
+        integrate(kinematics_of(ego), acc.ax_mps2, acc.ay_mps2, config_.mdp.time_step_s);
     predicted_ego_id_ = ego.id;
     predicted_count_ = domain_.observed_count();
-    for (std::size_t i = 0; i < predicted_count_; ++i) {
-      Vehicle v = domain_.observed(i);
-      v.px_m += v.vx_mps * t;
-      v.py_m += v.vy_mps * t;
-      predicted_[i] = v;
-    }
+    for (std::size_t i = 0; i < predicted_count_; ++i) predicted_[i] = domain_.predicted(i, 1);
     predicted_valid_ = true;
   }
 
@@ -238,24 +234,19 @@ class Planner {
   bool matches_prediction(const NodeState& root) const noexcept {
     const double dp = config_.tree_reuse.position_tolerance_m;
     const double dv = config_.tree_reuse.speed_tolerance_mps;
-    auto near = [&](double px, double py, double vx, double vy, const Kinematics& k) {
-      return std::abs(px - k.px_m) <= dp && std::abs(py - k.py_m) <= dp &&
-             std::abs(vx - k.vx_mps) <= dv && std::abs(vy - k.vy_mps) <= dv;
+    auto near = [&](const Kinematics& a, const Kinematics& b) {
+      return std::abs(a.px_m - b.px_m) <= dp && std::abs(a.py_m - b.py_m) <= dp &&
+             std::abs(a.vx_mps - b.vx_mps) <= dv && std::abs(a.vy_mps - b.vy_mps) <= dv;
     };
-    if (domain_.ego().id != predicted_ego_id_ ||
-        !near(root.px_m, root.py_m, root.vx_mps, root.vy_mps, predicted_ego_))
+    if (domain_.ego().id != predicted_ego_id_ || !near(root.kinematics(), predicted_ego_) ||
+        domain_.observed_count() != predicted_count_)
       return false;
-    if (domain_.observed_count() != predicted_count_) return false;
+    const auto predicted = std::span<const Vehicle>(predicted_.data(), predicted_count_);
     for (std::size_t i = 0; i < predicted_count_; ++i) {
       const Vehicle& v = domain_.observed(i);
-      bool found = false;
-      for (std::size_t j = 0; j < predicted_count_ && !found; ++j) {
-        const Vehicle& p = predicted_[j];
-        if (p.id != v.id) continue;
-        found = near(v.px_m, v.py_m, v.vx_mps, v.vy_mps, {p.px_m, p.py_m, p.vx_mps, p.vy_mps});
-        if (!found) return false;
-      }
-      if (!found) return false;
+      const auto p = std::find_if(predicted.begin(), predicted.end(),
+                                  [&](const Vehicle& q) { return q.id == v.id; });
+      if (p == predicted.end() || !near(kinematics_of(v), kinematics_of(*p))) return false;
     }
     return true;
   }
