@@ -1,8 +1,8 @@
 // Decision time of the lane-free planner: iterations x neighbours x nudging, single thread.
 //
 // Counters: iterations/s (search iterations per second of decision time), nodes per decision
-// and bytes per tree node (Search::bytes_per_node: the state, NodeStats, the cached mean and
-// the unvisited count). The target is a 1000-iteration decision with 8 neighbours and rollout depth
+// and bytes per tree node (Search::bytes_per_node: the state, NodeStats and the selection's
+// caches). The target is a 1000-iteration decision with 8 neighbours and rollout depth
 // 6 under 1 ms on one core. Run: bench_lanefree_decision [--benchmark_filter=...]
 #include <benchmark/benchmark.h>
 

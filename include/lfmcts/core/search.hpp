@@ -52,6 +52,7 @@
 /// used through const member functions and may be shared if those are thread-safe.
 
 #include <array>
+#include <bit>
 #include <chrono>
 #include <cmath>
 #include <cstddef>
@@ -191,6 +192,30 @@ inline double log_visits(std::uint32_t visits) noexcept {
   return std::log(static_cast<double>(visits));
 }
 
+/// 1 / sqrt(N), tabled the same way.
+inline double inverse_sqrt_visits(std::uint32_t visits) noexcept {
+  constexpr std::uint32_t table_size = 1024;
+  static const auto table = [] {
+    std::array<double, table_size> t{};
+    for (std::uint32_t i = 1; i < table_size; ++i) t[i] = 1.0 / std::sqrt(static_cast<double>(i));
+    return t;
+  }();
+  if (visits < table_size) return table[visits];
+  return 1.0 / std::sqrt(static_cast<double>(visits));
+}
+
+/// sqrt(ln N), tabled the same way (std::sqrt of log_visits).
+inline double sqrt_log_visits(std::uint32_t visits) noexcept {
+  constexpr std::uint32_t table_size = 1024;
+  static const auto table = [] {
+    std::array<double, table_size> t{};
+    for (std::uint32_t i = 1; i < table_size; ++i) t[i] = std::sqrt(log_visits(i));
+    return t;
+  }();
+  if (visits < table_size) return table[visits];
+  return std::sqrt(log_visits(visits));
+}
+
 /// The error for a negative or non-finite prior (Search and TreeParallelSearch).
 [[noreturn, gnu::cold, gnu::noinline]] inline void bad_prior(std::uint32_t node, std::size_t depth,
                                                              Action a, float value) {
@@ -234,13 +259,25 @@ class Search {
     stats_.reserve(nodes);
     q_.reserve(nodes);
     n_.reserve(nodes);
+    if constexpr (screened) r_.reserve(nodes);
     unvisited_.reserve(nodes);
   }
 
+  /// Whether selection screens the children with a cached 1 / sqrt(N(s,a)) before it scores
+  /// the likely winners exactly (the built-in Uct, with SSE2; the choice is unchanged, bit for
+  /// bit: see select_uct_screened).
+#if defined(__SSE2__)
+  static constexpr bool screened = std::is_same_v<P, Uct>;
+#else
+  static constexpr bool screened = false;
+#endif
+
   /// Bytes the tree holds per node: its state, its NodeStats, and the selection's cached mean,
-  /// visit count as a double and unvisited-children count.
-  static constexpr std::size_t bytes_per_node =
-      sizeof(State) + sizeof(NodeStats) + 2 * sizeof(double) + sizeof(std::uint16_t);
+  /// visit count as a double and unvisited-children count (and, when `screened`, the cached
+  /// 1 / sqrt of the visit count).
+  static constexpr std::size_t bytes_per_node = sizeof(State) + sizeof(NodeStats) +
+                                                (screened ? 3 : 2) * sizeof(double) +
+                                                sizeof(std::uint16_t);
 
   /// Runs one search from `root`, in a new tree, and returns its result. The result is owned by
   /// this Search and overwritten by its next run() or resume(): copy what you keep.
@@ -348,9 +385,13 @@ class Search {
   }
 
   /// Read-only view of the last tree (node 0 is the root), for inspection and tests.
-  std::span<const NodeStats> nodes() const noexcept { return stats_; }
+  std::span<const NodeStats> nodes() const noexcept {
+    return stats_;
+  }
   /// Open-loop searches: each node's state sampled by the last iteration through it.
-  std::span<const State> states() const noexcept { return states_; }
+  std::span<const State> states() const noexcept {
+    return states_;
+  }
 
  private:
   /// advance(): the subtree under the root's child `action` becomes the tree. With `domain`
@@ -445,6 +486,7 @@ class Search {
     stats_.clear();
     q_.clear();
     n_.clear();
+    r_.clear();
     unvisited_.clear();
     path_.clear();
     max_depth_ = 0;
@@ -459,6 +501,7 @@ class Search {
     stats_.push_back(root_stats);
     q_.push_back(0.0);
     n_.push_back(0.0);
+    if constexpr (screened) r_.push_back(0.0);
     unvisited_.push_back(0);
     prior.begin(domain, root);
     expand(domain, 0, actions, prior, rng);
@@ -477,6 +520,7 @@ class Search {
                                   ") so that the root can be expanded");
     scratch_priors_.resize(actions);
     scratch_priors_d_.resize(actions);
+    if constexpr (screened) scratch_scores_.resize(actions);
     if constexpr (HasLegalActions<D>) {
       if (legal_capacity_ < actions) {
         legal_mask_ = std::make_unique<bool[]>(actions);
@@ -553,6 +597,7 @@ class Search {
         const double q = s.value_sum / static_cast<double>(s.visits);
         q_[node] = q;  // the mean selection reads, computed once here
         n_[node] = static_cast<double>(s.visits);
+        if constexpr (screened) r_[node] = detail::inverse_sqrt_visits(s.visits);
         if (s.visits == 1) --unvisited_[s.parent];
         if (config_.normalize_q) {
           if (q < q_min_) q_min_ = q;
@@ -607,6 +652,7 @@ class Search {
       stats_.push_back(child);
       q_.push_back(0.0);
       n_.push_back(0.0);
+      if constexpr (screened) r_.push_back(0.0);
       unvisited_.push_back(0);
     }
     unvisited_[node] = static_cast<std::uint16_t>(count);
@@ -693,6 +739,13 @@ class Search {
     std::uint32_t best = first;
     double best_score = -std::numeric_limits<double>::infinity();
 #if defined(__SSE2__)
+    if constexpr (screened) {
+      if (unvisited_[node] == 0) {
+        const std::uint32_t c = select_uct_screened(first, parent.child_count, scale, offset,
+                                                    parent.visits, s.log_parent_visits);
+        if (c != no_child) return c;
+      }
+    }
     if constexpr (std::is_same_v<P, Uct> || std::is_same_v<P, PuctVariant4>) {
       if (unvisited_[node] == 0) {
         // Every child visited, a built-in policy: its formula two children at a time, with the
@@ -787,16 +840,105 @@ class Search {
     return best;
   }
 
+#if defined(__SSE2__)
+  static constexpr std::uint32_t no_child = std::numeric_limits<std::uint32_t>::max();
+
+  /// UCT's choice among `count` visited children from `first`, without a division or square
+  /// root per child. A screening pass scores each child as q + (c sqrt(ln N)) * r, with the
+  /// cached r = 1 / sqrt(N(s,a)), two children at a time. That score and the exact one,
+  /// q + c sqrt(ln N / N(s,a)) as Uct::score computes it, each lie within a few units in the
+  /// last place of the real value: |exact - screening| < 16 u (|q| + |exploration|), u = 2^-53.
+  /// The pass allows 2^-40 times the largest such magnitude (and 2^-1000 absolute, for
+  /// subnormals), more than 500 times that bound. Every child whose screening score is within
+  /// twice the allowance of the best one is a candidate: a child left out scores exactly below
+  /// the winner, and every child that ties with it is kept. A lone candidate (the usual case)
+  /// is the choice; two or more are scored exactly, in index order, and the first maximum
+  /// wins. So the choice is that of the exact scan, bit for bit. Returns no_child (the caller
+  /// then scans exactly) when the scores are not finite.
+  std::uint32_t select_uct_screened(std::uint32_t first, std::size_t count, double scale,
+                                    double offset, std::uint32_t parent_visits,
+                                    double log_parent_visits) const {
+    const double* q = q_.data() + first;
+    const double* r = r_.data() + first;
+    double* a = scratch_scores_.data();
+    const double cs = policy_.c * detail::sqrt_log_visits(parent_visits);
+    const __m128d vscale = _mm_set1_pd(scale), voffset = _mm_set1_pd(offset);
+    const __m128d vcs = _mm_set1_pd(cs), sign = _mm_set1_pd(-0.0);
+    __m128d best = _mm_set1_pd(-std::numeric_limits<double>::infinity());
+    __m128d magnitude = _mm_setzero_pd();
+    std::size_t i = 0;
+    for (; i + 2 <= count; i += 2) {
+      const __m128d qi = _mm_add_pd(_mm_mul_pd(_mm_loadu_pd(q + i), vscale), voffset);
+      const __m128d xi = _mm_mul_pd(vcs, _mm_loadu_pd(r + i));
+      const __m128d ai = _mm_add_pd(qi, xi);
+      _mm_storeu_pd(a + i, ai);
+      best = _mm_max_pd(ai, best);  // a NaN score keeps the best so far
+      magnitude =
+          _mm_max_pd(_mm_add_pd(_mm_andnot_pd(sign, qi), _mm_andnot_pd(sign, xi)), magnitude);
+    }
+    double lanes[2], mags[2];
+    _mm_storeu_pd(lanes, best);
+    _mm_storeu_pd(mags, magnitude);
+    double best_a = lanes[0] > lanes[1] ? lanes[0] : lanes[1];
+    double mag = mags[0] > mags[1] ? mags[0] : mags[1];
+    for (; i < count; ++i) {
+      const double qi = q[i] * scale + offset, xi = cs * r[i];
+      a[i] = qi + xi;
+      if (a[i] > best_a) best_a = a[i];
+      const double m = std::abs(qi) + std::abs(xi);
+      if (m > mag) mag = m;
+    }
+    const double allowance = 0x1p-40 * mag + 0x1p-1000;
+    const double threshold = best_a - 2.0 * allowance;
+    if (!(std::abs(best_a) <= std::numeric_limits<double>::max()) ||
+        !(mag <= std::numeric_limits<double>::max()))
+      return no_child;
+    SelectionStats s;
+    s.log_parent_visits = log_parent_visits;
+    std::uint32_t chosen = no_child;
+    double chosen_score = -std::numeric_limits<double>::infinity();
+    const __m128d vthreshold = _mm_set1_pd(threshold);
+    // The candidates as bit masks of 64 children (no branch per child), then in index order.
+    for (std::size_t base = 0; base < count; base += 64) {
+      const std::size_t end = std::min(count, base + 64);
+      std::uint64_t mask = 0;
+      std::size_t j = base;
+      for (; j + 2 <= end; j += 2)
+        mask |= static_cast<std::uint64_t>(
+                    _mm_movemask_pd(_mm_cmpge_pd(_mm_loadu_pd(a + j), vthreshold)))
+                << (j - base);
+      for (; j < end; ++j) mask |= static_cast<std::uint64_t>(a[j] >= threshold) << (j - base);
+      // A lone candidate is the choice: every other child scores exactly below it.
+      if (end == count && base == 0 && mask != 0 && (mask & (mask - 1)) == 0)
+        return first + static_cast<std::uint32_t>(std::countr_zero(mask));
+      while (mask != 0) {
+        const std::size_t c = base + static_cast<std::size_t>(std::countr_zero(mask));
+        mask &= mask - 1;
+        s.child_visits = stats_[first + c].visits;
+        s.q = q[c] * scale + offset;
+        const double score = static_cast<double>(policy_.score(s));
+        if (score > chosen_score) {
+          chosen_score = score;
+          chosen = first + static_cast<std::uint32_t>(c);
+        }
+      }
+    }
+    return chosen;
+  }
+#endif
+
   /// Recomputes the selection's cached means, visit counts and unvisited counts from stats_
   /// (after advance).
   void rebuild_selection_cache() {
     q_.resize(stats_.size());
     n_.resize(stats_.size());
+    if constexpr (screened) r_.resize(stats_.size());
     unvisited_.resize(stats_.size());
     for (std::size_t i = 0; i < stats_.size(); ++i) {
       const NodeStats& n = stats_[i];
       q_[i] = n.visits ? n.value_sum / static_cast<double>(n.visits) : 0.0;
       n_[i] = static_cast<double>(n.visits);
+      if constexpr (screened) r_[i] = n.visits ? detail::inverse_sqrt_visits(n.visits) : 0.0;
       std::uint16_t unvisited = 0;
       for (std::uint32_t c = n.first_child; c < n.first_child + n.child_count; ++c)
         if (stats_[c].visits == 0) ++unvisited;
@@ -855,10 +997,12 @@ class Search {
   std::vector<float> scratch_priors_;
   std::vector<double> q_;  // per node: value_sum / visits (0 unvisited), for selection
   std::vector<double> n_;  // per node: visits as a double (0 unvisited), for selection
+  std::vector<double> r_;  // per node, when `screened`: 1 / sqrt(visits) (0 unvisited)
   std::vector<std::uint16_t> unvisited_;  // per node: children not yet visited
   mutable std::vector<double> scratch_priors_d_;
-  std::unique_ptr<bool[]> legal_mask_;  // legal_actions() output (HasLegalActions domains)
-  std::vector<Action> legal_actions_;   // the legal actions of the node being expanded
+  mutable std::vector<double> scratch_scores_;  // select_uct_screened's screening scores
+  std::unique_ptr<bool[]> legal_mask_;          // legal_actions() output (HasLegalActions domains)
+  std::vector<Action> legal_actions_;           // the legal actions of the node being expanded
   std::size_t legal_capacity_ = 0;
   std::vector<State> reuse_states_;  // advance(): the kept subtree, swapped in
   std::vector<NodeStats> reuse_stats_;

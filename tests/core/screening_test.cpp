@@ -1,0 +1,100 @@
+// UCT's screened selection (Search::select_uct_screened, on with SSE2) must choose exactly as
+// the exact scan: the same tree, bit for bit, as a user policy with the same formula (which
+// takes the generic path), on domains built for ties and near-ties, with more than 64 children,
+// with normalised Q, and with extreme exploration constants.
+#include <bit>
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <cstdint>
+#include <lfmcts/core/core.hpp>
+#include <vector>
+
+namespace {
+
+/// Uct's formula as a user policy: the search cannot recognise it, so it scores every child
+/// with score() in the generic loop.
+struct ScalarUct {
+  double c = 1.4142135623730951;
+  double score(const lfmcts::SelectionStats& s) const noexcept {
+    return s.q + c * std::sqrt(s.log_parent_visits / static_cast<double>(s.child_visits));
+  }
+  double unvisited_score(double fpu, const lfmcts::SelectionStats&) const noexcept { return fpu; }
+};
+
+/// A tree of `actions` actions per node down to `depth`, whose leaves' rewards take only a few
+/// values (so that many children have exactly equal means and visits: exact ties, which the
+/// screening must pass on to the exact scores), plus, with `noise`, a random term 1e-15 wide
+/// (near-ties below the screening's allowance).
+struct TieTree {
+  struct State {
+    std::uint64_t path = 0;
+    std::uint32_t depth = 0;
+  };
+  std::size_t actions = 15;
+  std::uint32_t depth = 4;
+  bool noise = false;
+
+  std::size_t action_count() const { return actions; }
+  State step(const State& s, lfmcts::Action a) const {
+    return {s.path * 1000003u + a + 1, s.depth + 1};
+  }
+  bool is_terminal(const State& s) const { return s.depth >= depth; }
+  double evaluate(const State& s, lfmcts::DefaultRng& rng) const {
+    const double base = static_cast<double>((s.path * 0x9E3779B97F4A7C15ULL) >> 62) * 0.25;
+    return noise ? base + 1e-15 * lfmcts::uniform_real01(rng) : base;
+  }
+};
+
+template <class P>
+std::vector<lfmcts::NodeStats> tree_of(const TieTree& domain, lfmcts::SearchConfig config, P policy,
+                                       std::uint64_t seed, lfmcts::Action& action) {
+  lfmcts::Search<TieTree, P> search(config, policy);
+  lfmcts::DefaultRng rng(seed);
+  action = search.run(domain, TieTree::State{}, rng).action;
+  return {search.nodes().begin(), search.nodes().end()};
+}
+
+void require_same_tree(const TieTree& domain, const lfmcts::SearchConfig& config, double c,
+                       std::uint64_t seed) {
+  lfmcts::Action a = 0, b = 0;
+  const auto screened = tree_of(domain, config, lfmcts::Uct{c}, seed, a);
+  const auto exact = tree_of(domain, config, ScalarUct{c}, seed, b);
+  INFO("actions " << domain.actions << ", noise " << domain.noise << ", c " << c << ", seed "
+                  << seed << ", normalize_q " << config.normalize_q);
+  REQUIRE(screened.size() == exact.size());
+  for (std::size_t i = 0; i < exact.size(); ++i) {
+    INFO("node " << i);
+    REQUIRE(screened[i].visits == exact[i].visits);
+    REQUIRE(std::bit_cast<std::uint64_t>(screened[i].value_sum) ==
+            std::bit_cast<std::uint64_t>(exact[i].value_sum));
+    REQUIRE(screened[i].first_child == exact[i].first_child);
+  }
+  REQUIRE(a == b);
+}
+
+}  // namespace
+
+TEST_CASE("screened UCT selection: the exact scan's tree, bit for bit, with ties",
+          "[search][policy][screening]") {
+  lfmcts::SearchConfig config;
+  config.iterations = 3000;
+  for (const std::size_t actions : {std::size_t{2}, std::size_t{3}, std::size_t{15},
+                                    std::size_t{64}, std::size_t{65}, std::size_t{130}}) {
+    for (const bool noise : {false, true}) {
+      const TieTree domain{actions, actions > 15 ? 2u : 4u, noise};
+      for (const double c : {1.4142135623730951, 0.0, 1e-9, 50.0})
+        for (const std::uint64_t seed : {1u, 2u, 3u}) require_same_tree(domain, config, c, seed);
+    }
+  }
+}
+
+TEST_CASE("screened UCT selection: the exact scan's tree with normalised Q and large values",
+          "[search][policy][screening]") {
+  lfmcts::SearchConfig config;
+  config.iterations = 2000;
+  config.normalize_q = true;
+  const TieTree domain{15, 4, true};
+  for (const std::uint64_t seed : {1u, 2u, 3u, 4u}) require_same_tree(domain, config, 0.7, seed);
+  config.normalize_q = false;
+  for (const std::uint64_t seed : {5u, 6u}) require_same_tree(domain, config, 1e12, seed);
+}
