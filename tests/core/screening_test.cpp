@@ -33,6 +33,7 @@ struct TieTree {
   std::size_t actions = 15;
   std::uint32_t depth = 4;
   bool noise = false;
+  double base = 0.0;  ///< added to every reward (large: normalised Q far from the raw means)
 
   std::size_t action_count() const { return actions; }
   State step(const State& s, lfmcts::Action a) const {
@@ -40,8 +41,9 @@ struct TieTree {
   }
   bool is_terminal(const State& s) const { return s.depth >= depth; }
   double evaluate(const State& s, lfmcts::DefaultRng& rng) const {
-    const double base = static_cast<double>((s.path * 0x9E3779B97F4A7C15ULL) >> 62) * 0.25;
-    return noise ? base + 1e-15 * lfmcts::uniform_real01(rng) : base;
+    const double value = static_cast<double>((s.path * 0x9E3779B97F4A7C15ULL) >> 62) * 0.25;
+    const double r = noise ? value + 1e-15 * lfmcts::uniform_real01(rng) : value;
+    return base + r;
   }
 };
 
@@ -97,4 +99,13 @@ TEST_CASE("screened UCT selection: the exact scan's tree with normalised Q and l
   for (const std::uint64_t seed : {1u, 2u, 3u, 4u}) require_same_tree(domain, config, 0.7, seed);
   config.normalize_q = false;
   for (const std::uint64_t seed : {5u, 6u}) require_same_tree(domain, config, 1e12, seed);
+  // Rewards near 1e7 that spread over 0.75: normalised Q is (q - q_min) / 0.75, and q * scale
+  // is about 1e7 times the normalised value. The screen's allowance must cover the rounding
+  // of q * scale + offset, which a compiler may fuse into one FMA in the exact score (clang
+  // -march=native did) but not in the SSE2 pass.
+  config.normalize_q = true;
+  for (const double base : {1e7, -3e12}) {
+    const TieTree far{15, 4, true, base};
+    for (const std::uint64_t seed : {7u, 8u, 9u}) require_same_tree(far, config, 1.4, seed);
+  }
 }

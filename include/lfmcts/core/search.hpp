@@ -39,7 +39,8 @@
 ///
 /// Memory: nodes live in a structure-of-arrays pool (states in one array, 32-byte statistics
 /// in another, and selection's cached mean, visit count (as a double) and unvisited-children
-/// count in three more; see bytes_per_node) whose capacity is kept between searches, so once warm a
+/// count in three more, and with Uct the cached 1 / sqrt(visits) in a fourth; see
+/// bytes_per_node) whose capacity is kept between searches, so once warm a
 /// search allocates nothing per iteration. A node's children are contiguous, so a node's edge list
 /// is just (first_child, child_count), and each child carries its edge's action, prior, visits and
 /// value.
@@ -847,14 +848,16 @@ class Search {
   /// root per child. A screening pass scores each child as q + (c sqrt(ln N)) * r, with the
   /// cached r = 1 / sqrt(N(s,a)), two children at a time. That score and the exact one,
   /// q + c sqrt(ln N / N(s,a)) as Uct::score computes it, each lie within a few units in the
-  /// last place of the real value: |exact - screening| < 16 u (|q| + |exploration|), u = 2^-53.
-  /// The pass allows 2^-40 times the largest such magnitude (and 2^-1000 absolute, for
-  /// subnormals), more than 500 times that bound. Every child whose screening score is within
-  /// twice the allowance of the best one is a candidate: a child left out scores exactly below
-  /// the winner, and every child that ties with it is kept. A lone candidate (the usual case)
-  /// is the choice; two or more are scored exactly, in index order, and the first maximum
-  /// wins. So the choice is that of the exact scan, bit for bit. Returns no_child (the caller
-  /// then scans exactly) when the scores are not finite.
+  /// last place of the real value: |exact - screening| < 16 u M, u = 2^-53, with the magnitude
+  /// M = |q scale| + |offset| + |exploration|. (With normalised Q, the normalised mean itself
+  /// may round differently in the two: a compiler may fuse the scalar q * scale + offset into
+  /// one FMA, but not the SSE2 pass. M covers that too.) The pass allows 2^-40 times the
+  /// largest M (and 2^-1000 absolute, for subnormals), more than 500 times that bound. Every child
+  /// whose screening score is within twice the allowance of the best one is a candidate: a child
+  /// left out scores exactly below the winner, and every child that ties with it is kept. A lone
+  /// candidate (the usual case) is the choice; two or more are scored exactly, in index order, and
+  /// the first maximum wins. So the choice is that of the exact scan, bit for bit. Returns no_child
+  /// (the caller then scans exactly) when the scores are not finite.
   std::uint32_t select_uct_screened(std::uint32_t first, std::size_t count, double scale,
                                     double offset, std::uint32_t parent_visits,
                                     double log_parent_visits) const {
@@ -867,14 +870,18 @@ class Search {
     __m128d best = _mm_set1_pd(-std::numeric_limits<double>::infinity());
     __m128d magnitude = _mm_setzero_pd();
     std::size_t i = 0;
+    const double abs_offset = std::abs(offset);
+    const __m128d vabs_offset = _mm_set1_pd(abs_offset);
     for (; i + 2 <= count; i += 2) {
-      const __m128d qi = _mm_add_pd(_mm_mul_pd(_mm_loadu_pd(q + i), vscale), voffset);
+      const __m128d qs = _mm_mul_pd(_mm_loadu_pd(q + i), vscale);
+      const __m128d qi = _mm_add_pd(qs, voffset);
       const __m128d xi = _mm_mul_pd(vcs, _mm_loadu_pd(r + i));
       const __m128d ai = _mm_add_pd(qi, xi);
       _mm_storeu_pd(a + i, ai);
       best = _mm_max_pd(ai, best);  // a NaN score keeps the best so far
-      magnitude =
-          _mm_max_pd(_mm_add_pd(_mm_andnot_pd(sign, qi), _mm_andnot_pd(sign, xi)), magnitude);
+      magnitude = _mm_max_pd(
+          _mm_add_pd(_mm_add_pd(_mm_andnot_pd(sign, qs), vabs_offset), _mm_andnot_pd(sign, xi)),
+          magnitude);
     }
     double lanes[2], mags[2];
     _mm_storeu_pd(lanes, best);
@@ -882,10 +889,10 @@ class Search {
     double best_a = lanes[0] > lanes[1] ? lanes[0] : lanes[1];
     double mag = mags[0] > mags[1] ? mags[0] : mags[1];
     for (; i < count; ++i) {
-      const double qi = q[i] * scale + offset, xi = cs * r[i];
-      a[i] = qi + xi;
+      const double qs = q[i] * scale, xi = cs * r[i];
+      a[i] = (qs + offset) + xi;
       if (a[i] > best_a) best_a = a[i];
-      const double m = std::abs(qi) + std::abs(xi);
+      const double m = std::abs(qs) + abs_offset + std::abs(xi);
       if (m > mag) mag = m;
     }
     const double allowance = 0x1p-40 * mag + 0x1p-1000;
