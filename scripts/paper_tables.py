@@ -1,0 +1,106 @@
+#!/usr/bin/python3
+"""Our grid beside the paper's appendix D: markdown tables from a sweep's groups.csv.
+
+usage: scripts/paper_tables.py GROUPS.csv [--paper docs/paper-values.csv]
+
+For each flow, one table per metric (collisions, gap collisions, mean speed, mean delay), one
+row per iteration count, one column per planner: "ours mean +- sd (paper mean +- sd)"; where
+the paper gives one value per flow (speed, delay), a last row holds it. A cell
+with fewer than 5 seeds says how many; "-" is a value nobody has (not run yet, or not in the
+paper). The nn planner, which does not search, gets its own line per flow. Standard library
+only; prints to stdout.
+"""
+import argparse
+import csv
+import math
+import sys
+
+PLANNERS = ["mcts", "mcts-nudging", "nn-mcts"]
+METRICS = [
+    ("collisions", "collisions (overlaps)", 1),
+    ("safety.gap_collisions", "gap collisions (gap < 2.5 m; ours only)", 1),
+    ("mean_speed_mps", "mean speed (m/s)", 2),
+    ("mean_delay_s", "mean delay (s)", 2),
+]
+
+
+def number(text):
+    try:
+        v = float(text)
+    except (TypeError, ValueError):
+        return None
+    return v if math.isfinite(v) else None
+
+
+def fmt(mean, sd, digits, n=None):
+    if mean is None:
+        return "-"
+    text = f"{mean:.{digits}f}"
+    if sd is not None:
+        text += f" ± {sd:.{digits}f}"
+    if n is not None and n < 5:
+        text += f" (n={n})"
+    return text
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("groups")
+    ap.add_argument("--paper", default="docs/paper-values.csv")
+    args = ap.parse_args()
+    try:
+        with open(args.groups, newline="") as f:
+            groups = list(csv.DictReader(f))
+        with open(args.paper, newline="") as f:
+            paper = list(csv.DictReader(f))
+    except OSError as e:
+        sys.exit(f"paper_tables.py: {e}")
+    ours = {}
+    for g in groups:
+        key = (g["planner"], int(float(g["flow_veh_per_h"])),
+               int(float(g["iterations"])) if number(g.get("iterations")) is not None else None)
+        ours[key] = g
+    theirs = {}
+    for p in paper:
+        it = int(p["iterations"]) if p["iterations"] else None
+        theirs[(p["metric"], p["planner"], int(p["flow_veh_per_h"]), it)] = (
+            number(p["mean"]), number(p["sd"]))
+    flows = sorted({k[1] for k in ours} | {k[2] for k in theirs})
+    iterations = sorted({k[2] for k in ours if k[2] is not None}
+                        | {k[3] for k in theirs if k[3] is not None})
+    for flow in flows:
+        print(f"### {flow} veh/h\n")
+        for metric, title, digits in METRICS:
+            print(f"{title}, ours (paper):\n")
+            print("| iterations | " + " | ".join(PLANNERS) + " |")
+            print("|---:|" + "---|" * len(PLANNERS))
+            for it in iterations:
+                cells = []
+                for planner in PLANNERS:
+                    g = ours.get((planner, flow, it))
+                    mine = "-"
+                    if g is not None and number(g.get(metric + ".mean")) is not None:
+                        n = number(g.get(metric + ".n"))
+                        mine = fmt(number(g[metric + ".mean"]), number(g.get(metric + ".sd")),
+                                   digits, int(n) if n is not None else None)
+                    p = theirs.get((metric, planner, flow, it))
+                    cells.append(f"{mine} ({fmt(p[0], p[1], digits) if p else '-'})")
+                print(f"| {it} | " + " | ".join(cells) + " |")
+            per_flow = [theirs.get((metric, planner, flow, None)) for planner in PLANNERS]
+            if any(per_flow):
+                print("| paper, one value per flow | " +
+                      " | ".join(fmt(p[0], p[1], digits) if p else "-" for p in per_flow) + " |")
+            g = ours.get(("nn", flow, None))
+            p = theirs.get((metric, "nn", flow, None))
+            if g is not None or p is not None:
+                mine = "-"
+                if g is not None and number(g.get(metric + ".mean")) is not None:
+                    n = number(g.get(metric + ".n"))
+                    mine = fmt(number(g[metric + ".mean"]), number(g.get(metric + ".sd")), digits,
+                               int(n) if n is not None else None)
+                print(f"\nnn (no search): {mine} ({fmt(p[0], p[1], digits) if p else '-'})")
+            print()
+
+
+if __name__ == "__main__":
+    main()
