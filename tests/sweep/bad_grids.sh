@@ -61,6 +61,6 @@ rc=0; "$SWEEP" status nodir 2>d.err || rc=$?
 [ "$rc" -eq 2 ] && grep -q "DIR = nodir: no such folder" d.err || fail "status nodir: exit $rc, $(cat d.err)"
 ok
 rc=0; "$SWEEP" frobnicate 2>c.err || rc=$?
-[ "$rc" -eq 2 ] && grep -q "unknown command frobnicate: allowed plan, run, submit, status, merge" c.err || fail "unknown command: exit $rc, $(cat c.err)"
+[ "$rc" -eq 2 ] && grep -q "unknown command frobnicate: allowed plan, run, submit, status, merge, import (sweep --help)$" c.err || fail "unknown command: exit $rc, $(cat c.err)"
 ok
 finish

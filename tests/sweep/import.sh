@@ -1,0 +1,102 @@
+# sweep import DIR RESULTS.csv: a sweep resumes from its committed results.csv when its shard
+# folders are gone. The imported shards count as done, merge gives back the same CSV, and
+# rows that do not belong to the plan are refused before anything is written.
+source "$(dirname "$0")/lib.sh"
+cat >grid.json <<'G'
+{
+  "description": "import test",
+  "planners": ["mcts-nudging", "nn"],
+  "flows": [2000],
+  "iterations": [10],
+  "seeds": [1, 2],
+  "duration_s": 20
+}
+G
+"$SWEEP" plan grid.json --out a --highway "$HIGHWAY" >/dev/null
+"$SWEEP" run a -j 2 >/dev/null 2>&1 || fail "run of a failed"
+"$SWEEP" merge a --no-figures >/dev/null || fail "merge of a failed"
+[ "$(wc -l <a/results.csv)" -eq 5 ] || fail "a/results.csv: $(cat a/results.csv)"
+ok
+
+# A new folder of the same grid, all of its rows imported: done, nothing runs, the same files.
+"$SWEEP" plan grid.json --out b --highway "$HIGHWAY" >/dev/null
+out=$("$SWEEP" import b a/results.csv) || fail "import into b failed: $out"
+[ "$out" = "imported 4 shards from a/results.csv; 0 were done already and are kept" ] ||
+  fail "import message: $out"
+ok
+[ "$(head -n 1 <<<"$("$SWEEP" status b)")" = "4 shards: 4 done, 0 running, 0 failed, 0 pending" ] ||
+  fail "status after import: $("$SWEEP" status b)"
+ok
+[ "$("$SWEEP" run b)" = "all 4 shards are done" ] || fail "run after a full import ran something"
+[ -z "$(find b/shards -name stderr.txt)" ] || fail "a shard of b ran"
+ok
+jq -e --arg f "$PWD/a/results.csv" '.imported_from == $f and .complete == true' \
+  b/shards/nn_f2000_s1/summary.json >/dev/null || fail "imported summary: $(cat b/shards/nn_f2000_s1/summary.json)"
+[ "$(jq '.safety.gap_samples' b/shards/nn_f2000_s1/summary.json)" = \
+  "$(jq '.safety.gap_samples' a/shards/nn_f2000_s1/summary.json)" ] || fail "nested metric not restored"
+ok
+"$SWEEP" merge b --no-figures >/dev/null || fail "merge of b failed"
+cmp a/results.csv b/results.csv || fail "results.csv after import differs: $(diff a/results.csv b/results.csv)"
+cmp a/groups.csv b/groups.csv || fail "groups.csv after import differs"
+ok
+
+# Importing into a folder whose shards are done keeps them as they are.
+before=$(cat a/shards/nn_f2000_s2/summary.json)
+out=$("$SWEEP" import a b/results.csv) || fail "import into a failed"
+[ "$out" = "imported 0 shards from b/results.csv; 4 were done already and are kept" ] ||
+  fail "import into done shards: $out"
+[ "$before" = "$(cat a/shards/nn_f2000_s2/summary.json)" ] || fail "a done shard was overwritten"
+ok
+
+# Part of the rows: the rest runs, the imported shard does not, and the merge equals a's in
+# everything but the clock.
+"$SWEEP" plan grid.json --out c --highway "$HIGHWAY" >/dev/null
+head -n 2 a/results.csv >part.csv
+first=$(sed -n '2s/,.*//p' part.csv)
+"$SWEEP" import c part.csv >/dev/null || fail "partial import failed"
+"$SWEEP" run c -j 2 >run_c.out 2>&1 || fail "run after a partial import failed: $(cat run_c.out)"
+grep -q "running 3 of 4 shards, 2 at once" run_c.out || fail "run after a partial import: $(cat run_c.out)"
+[ ! -e "c/shards/$first/stderr.txt" ] || fail "the imported shard $first ran again"
+"$SWEEP" merge c --no-figures >/dev/null || fail "merge of c failed"
+without_clock() {  # the CSV without the columns that depend on the clock
+  awk -F, 'NR == 1 { for (i = 1; i <= NF; i++) skip[i] = ($i ~ /^(wall_time_s|realtime_factor|mean_decision_us|p99_decision_us)$/) }
+           { line = ""; for (i = 1; i <= NF; i++) if (!skip[i]) line = line $i ","; print line }' "$1"
+}
+[ "$(without_clock a/results.csv)" = "$(without_clock c/results.csv)" ] ||
+  fail "merge after a partial import: $(diff <(without_clock a/results.csv) <(without_clock c/results.csv))"
+ok
+
+# Bad rows: exit 2, one line naming what is wrong, nothing written.
+refused() {  # $1 csv, $2 the expected message (an extended regex); imports into a fresh plan
+  rm -rf d
+  "$SWEEP" plan grid.json --out d --highway "$HIGHWAY" >/dev/null
+  local rc=0
+  "$SWEEP" import d "$1" >bad.out 2>bad.err || rc=$?
+  [ "$rc" -eq 2 ] || fail "import of $1: exit $rc, expected 2 ($(cat bad.err))"
+  grep -Eq "$2" bad.err || fail "import of $1: message $(cat bad.err), expected $2"
+  [ "$(wc -l <bad.err)" -eq 1 ] || fail "import of $1: more than one line: $(cat bad.err)"
+  [ -z "$(find d/shards -name 'summary.json*')" ] || fail "import of $1 wrote a summary"
+}
+sed 's/^nn_f2000_s2,/nn_f2000_s9,/' a/results.csv >unknown.csv
+refused unknown.csv '^sweep: import: unknown.csv: line [0-9]+: shard nn_f2000_s9 is not in the plan'
+ok
+awk -F, -v OFS=, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "duration_s") c = i }
+                  NR == 3 { $c = 30 } { print }' a/results.csv >axis.csv
+refused axis.csv '^sweep: import: axis.csv: line 3: shard [^ ]+ has duration_s = "30" in the CSV, 20 in the plan$'
+ok
+awk -F, -v OFS=, 'NR == 1 { for (i = 1; i <= NF; i++) if ($i == "collisions") c = i }
+                  NR == 4 { $c = "many" } { print }' a/results.csv >word.csv
+refused word.csv '^sweep: import: word.csv: line 4: a cell is not a number: many$'
+ok
+sed '3s/$/,1/' a/results.csv >cells.csv
+refused cells.csv '^sweep: import: cells.csv: line 3 has [0-9]+ cells, the header [0-9]+$'
+ok
+sed '1s/^id,/shard,/' a/results.csv >header.csv
+refused header.csv '^sweep: import: header.csv: the first column is "shard": allowed id'
+ok
+: >empty.csv
+refused empty.csv '^sweep: import: empty.csv: the file is empty'
+ok
+refused missing.csv '^sweep: import: RESULTS.csv = missing.csv: no such file'
+ok
+finish
