@@ -1,6 +1,6 @@
 # Tests of scripts/sweep (bash, jq, GNU parallel, Slurm): each script gets the highway binary
 # and a scratch folder. They run once, on the release build (label no-sanitize).
-foreach(name plan bad_grids run resume only import merge slurm make_model)
+foreach(name plan bad_grids run resume only import model merge slurm make_model)
   add_test(NAME "sweep: ${name}"
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/${name}.sh $<TARGET_FILE:highway>
                    ${CMAKE_CURRENT_BINARY_DIR}/${name})
