@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <fstream>
 
+#include <unistd.h>
+
 using namespace lfmcts::nn;
 
 TEST_CASE("calibration: a hand-binned case", "[nn][calibration]") {
@@ -57,7 +59,8 @@ TEST_CASE("calibration: a hand-binned case", "[nn][calibration]") {
   CHECK(j["confidence_histogram"]["bin_edges"].size() == 11);
   CHECK(j["expected_calibration_error"].get<double>() == Approx(1.0 / 6));
 
-  const auto path = std::filesystem::temp_directory_path() / "lfmcts_nn_calibration.json";
+  const auto path = std::filesystem::temp_directory_path() /
+                    ("lfmcts_nn_calibration_" + std::to_string(getpid()) + ".json");
   write_calibration_report(path, r);
   std::ifstream in(path);
   CHECK(nlohmann::json::parse(in)["samples"] == 6);

@@ -11,13 +11,17 @@
 #include <sstream>
 #include <vector>
 
+#include <unistd.h>
+
 using namespace lfmcts::nn;
 namespace fs = std::filesystem;
 
 namespace {
 
 fs::path scratch_dir() {
-  const fs::path dir = fs::temp_directory_path() / "lfmcts_nn_test_dataset";
+  // One folder per process: ctest runs each test case as a process of its own, in parallel.
+  const fs::path dir =
+      fs::temp_directory_path() / ("lfmcts_nn_test_dataset_" + std::to_string(getpid()));
   fs::create_directories(dir);
   return dir;
 }

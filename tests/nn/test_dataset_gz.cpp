@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include <unistd.h>
+
 #if LFMCTS_HAVE_ZLIB
 #include <zlib.h>
 
@@ -24,7 +26,9 @@ namespace fs = std::filesystem;
 namespace {
 
 fs::path scratch_dir() {
-  const fs::path dir = fs::temp_directory_path() / "lfmcts_nn_test_dataset_gz";
+  // One folder per process: ctest runs each test case as a process of its own, in parallel.
+  const fs::path dir =
+      fs::temp_directory_path() / ("lfmcts_nn_test_dataset_gz_" + std::to_string(getpid()));
   fs::create_directories(dir);
   return dir;
 }

@@ -13,13 +13,17 @@
 #include <limits>
 #include <string>
 
+#include <unistd.h>
+
 using namespace lfmcts::nn;
 namespace fs = std::filesystem;
 
 namespace {
 
 fs::path scratch_dir() {
-  const fs::path dir = fs::temp_directory_path() / "lfmcts_nn_test_model_io";
+  // One folder per process: ctest runs each test case as a process of its own, in parallel.
+  const fs::path dir =
+      fs::temp_directory_path() / ("lfmcts_nn_test_model_io_" + std::to_string(getpid()));
   fs::create_directories(dir);
   return dir;
 }
