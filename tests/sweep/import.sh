@@ -66,6 +66,35 @@ without_clock() {  # the CSV without the columns that depend on the clock
   fail "merge after a partial import: $(diff <(without_clock a/results.csv) <(without_clock c/results.csv))"
 ok
 
+# A CSV with CRLF line ends imports the same summaries.
+sed 's/$/\r/' a/results.csv >crlf.csv
+"$SWEEP" plan grid.json --out e --highway "$HIGHWAY" >/dev/null
+"$SWEEP" import e crlf.csv >/dev/null || fail "import of a CRLF file failed"
+"$SWEEP" merge e --no-figures >/dev/null || fail "merge of e failed"
+cmp a/results.csv e/results.csv || fail "results.csv after a CRLF import differs: $(diff a/results.csv e/results.csv | cat -A | head)"
+ok
+
+# A boolean vary axis (false is a value, not a missing one) round-trips too.
+cat >vary.json <<'G'
+{
+  "description": "import test, a boolean axis",
+  "planners": ["mcts-nudging"],
+  "flows": [2000],
+  "iterations": [10],
+  "vary": {"planner.normalize_q": [false, true]},
+  "seeds": [1],
+  "duration_s": 10
+}
+G
+"$SWEEP" plan vary.json --out v1 --highway "$HIGHWAY" >/dev/null
+"$SWEEP" run v1 -j 2 >/dev/null 2>&1 || fail "run of v1 failed"
+"$SWEEP" merge v1 --no-figures >/dev/null || fail "merge of v1 failed"
+"$SWEEP" plan vary.json --out v2 --highway "$HIGHWAY" >/dev/null
+out=$("$SWEEP" import v2 v1/results.csv 2>&1) || fail "import of a boolean axis: $out"
+"$SWEEP" merge v2 --no-figures >/dev/null || fail "merge of v2 failed"
+cmp v1/results.csv v2/results.csv || fail "results.csv of a boolean axis differs after import"
+ok
+
 # Bad rows: exit 2, one line naming what is wrong, nothing written.
 refused() {  # $1 csv, $2 the expected message (an extended regex); imports into a fresh plan
   rm -rf d
@@ -98,5 +127,19 @@ ok
 refused empty.csv '^sweep: import: empty.csv: the file is empty'
 ok
 refused missing.csv '^sweep: import: RESULTS.csv = missing.csv: no such file'
+ok
+# The same shard twice, the second row with other values.
+{ cat a/results.csv; sed -n 3p a/results.csv | sed 's/,20,/,20,9,/; s/,9,[^,]*,/,9,/'; } >dup.csv
+refused dup.csv "^sweep: import: dup.csv: shard $(sed -n '3s/,.*//p' a/results.csv) is on lines 3 and 6: allowed one row per shard$"
+ok
+# A shard folder of the plan deleted by hand: refused before any summary is written.
+rm -rf d
+"$SWEEP" plan grid.json --out d --highway "$HIGHWAY" >/dev/null
+rm -r d/shards/nn_f2000_s2
+rc=0
+"$SWEEP" import d a/results.csv >bad.out 2>bad.err || rc=$?
+[ "$rc" -eq 2 ] && grep -q '^sweep: import: d/shards/nn_f2000_s2 is missing: ' bad.err ||
+  fail "import with a shard folder missing: exit $rc, $(cat bad.err)"
+[ -z "$(find d/shards -name 'summary.json*')" ] || fail "import with a shard folder missing wrote a summary"
 ok
 finish

@@ -57,6 +57,25 @@ rc=0
 [ "$rc" -eq 1 ] && grep -q "^sweep: model $PWD/sub/m.json is gone (planned sha256 $planned): " p3/shards/nn_f2000_s2/stderr.txt ||
   fail "a missing model: exit $rc, $(cat p3/shards/nn_f2000_s2/stderr.txt)"
 ok
+# A search planner that gets the same planner.model through "config" does not use it: it runs.
+grid sub/g5.json '["nn", "mcts-nudging"]' "{\"config\": {\"planner\": {\"model\": \"$PWD/sub/m5.json\"}}}"
+cp "$default" sub/m5.json
+"$SWEEP" plan sub/g5.json --out p5 --highway "$HIGHWAY" >/dev/null
+jq -c . "$default" >sub/m5.json
+"$SWEEP" run p5 -j 2 >/dev/null 2>&1 || true
+[ "$(head -n 1 <<<"$("$SWEEP" status p5)")" = "4 shards: 2 done, 0 running, 2 failed, 0 pending" ] ||
+  fail "status with a changed model and search planners: $("$SWEEP" status p5)"
+[ -f p5/shards/mcts-nudging_f2000_i10_s1/summary.json ] && [ -f p5/shards/nn_f2000_s1/failed ] ||
+  fail "the search planner's shards should run and the network's fail"
+ok
+# A vary over planner.model is refused: one sweep, one pinned model.
+grid g6.json '["nn"]' '{"vary": {"planner.model": ["a.json", "b.json"]}}'
+rc=0
+"$SWEEP" plan g6.json --out p6 --highway "$HIGHWAY" >/dev/null 2>err6 || rc=$?
+[ "$rc" -eq 2 ] && grep -q '^sweep: g6.json: vary: planner.model: not allowed: ' err6 ||
+  fail "vary over planner.model: exit $rc, $(cat err6)"
+[ ! -e p6/plan.json ] || fail "vary over planner.model wrote a plan"
+ok
 # The planned file back: the shards run.
 cp "$default" sub/m.json
 "$SWEEP" run p3 -j 2 >/dev/null 2>&1 || fail "run with the planned model failed: $("$SWEEP" status p3)"
