@@ -180,41 +180,40 @@ std::uint8_t checked_player(const D& domain, const State& state, std::uint32_t n
   return static_cast<std::uint8_t>(p);
 }
 
-/// ln(visits), 0 for no visits: std::log, looked up for the counts below 1024 (computed by
-/// std::log once, so the same values).
+/// f(visits) for a visit count: looked up in a table of f(1 .. 1023) made once by calling f (so
+/// the same values), f called for larger counts; 0 for no visits.
+template <double (*F)(std::uint32_t)>
+inline double tabled_visits(std::uint32_t visits) noexcept {
+  constexpr std::uint32_t table_size = 1024;
+  static const auto table = [] {
+    std::array<double, table_size> t{};
+    for (std::uint32_t i = 1; i < table_size; ++i) t[i] = F(i);
+    return t;
+  }();
+  return visits < table_size ? table[visits] : F(visits);  // table[0] is 0
+}
+
+inline double ln_of(std::uint32_t n) noexcept {
+  return std::log(static_cast<double>(n));
+}
+inline double inverse_sqrt_of(std::uint32_t n) noexcept {
+  return 1.0 / std::sqrt(static_cast<double>(n));
+}
+inline double sqrt_ln_of(std::uint32_t n) noexcept {
+  return std::sqrt(ln_of(n));
+}
+
+/// ln(N), 0 for no visits (tabled).
 inline double log_visits(std::uint32_t visits) noexcept {
-  constexpr std::uint32_t table_size = 1024;
-  static const auto table = [] {
-    std::array<double, table_size> t{};
-    for (std::uint32_t i = 1; i < table_size; ++i) t[i] = std::log(static_cast<double>(i));
-    return t;
-  }();
-  if (visits < table_size) return table[visits];
-  return std::log(static_cast<double>(visits));
+  return tabled_visits<ln_of>(visits);
 }
-
-/// 1 / sqrt(N), tabled the same way.
+/// 1 / sqrt(N), 0 for no visits (tabled).
 inline double inverse_sqrt_visits(std::uint32_t visits) noexcept {
-  constexpr std::uint32_t table_size = 1024;
-  static const auto table = [] {
-    std::array<double, table_size> t{};
-    for (std::uint32_t i = 1; i < table_size; ++i) t[i] = 1.0 / std::sqrt(static_cast<double>(i));
-    return t;
-  }();
-  if (visits < table_size) return table[visits];
-  return 1.0 / std::sqrt(static_cast<double>(visits));
+  return tabled_visits<inverse_sqrt_of>(visits);
 }
-
-/// sqrt(ln N), tabled the same way (std::sqrt of log_visits).
+/// sqrt(ln N), 0 for no visits (tabled).
 inline double sqrt_log_visits(std::uint32_t visits) noexcept {
-  constexpr std::uint32_t table_size = 1024;
-  static const auto table = [] {
-    std::array<double, table_size> t{};
-    for (std::uint32_t i = 1; i < table_size; ++i) t[i] = std::sqrt(log_visits(i));
-    return t;
-  }();
-  if (visits < table_size) return table[visits];
-  return std::sqrt(log_visits(visits));
+  return tabled_visits<sqrt_ln_of>(visits);
 }
 
 /// The error for a negative or non-finite prior (Search and TreeParallelSearch).
