@@ -52,8 +52,9 @@ TEST_CASE("same seed on 1 and 2 threads: identical metrics and trajectories", "[
   const auto b = summary_of(two);
   for (const char* key : {"collisions", "boundary_events", "mean_speed_mps", "mean_delay_s",
                           "vehicles_entered", "vehicles_exited", "insertion_backlog",
-                          "max_insertion_backlog", "decisions", "vehicle_steps"})
+                          "max_insertion_backlog", "decisions", "vehicle_steps", "trees"})
     CHECK(a[key] == b[key]);
+  CHECK(a["trees"]["decisions"] == a["decisions"]);  // every MCTS decision searched
   CHECK(slurp(one / "trajectories.csv") == slurp(two / "trajectories.csv"));
   CHECK(slurp(one / "trips.csv") == slurp(two / "trips.csv"));
   CHECK(slurp(one / "fcd.xml") == slurp(two / "fcd.xml"));

@@ -298,3 +298,101 @@ TEST_CASE("metrics: latency histogram mean and p99", "[highway][metrics]") {
   CHECK(h.count() == 1001);
   CHECK(h.quantile_us(1.0) == Approx(1e7).epsilon(0.011));
 }
+
+namespace {
+/// Keeps lane and speed, and reports a made-up search for vehicles of even id: a tree of
+/// 1 + id % 4 nodes whose deepest node is at depth id % 4. Counts what it reported.
+class FakeSearch final : public hw::AgentPlanner {
+ public:
+  static inline std::atomic<std::uint64_t> searched{0}, nodes{0}, depth{0}, max_depth{0};
+  hw::AgentDecision decide(const lf::Scene& scene, lfmcts::DefaultRng&) override {
+    hw::AgentDecision d{0.0, 0.0, static_cast<std::int32_t>(lf::neutral_action), nullptr, false};
+    if (scene.ego.id % 2 == 0) {
+      result_.nodes = 1 + scene.ego.id % 4;
+      result_.max_depth = scene.ego.id % 4;
+      ++searched;
+      nodes += result_.nodes;
+      depth += result_.max_depth;
+      std::uint64_t m = max_depth.load();
+      while (result_.max_depth > m && !max_depth.compare_exchange_weak(m, result_.max_depth)) {
+      }
+      d.search = &result_;
+    }
+    return d;
+  }
+
+ private:
+  lfmcts::SearchResult result_;
+};
+}  // namespace
+
+TEST_CASE("simulator: tree sizes are summed over the decisions that searched, on any threads",
+          "[highway][metrics][trees]") {
+  std::vector<std::uint64_t> first;  // the totals on one thread
+  for (std::size_t threads : {1, 2}) {
+    CAPTURE(threads);
+    FakeSearch::searched = FakeSearch::nodes = FakeSearch::depth = FakeSearch::max_depth = 0;
+    hw::SimulationConfig c;
+    c.duration_s = 10.0;
+    c.threads = threads;
+    c.demand.flow_veh_per_h = 5400.0;
+    hw::Simulator sim(c, maker<FakeSearch>());
+    while (!sim.done()) sim.step();
+    const hw::TreeMetrics t = sim.metrics().trees;
+    REQUIRE(FakeSearch::searched > 0);
+    CHECK(FakeSearch::searched < sim.metrics().decisions());  // odd ids did not search
+    CHECK(t.decisions == FakeSearch::searched);
+    CHECK(t.nodes_sum == FakeSearch::nodes);
+    CHECK(t.depth_sum == FakeSearch::depth);
+    CHECK(t.max_depth == 2);  // even ids: id % 4 is 0 or 2
+    CHECK(t.mean_nodes() == Approx(static_cast<double>(FakeSearch::nodes) /
+                                   static_cast<double>(FakeSearch::searched)));
+    CHECK(t.mean_max_depth() == Approx(t.mean_nodes() - 1.0));
+    const std::vector<std::uint64_t> totals{t.decisions, t.nodes_sum, t.depth_sum, t.max_depth};
+    if (threads == 1) first = totals;
+    CHECK(totals == first);
+  }
+}
+
+TEST_CASE("simulator: no search, no tree sizes", "[highway][metrics][trees]") {
+  hw::SimulationConfig c;
+  c.duration_s = 5.0;
+  c.demand.flow_veh_per_h = 5400.0;
+  hw::Simulator sim(c, maker<KeepVelocity>());
+  while (!sim.done()) sim.step();
+  const hw::RunMetrics m = sim.metrics();
+  REQUIRE(m.decisions() > 0);
+  CHECK(m.trees.decisions == 0);
+  CHECK(std::isnan(m.trees.mean_nodes()));
+  CHECK(std::isnan(m.trees.mean_max_depth()));
+  CHECK(m.trees.max_depth == 0);
+}
+
+TEST_CASE("simulator: a one-iteration MCTS tree is the root and its 15 children",
+          "[highway][metrics][trees][mcts]") {
+  // The root is expanded before the first iteration, all 15 actions at once (the lane-free
+  // domain rules none out); later expansions add 15 nodes each, one level deeper at most.
+  for (std::uint64_t iterations : {1, 200}) {
+    CAPTURE(iterations);
+    hw::HighwayConfig c;
+    c.simulation.duration_s = 3.0;
+    c.simulation.demand.flow_veh_per_h = 9400.0;
+    c.planner.config.search.iterations = iterations;
+    hw::resolve(c, hw::planner_registry());
+    hw::Simulator sim(c.simulation, hw::planner_maker(hw::planner_registry(), c.planner));
+    while (!sim.done()) sim.step();
+    const hw::RunMetrics m = sim.metrics();
+    REQUIRE(m.decisions() > 0);
+    CHECK(m.trees.decisions == m.decisions());
+    CHECK((m.trees.nodes_sum - m.trees.decisions) % lf::action_count == 0);
+    if (iterations == 1) {  // the one iteration visits a child and cannot expand it
+      CHECK(m.trees.nodes_sum == (1 + lf::action_count) * m.decisions());
+      CHECK(m.trees.depth_sum == m.decisions());
+      CHECK(m.trees.max_depth == 1);
+    } else {  // a leaf is expanded on its 5th visit (Min Visits): the search went deeper
+      CHECK(m.trees.mean_nodes() > 1.0 + lf::action_count);
+      CHECK(m.trees.mean_max_depth() > 1.0);
+      CHECK(m.trees.max_depth <= iterations);
+    }
+  }
+}

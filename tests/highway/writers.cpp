@@ -90,10 +90,11 @@ TEST_CASE("writers: a run writes the four files with their headers", "[highway][
   CHECK(trips.find("\n40,planner,0.0000,10.0000,,29.0000,25.0000,,,0,0,0,0,,,\n") !=
         std::string::npos);
   const auto summary = nlohmann::json::parse(slurp(d / "summary.json"));
-  for (const char* key : {"collisions", "boundary_events", "mean_speed_mps", "mean_delay_s",
-                          "vehicles_entered", "vehicles_exited", "insertion_backlog", "decisions",
-                          "mean_decision_us", "p99_decision_us", "wall_time_s", "realtime_factor",
-                          "config", "version", "vehicles_removed", "vehicles_balance", "safety"})
+  for (const char* key :
+       {"collisions", "boundary_events", "mean_speed_mps", "mean_delay_s", "vehicles_entered",
+        "vehicles_exited", "insertion_backlog", "decisions", "mean_decision_us", "p99_decision_us",
+        "wall_time_s", "realtime_factor", "config", "version", "vehicles_removed",
+        "vehicles_balance", "safety", "trees"})
     CHECK(summary.contains(key));
   for (const char* key :
        {"collisions", "collision_pair_steps", "gap_collisions", "ttc_events", "min_ttc_s", "tet_s",
@@ -103,6 +104,11 @@ TEST_CASE("writers: a run writes the four files with their headers", "[highway][
   CHECK(summary["vehicles_balance"] == true);
   CHECK(summary["version"] == lfmcts::version_string);
   CHECK(summary["decisions"] == 4);
+  // "keep" does not search: no tree, so no tree means.
+  CHECK(summary["trees"]["decisions"] == 0);
+  CHECK(summary["trees"]["mean_nodes"].is_null());
+  CHECK(summary["trees"]["mean_max_depth"].is_null());
+  CHECK(summary["trees"]["max_depth"] == 0);
   CHECK(summary["mean_delay_s"].is_null());  // nobody left the road
   CHECK(summary["config"]["planner"]["kind"] == "keep");
   for (const auto& e : fs::directory_iterator(d))

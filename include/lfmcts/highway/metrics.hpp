@@ -14,6 +14,9 @@
 ///   step in which the centre passes x = L.
 /// - decision times: steady_clock around each planner call; p99 from a log histogram (bins 1%
 ///   wide, so p99 is exact to within 1%).
+/// - search trees (TreeMetrics): over the decisions that came with a search (not the NN-only
+///   planner's), the tree's nodes (root included) and its deepest node's depth (root = 0) when
+///   the decision was taken: their means over those decisions and the deepest over the run.
 ///
 /// Surrogate safety measures (SafetyMetrics, config section "metrics"), on every measured state:
 /// the state at t = 0 and the state after each step's motion, before vehicles exit (so a pair
@@ -133,6 +136,38 @@ class GapHistogram {
   std::uint64_t count_ = 0;
 };
 
+/// Sizes of the search trees behind a run's decisions (definitions in the file comment).
+struct TreeMetrics {
+  std::uint64_t decisions = 0;  ///< decisions that came with a search
+  std::uint64_t nodes_sum = 0;  ///< sum over them of the tree's node count, root included
+  std::uint64_t depth_sum = 0;  ///< sum over them of the tree's deepest node's depth
+  std::uint64_t max_depth = 0;  ///< deepest node of any of them (root = 0)
+
+  /// One decision's tree: `nodes` nodes, the deepest at depth `depth`.
+  void add(std::uint64_t nodes, std::uint64_t depth) noexcept {
+    ++decisions;
+    nodes_sum += nodes;
+    depth_sum += depth;
+    max_depth = std::max(max_depth, depth);
+  }
+  void merge(const TreeMetrics& o) noexcept {
+    decisions += o.decisions;
+    nodes_sum += o.nodes_sum;
+    depth_sum += o.depth_sum;
+    max_depth = std::max(max_depth, o.max_depth);
+  }
+  /// Mean node count per searched decision; NaN when no decision searched.
+  [[nodiscard]] double mean_nodes() const noexcept {
+    return decisions == 0 ? std::numeric_limits<double>::quiet_NaN()
+                          : static_cast<double>(nodes_sum) / static_cast<double>(decisions);
+  }
+  /// Mean depth of the deepest node per searched decision; NaN when no decision searched.
+  [[nodiscard]] double mean_max_depth() const noexcept {
+    return decisions == 0 ? std::numeric_limits<double>::quiet_NaN()
+                          : static_cast<double>(depth_sum) / static_cast<double>(decisions);
+  }
+};
+
 /// The surrogate safety measures of a run (definitions in the file comment).
 struct SafetyMetrics {
   bool measured = true;  ///< false with metrics.safety off: only the pair steps are counted
@@ -209,6 +244,7 @@ struct RunMetrics {
   double delay_sum_s = 0.0;            ///< over exited trips
   LatencyHistogram decision_us;        ///< one sample per planner call
   std::uint64_t reused_decisions = 0;  ///< decisions that went on from a kept tree (tree reuse)
+  TreeMetrics trees{};                 ///< the search trees behind the decisions
   double wall_time_s = 0.0;
   SafetyMetrics safety{};
 

@@ -315,6 +315,7 @@ class Simulator {
     for (auto& s : scratch_) s.reserve(config_.capacity);
     histograms_.resize(pool_.size());
     reused_.assign(pool_.size(), 0);
+    trees_.resize(pool_.size());
     blocked_.reserve(config_.capacity);
     order_.reserve(config_.capacity);
     free_.reserve(config_.capacity + 1);
@@ -370,6 +371,7 @@ class Simulator {
     RunMetrics m = metrics_;
     for (const LatencyHistogram& h : histograms_) m.decision_us.merge(h);
     for (const std::uint64_t n : reused_) m.reused_decisions += n;
+    for (const TreeMetrics& t : trees_) m.trees.merge(t);
     m.wall_time_s = wall_time_s_;
     return m;
   }
@@ -524,6 +526,7 @@ class Simulator {
     const double us = std::chrono::duration<double, std::micro>(stop - start).count();
     histograms_[worker].add(us);
     reused_[worker] += d.reused ? 1 : 0;
+    if (d.search) trees_[worker].add(d.search->nodes, d.search->max_depth);
     a.last_decision_us = static_cast<float>(us);
     a.ax_mps2 = d.ax_mps2;
     a.ay_mps2 = d.ay_mps2;
@@ -726,6 +729,7 @@ class Simulator {
   std::vector<std::vector<lanefree::Vehicle>> scratch_;  // one Scene buffer per worker
   std::vector<LatencyHistogram> histograms_;             // one per worker
   std::vector<std::uint64_t> reused_;  // per worker: decisions that went on from a kept tree
+  std::vector<TreeMetrics> trees_;     // per worker: the search trees' sizes
   RingBuffer<AgentState> agents_;
   ArrivalSchedule schedule_;
   std::vector<Trip> trips_;
