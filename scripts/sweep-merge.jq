@@ -1,5 +1,6 @@
-# The tables of `sweep merge`, from its records: [{id, axes: {...}, metrics: {...}}] in plan
-# order. --arg what csv: results.csv, one row per shard (id, axes, every metric); groups:
+# The tables of `sweep merge`, from its records: [{id, axes: {...}, config, metrics: {...}}] in
+# plan order. --arg what csv: results.csv, one row per shard (id, axes, config_sha256 (the
+# configuration's fingerprint), every metric); groups:
 # groups.csv, per group of shards that differ only in the seed: seeds, then mean, sd and n of
 # each metric; md: results.md (mean +- sd, needs --arg title and --argjson total).
 # Sample standard deviation (n - 1); a single seed has sd 0; nulls (undefined values) are left
@@ -60,8 +61,9 @@ def column_name:
 | ($acols | map(select(. != "seed"))) as $gcols
 | ($mcols | map(. as $m | $records | all(.[]; .metrics[$m] | . == null or . == floor))) as $ints
 | if $what == "csv" then
-    (["id"] + $acols + $mcols | csvrow),
-    ($records[] | . as $r | [$r.id] + ($acols | map($r.axes[.])) + ($mcols | map($r.metrics[.])) | csvrow)
+    (["id"] + $acols + ["config_sha256"] + $mcols | csvrow),
+    ($records[] | . as $r
+     | [$r.id] + ($acols | map($r.axes[.])) + [$r.config] + ($mcols | map($r.metrics[.])) | csvrow)
   else
     ($records | groups($gcols) | map(. as $g
       | {key: ($gcols | map($g[0].axes[.])), seeds: ($g | length),

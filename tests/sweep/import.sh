@@ -132,6 +132,42 @@ ok
 { cat a/results.csv; sed -n 3p a/results.csv | sed 's/,20,/,20,9,/; s/,9,[^,]*,/,9,/'; } >dup.csv
 refused dup.csv "^sweep: import: dup.csv: shard $(sed -n '3s/,.*//p' a/results.csv) is on lines 3 and 6: allowed one row per shard$"
 ok
+# The same axes under another configuration (a grid "config" override the axes do not show):
+# the fingerprints differ, refused. A CSV merged before config_sha256 existed has no such
+# column: its rows are checked on the axes only.
+jq '.config = {planner: {uct_c: 0.5}}' grid.json >other.json
+refused_into() {  # $1 grid, $2 csv, $3 the expected message
+  rm -rf d
+  "$SWEEP" plan "$1" --out d --highway "$HIGHWAY" >/dev/null
+  local rc=0
+  "$SWEEP" import d "$2" >bad.out 2>bad.err || rc=$?
+  [ "$rc" -eq 2 ] || fail "import of $2 into a plan of $1: exit $rc, expected 2 ($(cat bad.err))"
+  grep -Eq "$3" bad.err || fail "import of $2 into a plan of $1: message $(cat bad.err), expected $3"
+  [ -z "$(find d/shards -name 'summary.json*')" ] || fail "import of $2 into a plan of $1 wrote a summary"
+}
+refused_into other.json a/results.csv \
+  '^sweep: import: a/results.csv: line 2: shard [^ ]+ ran with another configuration \(config_sha256 [0-9a-f]{12}\.\.\. in the CSV, [0-9a-f]{12}\.\.\. in the plan\): allowed the results.csv of the same grid, with the same model$'
+ok
+c=$(head -n 1 a/results.csv | tr ',' '\n' | grep -nx config_sha256 | cut -d: -f1)
+cut -d, -f"$c" --complement a/results.csv >old.csv
+rm -rf d
+"$SWEEP" plan other.json --out d --highway "$HIGHWAY" >/dev/null
+out=$("$SWEEP" import d old.csv 2>&1) || fail "import of a CSV without config_sha256: $out"
+[ "$out" = "imported 4 shards from old.csv; 0 were done already and are kept" ] || fail "import of old.csv: $out"
+ok
+# A changed model file under the same path: the fingerprint of the network planners' rows
+# changes with it.
+mkdir -p mdl
+cp "$(jq -r .model.path a/plan.json)" mdl/m.json
+jq --arg m "$PWD/mdl/m.json" '.config = {planner: {model: $m}}' grid.json >pinned.json
+"$SWEEP" plan pinned.json --out p1 --highway "$HIGHWAY" >/dev/null
+cp a/shards/nn_f2000_s1/summary.json p1/shards/nn_f2000_s1/summary.json  # one shard done
+"$SWEEP" merge p1 --no-figures >/dev/null || fail "merge of p1 failed"
+echo >>mdl/m.json  # the same network, another file: another sha256
+refused_into pinned.json p1/results.csv \
+  '^sweep: import: p1/results.csv: line 2: shard nn_f2000_s1 ran with another configuration'
+ok
+
 # A shard folder of the plan deleted by hand: refused before any summary is written.
 rm -rf d
 "$SWEEP" plan grid.json --out d --highway "$HIGHWAY" >/dev/null
