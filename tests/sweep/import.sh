@@ -148,6 +148,13 @@ refused_into() {  # $1 grid, $2 csv, $3 the expected message
 refused_into other.json a/results.csv \
   '^sweep: import: a/results.csv: line 2: shard [^ ]+ ran with another configuration \(config_sha256 [0-9a-f]{12}\.\.\. in the CSV, [0-9a-f]{12}\.\.\. in the plan\): allowed the results.csv of the same grid, with the same model$'
 ok
+# What cannot change a result does not count: another thread count, 20.0 for 20.
+jq '.threads = 2 | .duration_s = 20.0' grid.json >threads.json
+rm -rf d
+"$SWEEP" plan threads.json --out d --highway "$HIGHWAY" >/dev/null
+[ "$(jq .simulation.threads d/shards/nn_f2000_s1/config.json)" = 2 ] || fail "threads.json: threads not 2"
+out=$("$SWEEP" import d a/results.csv 2>&1) || fail "import into a plan with 2 threads: $out"
+ok
 c=$(head -n 1 a/results.csv | tr ',' '\n' | grep -nx config_sha256 | cut -d: -f1)
 cut -d, -f"$c" --complement a/results.csv >old.csv
 rm -rf d
@@ -163,6 +170,10 @@ jq --arg m "$PWD/mdl/m.json" '.config = {planner: {model: $m}}' grid.json >pinne
 "$SWEEP" plan pinned.json --out p1 --highway "$HIGHWAY" >/dev/null
 cp a/shards/nn_f2000_s1/summary.json p1/shards/nn_f2000_s1/summary.json  # one shard done
 "$SWEEP" merge p1 --no-figures >/dev/null || fail "merge of p1 failed"
+rm -rf p2  # the same grid and model file: accepted
+"$SWEEP" plan pinned.json --out p2 --highway "$HIGHWAY" >/dev/null
+out=$("$SWEEP" import p2 p1/results.csv 2>&1) || fail "import of p1 into a plan of the same model: $out"
+ok
 echo >>mdl/m.json  # the same network, another file: another sha256
 refused_into pinned.json p1/results.csv \
   '^sweep: import: p1/results.csv: line 2: shard nn_f2000_s1 ran with another configuration'

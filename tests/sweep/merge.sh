@@ -35,12 +35,17 @@ ok
 # summary outside "config".
 [ "$(head -n 1 m/results.csv)" = "id,planner,flow_veh_per_h,iterations,seed,duration_s,config_sha256,collisions,mean_speed_mps,mean_delay_s,safety.gap_collisions,safety.min_ttc_s,safety.gap_percentiles_m.0,safety.gap_percentiles_m.1" ] ||
   fail "results.csv header: $(head -n 1 m/results.csv)"
-# The fingerprint: sha256 of config.json with sorted keys, compact, no newline; the pinned model
-# path replaced by "sha256:" and the plan's hash of the model file.
-fp_s2=$(jq -S -c . m/shards/mcts-nudging_f9400_i100_s2/config.json | tr -d '\n' | sha256sum | cut -c1-64)
-model_sha=$(sha256sum "$(jq -r .model.path m/plan.json)" | cut -c1-64)
-fp_nn=$(jq -S -c --arg m "$model_sha" '.planner.model = "sha256:" + $m' m/shards/nn_f9400_s1/config.json |
+# The fingerprint: sha256 of config.json without simulation.threads and output, with sorted
+# keys, compact, no newline; the pinned model path replaced by "sha256:" and the plan's hash of
+# the model file.
+fp_s2=$(jq -S -c 'del(.simulation.threads, .output)' m/shards/mcts-nudging_f9400_i100_s2/config.json |
   tr -d '\n' | sha256sum | cut -c1-64)
+model_sha=$(sha256sum "$(jq -r .model.path m/plan.json)" | cut -c1-64)
+fp_nn=$(jq -S -c --arg m "$model_sha" 'del(.simulation.threads, .output) | .planner.model = "sha256:" + $m' \
+  m/shards/nn_f9400_s1/config.json | tr -d '\n' | sha256sum | cut -c1-64)
+# (The configuration is not trivially small: the seed, the duration and the threads are in it.)
+jq -e '.simulation.threads and .simulation.seed' m/shards/nn_f9400_s1/config.json >/dev/null ||
+  fail "config.json: $(cat m/shards/nn_f9400_s1/config.json)"
 grep -qx "mcts-nudging_f9400_i100_s2,mcts-nudging,9400,100,2,600,$fp_s2,2,29.5,,6,,1.5,29.5" m/results.csv || fail "row s2: $(sed -n 3p m/results.csv)"
 grep -qx "nn_f9400_s1,nn,9400,,1,600,$fp_nn,10,28,2,20,0.5,1.5,28" m/results.csv || fail "row nn: $(grep '^nn_f9400_s1' m/results.csv)"
 # Every shard has its own configuration (the seed differs at least), so its own fingerprint.
