@@ -344,6 +344,7 @@ TEST_CASE("simulator: tree sizes are summed over the decisions that searched, on
     CHECK(t.decisions == FakeSearch::searched);
     CHECK(t.nodes_sum == FakeSearch::nodes);
     CHECK(t.depth_sum == FakeSearch::depth);
+    CHECK(t.max_depth == FakeSearch::max_depth);
     CHECK(t.max_depth == 2);  // even ids: id % 4 is 0 or 2
     CHECK(t.mean_nodes() == Approx(static_cast<double>(FakeSearch::nodes) /
                                    static_cast<double>(FakeSearch::searched)));
@@ -352,6 +353,24 @@ TEST_CASE("simulator: tree sizes are summed over the decisions that searched, on
     if (threads == 1) first = totals;
     CHECK(totals == first);
   }
+}
+
+TEST_CASE("TreeMetrics: merging two workers' totals adds the sums and keeps the deeper tree",
+          "[highway][metrics][trees]") {
+  hw::TreeMetrics a, b;
+  a.add(16, 1);
+  a.add(31, 2);
+  b.add(46, 5);
+  a.merge(b);
+  CHECK(a.decisions == 3);
+  CHECK(a.nodes_sum == 93);
+  CHECK(a.depth_sum == 8);
+  CHECK(a.max_depth == 5);
+  CHECK(a.mean_nodes() == Approx(31.0));
+  CHECK(a.mean_max_depth() == Approx(8.0 / 3.0));
+  b.merge(hw::TreeMetrics{});  // an idle worker changes nothing
+  CHECK(b.decisions == 1);
+  CHECK(b.max_depth == 5);
 }
 
 TEST_CASE("simulator: no search, no tree sizes", "[highway][metrics][trees]") {
@@ -392,7 +411,9 @@ TEST_CASE("simulator: a one-iteration MCTS tree is the root and its 15 children"
     } else {  // a leaf is expanded on its 5th visit (Min Visits): the search went deeper
       CHECK(m.trees.mean_nodes() > 1.0 + lf::action_count);
       CHECK(m.trees.mean_max_depth() > 1.0);
-      CHECK(m.trees.max_depth <= iterations);
+      // The root's children exist before the first iteration; a node at depth k - 1 made at
+      // iteration t can be expanded at t + 5 at the earliest, so depth k needs 5 (k - 1) + 1.
+      CHECK(m.trees.max_depth <= 1 + (iterations - 1) / 5);
     }
   }
 }
