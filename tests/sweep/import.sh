@@ -96,15 +96,18 @@ cmp v1/results.csv v2/results.csv || fail "results.csv of a boolean axis differs
 ok
 
 # Bad rows: exit 2, one line naming what is wrong, nothing written.
-refused() {  # $1 csv, $2 the expected message (an extended regex); imports into a fresh plan
+refused_into() {  # $1 grid, $2 csv, $3 the expected message (an extended regex); a fresh plan
   rm -rf d
-  "$SWEEP" plan grid.json --out d --highway "$HIGHWAY" >/dev/null
+  "$SWEEP" plan "$1" --out d --highway "$HIGHWAY" >/dev/null
   local rc=0
-  "$SWEEP" import d "$1" >bad.out 2>bad.err || rc=$?
-  [ "$rc" -eq 2 ] || fail "import of $1: exit $rc, expected 2 ($(cat bad.err))"
-  grep -Eq "$2" bad.err || fail "import of $1: message $(cat bad.err), expected $2"
+  "$SWEEP" import d "$2" >bad.out 2>bad.err || rc=$?
+  [ "$rc" -eq 2 ] || fail "import of $2 into a plan of $1: exit $rc, expected 2 ($(cat bad.err))"
+  grep -Eq "$3" bad.err || fail "import of $2 into a plan of $1: message $(cat bad.err), expected $3"
+  [ -z "$(find d/shards -name 'summary.json*')" ] || fail "import of $2 into a plan of $1 wrote a summary"
+}
+refused() {  # $1 csv, $2 the expected message: into a plan of grid.json, in one line
+  refused_into grid.json "$1" "$2"
   [ "$(wc -l <bad.err)" -eq 1 ] || fail "import of $1: more than one line: $(cat bad.err)"
-  [ -z "$(find d/shards -name 'summary.json*')" ] || fail "import of $1 wrote a summary"
 }
 sed 's/^nn_f2000_s2,/nn_f2000_s9,/' a/results.csv >unknown.csv
 refused unknown.csv '^sweep: import: unknown.csv: line [0-9]+: shard nn_f2000_s9 is not in the plan'
@@ -136,15 +139,6 @@ ok
 # the fingerprints differ, refused. A CSV merged before config_sha256 existed has no such
 # column: its rows are checked on the axes only.
 jq '.config = {planner: {uct_c: 0.5}}' grid.json >other.json
-refused_into() {  # $1 grid, $2 csv, $3 the expected message
-  rm -rf d
-  "$SWEEP" plan "$1" --out d --highway "$HIGHWAY" >/dev/null
-  local rc=0
-  "$SWEEP" import d "$2" >bad.out 2>bad.err || rc=$?
-  [ "$rc" -eq 2 ] || fail "import of $2 into a plan of $1: exit $rc, expected 2 ($(cat bad.err))"
-  grep -Eq "$3" bad.err || fail "import of $2 into a plan of $1: message $(cat bad.err), expected $3"
-  [ -z "$(find d/shards -name 'summary.json*')" ] || fail "import of $2 into a plan of $1 wrote a summary"
-}
 refused_into other.json a/results.csv \
   '^sweep: import: a/results.csv: line 2: shard [^ ]+ ran with another configuration \(config_sha256 [0-9a-f]{12}\.\.\. in the CSV, [0-9a-f]{12}\.\.\. in the plan\): allowed the results.csv of the same grid, with the same model$'
 ok
