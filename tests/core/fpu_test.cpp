@@ -36,6 +36,22 @@ auto arms_prior() {
   });
 }
 
+/// Arms two levels deep: every node has the three arms, a leaf scores the reward of the arm
+/// that led to it, and the game ends after two moves.
+struct NestedArms {
+  struct State {
+    int depth = 0;
+    int arm = -1;
+  };
+  static constexpr std::size_t action_count = 3;
+  std::array<double, 3> reward{0.5, 0.9, 0.1};
+  State step(const State& s, lfmcts::Action a) const { return {s.depth + 1, static_cast<int>(a)}; }
+  bool is_terminal(const State& s) const { return s.depth >= 2; }
+  double evaluate(const State& s, DefaultRng&) const {
+    return s.arm < 0 ? 0.0 : reward[static_cast<std::size_t>(s.arm)];
+  }
+};
+
 /// The bandit of normalize_q_test.cpp: rewards scale * r + offset, two levels deep.
 struct ScaledBandit {
   struct State {
@@ -93,6 +109,47 @@ TEST_CASE("relative FPU: the hand-computed search with AlphaZero PUCT", "[search
   // Unvisited first (the default) tries all three before any second visit.
   CHECK(root_visits(Arms{}, SearchConfig{.iterations = 3}, PuctAlphaZero{.c = 1.0}, 1,
                     arms_prior()) == std::vector<std::uint32_t>{1, 1, 1});
+}
+
+TEST_CASE("relative FPU after tree reuse: the kept root's own visited prior mass",
+          "[search][fpu][reuse]") {
+  // Rewards 0.5, 0.9, 0.1 by the last arm, priors 0.2, 0.5, 0.3 at every node, AlphaZero PUCT
+  // with C = 1, reduction 0.3, a leaf expanded from its first visit on. fpu(0.5) = 0.9 -
+  // 0.3 sqrt(0.5) = 0.687868 is the first-play value of a node with Q 0.9 and arm 1 visited.
+  // 1: root fpu 0, scores = P: arm 1 (leaf, 0.9).
+  // 2: root: arm 1 0.9 + 0.5 / 2 = 1.15 beats 0.687868 + 0.3 = 0.987868. Arm 1 is expanded:
+  //    its fpu is 0.9 (nothing visited), so its child 1 (0.9 + 0.5) is tried: 0.9.
+  // 3: root N = 2: arm 1 0.9 + 0.5 * 1.414214 / 3 = 1.135702, arm 2 0.687868 + 0.424264 =
+  //    1.112132: arm 1; there child 1 (1.253553) again: 0.9.
+  // 4: root N = 3: arm 1 0.9 + 0.5 * 1.732051 / 4 = 1.116506, arm 2 0.687868 + 0.519615 =
+  //    1.207483: arm 2 (leaf, 0.1). Root visits 0, 3, 1; arm 1 has N = 3, Q = 0.9 and children
+  //    visited 0, 2, 0.
+  // advance(1), then one more iteration from arm 1 (N = 3, visited mass 0.5): child 1 scores
+  //    0.9 + 0.5 * 1.732051 / 3 = 1.188675, child 2 0.687868 + 0.519615 = 1.207483: child 2.
+  //    With the old root's visited mass (0.8: arms 1 and 2) child 2 would score 1.151287 and
+  //    lose, and with none (fpu 0.9) child 0 would win (0.9 + 0.346410 = 1.246410).
+  // One iteration a call: run, then resume three times, is the 4-iteration search.
+  Search<NestedArms, PuctAlphaZero> search(SearchConfig{.iterations = 1,
+                                                        .expansion_threshold = 1,
+                                                        .fpu_mode = FpuMode::relative,
+                                                        .fpu_reduction = 0.3},
+                                           PuctAlphaZero{.c = 1.0});
+  DefaultRng rng(1);
+  auto prior = lfmcts::CallablePrior([](const NestedArms::State&) {
+    return std::array<float, 3>{0.2f, 0.5f, 0.3f};
+  });
+  const auto visits = [](const lfmcts::SearchResult& r) {
+    std::vector<std::uint32_t> v;
+    for (const auto& c : r.children) v.push_back(c.visits);
+    return v;
+  };
+  CHECK(visits(search.run(NestedArms{}, {}, rng, prior)) == std::vector<std::uint32_t>{0, 1, 0});
+  CHECK(visits(search.resume(NestedArms{}, rng, prior)) == std::vector<std::uint32_t>{0, 2, 0});
+  CHECK(visits(search.resume(NestedArms{}, rng, prior)) == std::vector<std::uint32_t>{0, 3, 0});
+  CHECK(visits(search.resume(NestedArms{}, rng, prior)) == std::vector<std::uint32_t>{0, 3, 1});
+  search.advance(1);
+  REQUIRE(search.nodes()[0].visits == 3);
+  CHECK(visits(search.resume(NestedArms{}, rng, prior)) == std::vector<std::uint32_t>{0, 2, 1});
 }
 
 TEST_CASE("relative FPU: the parent's Q is normalised like the children's", "[search][fpu]") {

@@ -259,8 +259,10 @@ class Search {
     stats_.reserve(nodes);
     q_.reserve(nodes);
     n_.reserve(nodes);
+    p_.reserve(nodes);
     if constexpr (screened) r_.reserve(nodes);
     unvisited_.reserve(nodes);
+    if (fpu_mode_ == FpuMode::relative) visited_prior_.reserve(nodes);
   }
 
   /// Whether selection screens the children with a cached 1 / sqrt(N(s,a)) before it scores
@@ -486,8 +488,10 @@ class Search {
     stats_.clear();
     q_.clear();
     n_.clear();
+    p_.clear();
     r_.clear();
     unvisited_.clear();
+    visited_prior_.clear();
     path_.clear();
     max_depth_ = 0;
     q_min_ = std::numeric_limits<double>::infinity();
@@ -501,8 +505,10 @@ class Search {
     stats_.push_back(root_stats);
     q_.push_back(0.0);
     n_.push_back(0.0);
+    p_.push_back(root_stats.prior);
     if constexpr (screened) r_.push_back(0.0);
     unvisited_.push_back(0);
+    if (fpu_mode_ == FpuMode::relative) visited_prior_.push_back(0.0);
     prior.begin(domain, root);
     expand(domain, 0, actions, prior, rng);
     return iterate(domain, actions, rng, prior, evaluator, started);
@@ -598,7 +604,14 @@ class Search {
         q_[node] = q;  // the mean selection reads, computed once here
         n_[node] = static_cast<double>(s.visits);
         if constexpr (screened) r_[node] = detail::inverse_sqrt_visits(s.visits);
-        if (s.visits == 1) --unvisited_[s.parent];
+        if (s.visits == 1) {
+          --unvisited_[s.parent];
+          // The parent's visited prior mass changes only here, when a child gets its first
+          // visit: summed again in index order, it is the sum first_play_value used to compute
+          // on every descent, bit for bit.
+          if (fpu_mode_ == FpuMode::relative)
+            visited_prior_[s.parent] = sum_visited_prior(s.parent);
+        }
         if (config_.normalize_q) {
           if (q < q_min_) q_min_ = q;
           if (q > q_max_) q_max_ = q;
@@ -652,8 +665,10 @@ class Search {
       stats_.push_back(child);
       q_.push_back(0.0);
       n_.push_back(0.0);
+      p_.push_back(0.0f);  // the prior, once the provider has answered (below)
       if constexpr (screened) r_.push_back(0.0);
       unvisited_.push_back(0);
+      if (fpu_mode_ == FpuMode::relative) visited_prior_.push_back(0.0);
     }
     unvisited_[node] = static_cast<std::uint16_t>(count);
     stats_[node].first_child = first;
@@ -687,17 +702,27 @@ class Search {
     } else {
       for (std::size_t a = 0; a < actions; ++a) stats_[first + a].prior = out[a];
     }
+    for (std::size_t i = 0; i < count; ++i) p_[first + i] = stats_[first + i].prior;
   }
 
-  /// The first-play urgency of node's unvisited children, fixed or relative (see FpuMode).
-  [[gnu::noinline]] double first_play_value(std::uint32_t node, double scale, double offset) const {
-    if (fpu_mode_ == FpuMode::fixed) return *config_.first_play_urgency;
+  /// The prior mass of node's visited children, summed in index order (FpuMode::relative keeps
+  /// it per node in visited_prior_).
+  double sum_visited_prior(std::uint32_t node) const {
     const NodeStats& parent = stats_[node];
     const std::uint32_t first = parent.first_child;
     const std::uint32_t end = first + parent.child_count;
     double visited_prior = 0.0;
     for (std::uint32_t c = first; c < end; ++c)
       if (stats_[c].visits != 0) visited_prior += static_cast<double>(stats_[c].prior);
+    return visited_prior;
+  }
+
+  /// The first-play urgency of node's unvisited children, fixed or relative (see FpuMode).
+  double first_play_value(std::uint32_t node, double scale, double offset) const {
+    if (fpu_mode_ == FpuMode::fixed) return *config_.first_play_urgency;
+    const NodeStats& parent = stats_[node];
+    const std::uint32_t first = parent.first_child;
+    const double visited_prior = visited_prior_[node];
     double parent_q = 0.0;
     if (parent.visits > 0) {
       double raw = parent.value_sum / static_cast<double>(parent.visits);
@@ -721,9 +746,9 @@ class Search {
       std::uint32_t best = end;
       float best_prior = -1.0f;
       for (std::uint32_t c = first; c < end; ++c)
-        if (stats_[c].visits == 0 && stats_[c].prior > best_prior) {
+        if (n_[c] == 0.0 && p_[c] > best_prior) {
           best = c;
-          best_prior = stats_[c].prior;
+          best_prior = p_[c];
         }
       if (best != end) return best;
     }
@@ -755,8 +780,7 @@ class Search {
         const double* n = n_.data() + first;  // the children's N as doubles
         double* prior = scratch_priors_d_.data();
         if constexpr (std::is_same_v<P, PuctVariant4>)
-          for (std::size_t i = 0; i < count; ++i)
-            prior[i] = static_cast<double>(stats_[first + i].prior);
+          for (std::size_t i = 0; i < count; ++i) prior[i] = static_cast<double>(p_[first + i]);
         const double* q = q_.data() + first;
         const __m128d vscale = _mm_set1_pd(scale), voffset = _mm_set1_pd(offset);
         const __m128d vlog = _mm_set1_pd(s.log_parent_visits);
@@ -802,8 +826,8 @@ class Search {
           best_index = static_cast<std::size_t>(odd ? lane_i[1] : lane_i[0]);
         }
         for (; i < count; ++i) {  // the odd one out, last in index order
-          s.child_visits = stats_[first + i].visits;
-          s.prior = stats_[first + i].prior;
+          s.child_visits = static_cast<std::uint32_t>(n[i]);
+          s.prior = p_[first + i];
           s.q = q[i] * scale + offset;
           const double score = static_cast<double>(policy_.score(s));
           if (score > best_score) {
@@ -820,12 +844,13 @@ class Search {
     // child has visits by now).
     const double fpu =
         fpu_mode_ == FpuMode::unvisited_first ? 0.0 : first_play_value(node, scale, offset);
+    // The children's visits, priors and means from the compact per-node arrays (n_, p_, q_),
+    // not from their NodeStats: a scan then reads a few cache lines, not one per two children.
     for (std::uint32_t c = first; c < end; ++c) {
-      const NodeStats& child = stats_[c];
-      s.child_visits = child.visits;
-      s.prior = child.prior;
+      s.child_visits = static_cast<std::uint32_t>(n_[c]);  // exact: n_ holds the visit count
+      s.prior = p_[c];
       double score;
-      if (child.visits == 0) {
+      if (s.child_visits == 0) {
         s.q = 0.0;
         score = static_cast<double>(policy_.unvisited_score(fpu, s));
       } else {
@@ -938,17 +963,26 @@ class Search {
   void rebuild_selection_cache() {
     q_.resize(stats_.size());
     n_.resize(stats_.size());
+    p_.resize(stats_.size());
     if constexpr (screened) r_.resize(stats_.size());
     unvisited_.resize(stats_.size());
     for (std::size_t i = 0; i < stats_.size(); ++i) {
       const NodeStats& n = stats_[i];
       q_[i] = n.visits ? n.value_sum / static_cast<double>(n.visits) : 0.0;
       n_[i] = static_cast<double>(n.visits);
+      p_[i] = n.prior;
       if constexpr (screened) r_[i] = n.visits ? detail::inverse_sqrt_visits(n.visits) : 0.0;
       std::uint16_t unvisited = 0;
       for (std::uint32_t c = n.first_child; c < n.first_child + n.child_count; ++c)
         if (stats_[c].visits == 0) ++unvisited;
       unvisited_[i] = unvisited;
+    }
+    if (fpu_mode_ == FpuMode::relative) {
+      visited_prior_.resize(stats_.size());
+      for (std::size_t i = 0; i < stats_.size(); ++i)
+        visited_prior_[i] = sum_visited_prior(static_cast<std::uint32_t>(i));
+    } else {
+      visited_prior_.clear();
     }
   }
 
@@ -1003,8 +1037,12 @@ class Search {
   std::vector<float> scratch_priors_;
   std::vector<double> q_;  // per node: value_sum / visits (0 unvisited), for selection
   std::vector<double> n_;  // per node: visits as a double (0 unvisited), for selection
+  std::vector<float> p_;   // per node: its prior (stats_[i].prior), for selection
   std::vector<double> r_;  // per node, when `screened`: 1 / sqrt(visits) (0 unvisited)
   std::vector<std::uint16_t> unvisited_;  // per node: children not yet visited
+  // Per node, with FpuMode::relative only: the prior mass of its visited children, in index
+  // order (sum_visited_prior), updated when a child gets its first visit.
+  std::vector<double> visited_prior_;
   mutable std::vector<double> scratch_priors_d_;
   mutable std::vector<double> scratch_scores_;  // select_uct_screened's screening scores
   std::unique_ptr<bool[]> legal_mask_;          // legal_actions() output (HasLegalActions domains)
