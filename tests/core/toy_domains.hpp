@@ -73,4 +73,30 @@ struct OneAction {
   double evaluate(const State& s, lfmcts::DefaultRng&) const { return s.depth; }
 };
 
+/// A tree of `actions` actions per node down to `depth`, whose leaves' rewards take only a few
+/// values (so that many children have exactly equal means and visits: exact ties, which the
+/// screening must pass on to the exact scores), plus, with `noise`, a random term 1e-15 wide
+/// (near-ties below the screening's allowance).
+struct TieTree {
+  struct State {
+    std::uint64_t path = 0;
+    std::uint32_t depth = 0;
+  };
+  std::size_t actions = 15;
+  std::uint32_t depth = 4;
+  bool noise = false;
+  double base = 0.0;  ///< added to every reward (large: normalised Q far from the raw means)
+
+  std::size_t action_count() const { return actions; }
+  State step(const State& s, lfmcts::Action a) const {
+    return {s.path * 1000003u + a + 1, s.depth + 1};
+  }
+  bool is_terminal(const State& s) const { return s.depth >= depth; }
+  double evaluate(const State& s, lfmcts::DefaultRng& rng) const {
+    const double value = static_cast<double>((s.path * 0x9E3779B97F4A7C15ULL) >> 62) * 0.25;
+    const double r = noise ? value + 1e-15 * lfmcts::uniform_real01(rng) : value;
+    return base + r;
+  }
+};
+
 }  // namespace toy

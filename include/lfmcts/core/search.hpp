@@ -38,8 +38,8 @@
 /// stochastic step ignores the engine gives the closed-loop tree bit for bit.
 ///
 /// Memory: nodes live in a structure-of-arrays pool (states in one array, 32-byte statistics
-/// in another, and selection's cached mean, visit count (as a double) and unvisited-children
-/// count in three more, and with Uct the cached 1 / sqrt(visits) in a fourth; see
+/// in another, and selection's cached mean, visit count (as a double), prior and
+/// unvisited-children count in four more, and with Uct the cached 1 / sqrt(visits) in a fifth; see
 /// bytes_per_node) whose capacity is kept between searches, so once warm a
 /// search allocates nothing per iteration. A node's children are contiguous, so a node's edge list
 /// is just (first_child, child_count), and each child carries its edge's action, prior, visits and
@@ -248,6 +248,9 @@ class Search {
       : config_(std::move(config)), policy_(std::move(policy)) {
     config_.validate();
     fpu_mode_ = config_.effective_fpu_mode();
+    if constexpr (std::is_same_v<P, PuctVariant4>)
+      sparse_ = fpu_mode_ != FpuMode::unvisited_first && std::isfinite(policy_.c_pb) &&
+                policy_.c_pb >= 0.0;
   }
 
   const SearchConfig& config() const noexcept { return config_; }
@@ -263,6 +266,10 @@ class Search {
     if constexpr (screened) r_.reserve(nodes);
     unvisited_.reserve(nodes);
     if (fpu_mode_ == FpuMode::relative) visited_prior_.reserve(nodes);
+    if (sparse_) {
+      visited_mask_.reserve(nodes);
+      prior_order_.reserve(nodes);
+    }
   }
 
   /// Whether selection screens the children with a cached 1 / sqrt(N(s,a)) before it scores
@@ -275,11 +282,12 @@ class Search {
 #endif
 
   /// Bytes the tree holds per node: its state, its NodeStats, and the selection's cached mean,
-  /// visit count as a double and unvisited-children count (and, when `screened`, the cached
-  /// 1 / sqrt of the visit count).
+  /// visit count as a double, prior and unvisited-children count (and, when `screened`, the
+  /// cached 1 / sqrt of the visit count). Relative first-play urgency adds 8 (the visited prior
+  /// mass), and PUCT variant 4 with first-play urgency 9 more (select_sparse's mask and order).
   static constexpr std::size_t bytes_per_node = sizeof(State) + sizeof(NodeStats) +
                                                 (screened ? 3 : 2) * sizeof(double) +
-                                                sizeof(std::uint16_t);
+                                                sizeof(float) + sizeof(std::uint16_t);
 
   /// Runs one search from `root`, in a new tree, and returns its result. The result is owned by
   /// this Search and overwritten by its next run() or resume(): copy what you keep.
@@ -492,6 +500,8 @@ class Search {
     r_.clear();
     unvisited_.clear();
     visited_prior_.clear();
+    visited_mask_.clear();
+    prior_order_.clear();
     path_.clear();
     max_depth_ = 0;
     q_min_ = std::numeric_limits<double>::infinity();
@@ -509,6 +519,10 @@ class Search {
     if constexpr (screened) r_.push_back(0.0);
     unvisited_.push_back(0);
     if (fpu_mode_ == FpuMode::relative) visited_prior_.push_back(0.0);
+    if (sparse_) {
+      visited_mask_.push_back(0);
+      prior_order_.push_back(0);
+    }
     prior.begin(domain, root);
     expand(domain, 0, actions, prior, rng);
     return iterate(domain, actions, rng, prior, evaluator, started);
@@ -611,6 +625,8 @@ class Search {
           // on every descent, bit for bit.
           if (fpu_mode_ == FpuMode::relative)
             visited_prior_[s.parent] = sum_visited_prior(s.parent);
+          if (sparse_ && stats_[s.parent].child_count <= 64)
+            visited_mask_[s.parent] |= std::uint64_t{1} << (node - stats_[s.parent].first_child);
         }
         if (config_.normalize_q) {
           if (q < q_min_) q_min_ = q;
@@ -663,12 +679,19 @@ class Search {
       child.terminal = domain.is_terminal(states_.back()) ? 1 : 0;
       child.mover = mover;
       stats_.push_back(child);
-      q_.push_back(0.0);
-      n_.push_back(0.0);
-      p_.push_back(0.0f);  // the prior, once the provider has answered (below)
-      if constexpr (screened) r_.push_back(0.0);
-      unvisited_.push_back(0);
-      if (fpu_mode_ == FpuMode::relative) visited_prior_.push_back(0.0);
+    }
+    // The selection caches of the new children, all zero (p_ takes the priors below): one
+    // resize each, within the capacity the pool keeps.
+    const std::size_t size = stats_.size();
+    q_.resize(size, 0.0);
+    n_.resize(size, 0.0);
+    p_.resize(size, 0.0f);
+    if constexpr (screened) r_.resize(size, 0.0);
+    unvisited_.resize(size, 0);
+    if (fpu_mode_ == FpuMode::relative) visited_prior_.resize(size, 0.0);
+    if (sparse_) {
+      visited_mask_.resize(size, 0);
+      prior_order_.resize(size, 0);
     }
     unvisited_[node] = static_cast<std::uint16_t>(count);
     stats_[node].first_child = first;
@@ -703,6 +726,23 @@ class Search {
       for (std::size_t a = 0; a < actions; ++a) stats_[first + a].prior = out[a];
     }
     for (std::size_t i = 0; i < count; ++i) p_[first + i] = stats_[first + i].prior;
+    if (sparse_) sort_by_prior(first, count);
+  }
+
+  /// prior_order_[first .. first + count): the children's indices (0 .. count - 1) by
+  /// decreasing prior, the lower index first among equal priors (at most 64 children).
+  void sort_by_prior(std::uint32_t first, std::size_t count) {
+    if (count > 64) return;
+    std::uint8_t* order = prior_order_.data() + first;
+    const float* prior = p_.data() + first;
+    for (std::size_t i = 0; i < count; ++i) {  // insertion sort: stable, and count is small
+      std::size_t j = i;
+      while (j > 0 && prior[order[j - 1]] < prior[i]) {
+        order[j] = order[j - 1];
+        --j;
+      }
+      order[j] = static_cast<std::uint8_t>(i);
+    }
   }
 
   /// The prior mass of node's visited children, summed in index order (FpuMode::relative keeps
@@ -746,9 +786,9 @@ class Search {
       std::uint32_t best = end;
       float best_prior = -1.0f;
       for (std::uint32_t c = first; c < end; ++c)
-        if (n_[c] == 0.0 && p_[c] > best_prior) {
+        if (stats_[c].visits == 0 && stats_[c].prior > best_prior) {
           best = c;
-          best_prior = p_[c];
+          best_prior = stats_[c].prior;
         }
       if (best != end) return best;
     }
@@ -844,6 +884,9 @@ class Search {
     // child has visits by now).
     const double fpu =
         fpu_mode_ == FpuMode::unvisited_first ? 0.0 : first_play_value(node, scale, offset);
+    if constexpr (std::is_same_v<P, PuctVariant4>)
+      if (sparse_ && parent.child_count <= 64 && std::isfinite(fpu))
+        return select_sparse(node, fpu, scale, offset, s);
     // The children's visits, priors and means from the compact per-node arrays (n_, p_, q_),
     // not from their NodeStats: a scan then reads a few cache lines, not one per two children.
     for (std::uint32_t c = first; c < end; ++c) {
@@ -862,6 +905,58 @@ class Search {
         best = c;
       }
     }
+    return best;
+  }
+
+  /// PUCT variant 4's choice with first-play urgency (fixed or relative), scoring only the
+  /// visited children and the best unvisited ones. An unvisited child scores fpu + c_pb P,
+  /// which does not decrease as P grows (c_pb >= 0 and finite, fpu finite: rounding is
+  /// monotone), so among the unvisited children taken by decreasing prior (prior_order_) the
+  /// first scores highest, and the ones that tie with it come right after it. The visited
+  /// children (visited_mask_) are scored in index order. The winner is the highest score, the
+  /// lower index on equal scores: the first maximum of the scan over all children, bit for bit.
+  std::uint32_t select_sparse(std::uint32_t node, double fpu, double scale, double offset,
+                              SelectionStats& s) const {
+    const NodeStats& parent = stats_[node];
+    const std::uint32_t first = parent.first_child;
+    const std::uint64_t visited = visited_mask_[node];
+    std::uint32_t best = first;
+    double best_score = -std::numeric_limits<double>::infinity();
+    for (std::uint64_t m = visited; m != 0; m &= m - 1) {
+      const std::uint32_t c = first + static_cast<std::uint32_t>(std::countr_zero(m));
+      s.child_visits = static_cast<std::uint32_t>(n_[c]);
+      s.prior = p_[c];
+      s.q = q_[c] * scale + offset;
+      const double score = static_cast<double>(policy_.score(s));
+      if (score > best_score) {
+        best_score = score;
+        best = c;
+      }
+    }
+    const std::uint8_t* order = prior_order_.data() + first;
+    bool found = false;
+    double unvisited_best = 0.0;
+    std::uint32_t unvisited_child = first;
+    for (std::size_t k = 0; k < parent.child_count; ++k) {
+      const std::uint32_t i = order[k];
+      if ((visited >> i) & 1u) continue;
+      s.child_visits = 0;
+      s.prior = p_[first + i];
+      s.q = 0.0;
+      const double score = static_cast<double>(policy_.unvisited_score(fpu, s));
+      if (!found) {
+        found = true;
+        unvisited_best = score;
+        unvisited_child = first + i;
+      } else if (score == unvisited_best) {
+        if (first + i < unvisited_child) unvisited_child = first + i;
+      } else {
+        break;  // lower, and so is every later one
+      }
+    }
+    if (found &&
+        (unvisited_best > best_score || (unvisited_best == best_score && unvisited_child < best)))
+      best = unvisited_child;
     return best;
   }
 
@@ -977,6 +1072,17 @@ class Search {
         if (stats_[c].visits == 0) ++unvisited;
       unvisited_[i] = unvisited;
     }
+    if (sparse_) {
+      visited_mask_.assign(stats_.size(), 0);
+      prior_order_.resize(stats_.size());
+      for (std::size_t i = 0; i < stats_.size(); ++i) {
+        const NodeStats& n = stats_[i];
+        if (n.child_count == 0 || n.child_count > 64) continue;
+        for (std::uint32_t k = 0; k < n.child_count; ++k)
+          if (stats_[n.first_child + k].visits != 0) visited_mask_[i] |= std::uint64_t{1} << k;
+        sort_by_prior(n.first_child, n.child_count);
+      }
+    }
     if (fpu_mode_ == FpuMode::relative) {
       visited_prior_.resize(stats_.size());
       for (std::size_t i = 0; i < stats_.size(); ++i)
@@ -1043,6 +1149,12 @@ class Search {
   // Per node, with FpuMode::relative only: the prior mass of its visited children, in index
   // order (sum_visited_prior), updated when a child gets its first visit.
   std::vector<double> visited_prior_;
+  // With PUCT variant 4 and first-play urgency (sparse_, see select_sparse), for nodes of at
+  // most 64 children: per node, the mask of its visited children; per child slot, the order of
+  // its siblings by decreasing prior (sort_by_prior).
+  bool sparse_ = false;
+  std::vector<std::uint64_t> visited_mask_;
+  std::vector<std::uint8_t> prior_order_;
   mutable std::vector<double> scratch_priors_d_;
   mutable std::vector<double> scratch_scores_;  // select_uct_screened's screening scores
   std::unique_ptr<bool[]> legal_mask_;          // legal_actions() output (HasLegalActions domains)

@@ -1,0 +1,126 @@
+// PUCT variant 4 with first-play urgency (fixed or relative) selects by scoring only the visited
+// children and the best unvisited ones (Search::select_sparse). It must choose exactly as the
+// scan over all children: the same tree, bit for bit, as a user policy with the same formulas
+// (which takes the generic scan), with priors built for exact ties and one-ulp near-ties, with
+// more than 64 children (the scan), with normalised Q, and after tree reuse.
+#include <bit>
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <cstdint>
+#include <lfmcts/core/core.hpp>
+#include <vector>
+
+#include "toy_domains.hpp"
+
+using toy::TieTree;
+
+namespace {
+
+/// PuctVariant4's formulas as a user policy: the search cannot recognise it, so it scores every
+/// child in the generic loop.
+struct ScalarPuct4 {
+  double c_b = 1.4142135623730951;
+  double c_pb = 1.0;
+  double score(const lfmcts::SelectionStats& s) const noexcept {
+    const double n = static_cast<double>(s.child_visits);
+    return s.q + c_b * std::sqrt(s.log_parent_visits / n) +
+           c_pb * static_cast<double>(s.prior) / (n + 1.0);
+  }
+  double unvisited_score(double fpu, const lfmcts::SelectionStats& s) const noexcept {
+    return fpu + c_pb * static_cast<double>(s.prior);
+  }
+};
+
+/// Priors from five levels: 0.3 twice (exact ties), the float right above and right below it
+/// (near-ties that c_pb P may round onto 0.3's score), and 0.05.
+auto tie_prior(std::size_t actions) {
+  return lfmcts::CallablePrior([actions](const TieTree::State& s) {
+    const float levels[5] = {0.3f, 0.3f, std::nextafter(0.3f, 1.0f), std::nextafter(0.3f, 0.0f),
+                             0.05f};
+    std::vector<float> p(actions);
+    for (std::size_t a = 0; a < actions; ++a)
+      p[a] = levels[((s.path + a) * 0x9E3779B97F4A7C15ULL >> 40) % 5];
+    return p;
+  });
+}
+
+struct Tree {
+  std::vector<lfmcts::NodeStats> nodes;
+  lfmcts::Action action = 0;
+};
+
+template <class P>
+Tree tree_of(const TieTree& domain, const lfmcts::SearchConfig& config, P policy,
+             std::uint64_t seed, bool reuse) {
+  lfmcts::Search<TieTree, P> search(config, policy);
+  lfmcts::DefaultRng rng(seed);
+  auto prior = tie_prior(domain.actions);
+  lfmcts::Action action = search.run(domain, TieTree::State{}, rng, prior).action;
+  if (reuse) {  // the kept subtree's masks and prior order are rebuilt
+    search.advance(action);
+    action = search.resume(domain, rng, prior).action;
+  }
+  return {{search.nodes().begin(), search.nodes().end()}, action};
+}
+
+void require_same_tree(const TieTree& domain, const lfmcts::SearchConfig& config, double c_pb,
+                       std::uint64_t seed, bool reuse = false) {
+  const Tree sparse = tree_of(domain, config, lfmcts::PuctVariant4{.c_pb = c_pb}, seed, reuse);
+  const Tree scan = tree_of(domain, config, ScalarPuct4{.c_pb = c_pb}, seed, reuse);
+  INFO("actions " << domain.actions << ", fpu mode " << lfmcts::fpu_mode_name(config.fpu_mode)
+                  << ", c_pb " << c_pb << ", seed " << seed << ", normalize_q "
+                  << config.normalize_q << ", reuse " << reuse);
+  REQUIRE(sparse.nodes.size() == scan.nodes.size());
+  for (std::size_t i = 0; i < scan.nodes.size(); ++i) {
+    INFO("node " << i);
+    REQUIRE(sparse.nodes[i].visits == scan.nodes[i].visits);
+    REQUIRE(std::bit_cast<std::uint64_t>(sparse.nodes[i].value_sum) ==
+            std::bit_cast<std::uint64_t>(scan.nodes[i].value_sum));
+    REQUIRE(sparse.nodes[i].first_child == scan.nodes[i].first_child);
+  }
+  REQUIRE(sparse.action == scan.action);
+}
+
+lfmcts::SearchConfig relative(double reduction) {
+  return {.iterations = 2000,
+          .expansion_threshold = 1,
+          .fpu_mode = lfmcts::FpuMode::relative,
+          .fpu_reduction = reduction};
+}
+
+}  // namespace
+
+TEST_CASE("sparse PUCT variant 4 selection: the full scan's tree, bit for bit",
+          "[search][policy][fpu]") {
+  for (const std::size_t actions : {std::size_t{2}, std::size_t{15}, std::size_t{64}}) {
+    const TieTree domain{actions, actions > 15 ? 3u : 6u, true};
+    for (const double c_pb : {1.0, 0.0, 3.0, 1e-300})
+      for (const std::uint64_t seed : {1u, 2u}) {
+        require_same_tree(domain, relative(0.1), c_pb, seed);
+        require_same_tree(domain, relative(0.0), c_pb, seed);
+        require_same_tree(domain,
+                          lfmcts::SearchConfig{.iterations = 2000, .first_play_urgency = 0.4}, c_pb,
+                          seed);
+      }
+  }
+}
+
+TEST_CASE("sparse PUCT variant 4 selection: more than 64 children, normalised Q, reuse",
+          "[search][policy][fpu][reuse]") {
+  // 65 and 130 children: no 64-bit mask, so both take the scan (and must still agree).
+  for (const std::size_t actions : {std::size_t{65}, std::size_t{130}})
+    require_same_tree(TieTree{actions, 2, true}, relative(0.1), 1.0, 3);
+  lfmcts::SearchConfig normalised = relative(0.25);
+  normalised.normalize_q = true;
+  for (const std::uint64_t seed : {4u, 5u})
+    require_same_tree(TieTree{15, 6}, normalised, 1.0, seed);
+  for (const std::uint64_t seed : {6u, 7u}) {
+    require_same_tree(TieTree{15, 6}, relative(0.1), 1.0, seed, true);
+    require_same_tree(TieTree{15, 6},
+                      lfmcts::SearchConfig{.iterations = 2000, .first_play_urgency = 0.9}, 2.0,
+                      seed, true);
+  }
+  // A negative prior weight: unvisited scores then fall as the prior grows, so the search
+  // scans all children instead (and agrees).
+  require_same_tree(TieTree{15, 6}, relative(0.1), -0.5, 8);
+}
