@@ -127,7 +127,7 @@ TEST_CASE("relative FPU after tree reuse: the kept root's own visited prior mass
   // advance(1), then one more iteration from arm 1 (N = 3, visited mass 0.5): child 1 scores
   //    0.9 + 0.5 * 1.732051 / 3 = 1.188675, child 2 0.687868 + 0.519615 = 1.207483: child 2.
   //    With the old root's visited mass (0.8: arms 1 and 2) child 2 would score 1.151287 and
-  //    lose, and with none (fpu 0.9) child 0 would win (0.9 + 0.346410 = 1.246410).
+  //    lose. (With no mass, fpu 0.9, child 2 would win as well: the second search below.)
   // One iteration a call: run, then resume three times, is the 4-iteration search.
   Search<NestedArms, PuctAlphaZero> search(SearchConfig{.iterations = 1,
                                                         .expansion_threshold = 1,
@@ -150,6 +150,24 @@ TEST_CASE("relative FPU after tree reuse: the kept root's own visited prior mass
   search.advance(1);
   REQUIRE(search.nodes()[0].visits == 3);
   CHECK(visits(search.resume(NestedArms{}, rng, prior)) == std::vector<std::uint32_t>{0, 2, 1});
+
+  // Reduction 0.5, fpu(0.5) = 0.9 - 0.5 sqrt(0.5) = 0.546447. 1 and 2 as above (arm 1, then its
+  // child 1). 3: root N = 2: arm 1 1.135702 beats arm 2 0.546447 + 0.424264 = 0.970711; there
+  // child 1 (1.253553) beats child 2 (0.970711) again. Root visits 0, 3, 0, the old root's mass
+  // is 0.5 as well. advance(1), one iteration from arm 1 (N = 3, mass 0.5): child 1 1.188675,
+  // child 2 0.546447 + 0.519615 = 1.066062: child 1. With no mass (fpu 0.9) child 2 would win
+  // (0.9 + 0.519615 = 1.419615).
+  Search<NestedArms, PuctAlphaZero> deeper(SearchConfig{.iterations = 1,
+                                                        .expansion_threshold = 1,
+                                                        .fpu_mode = FpuMode::relative,
+                                                        .fpu_reduction = 0.5},
+                                           PuctAlphaZero{.c = 1.0});
+  CHECK(visits(deeper.run(NestedArms{}, {}, rng, prior)) == std::vector<std::uint32_t>{0, 1, 0});
+  CHECK(visits(deeper.resume(NestedArms{}, rng, prior)) == std::vector<std::uint32_t>{0, 2, 0});
+  CHECK(visits(deeper.resume(NestedArms{}, rng, prior)) == std::vector<std::uint32_t>{0, 3, 0});
+  deeper.advance(1);
+  REQUIRE(deeper.nodes()[0].visits == 3);
+  CHECK(visits(deeper.resume(NestedArms{}, rng, prior)) == std::vector<std::uint32_t>{0, 3, 0});
 }
 
 TEST_CASE("relative FPU: the parent's Q is normalised like the children's", "[search][fpu]") {

@@ -1,8 +1,9 @@
 // PUCT variant 4 with first-play urgency (fixed or relative) selects by scoring only the visited
 // children and the best unvisited ones (Search::select_sparse). It must choose exactly as the
 // scan over all children: the same tree, bit for bit, as a user policy with the same formulas
-// (which takes the generic scan), with priors built for exact ties and one-ulp near-ties, with
-// more than 64 children (the scan), with normalised Q, and after tree reuse.
+// (which takes the generic scan), with priors built for exact ties and one-ulp near-ties (which
+// score the same once the first-play value is large: 1e9), with more than 64 children (the
+// scan), with normalised Q, and after tree reuse.
 #include <bit>
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -32,7 +33,7 @@ struct ScalarPuct4 {
 };
 
 /// Priors from five levels: 0.3 twice (exact ties), the float right above and right below it
-/// (near-ties that c_pb P may round onto 0.3's score), and 0.05.
+/// (near-ties, whose scores fpu + c_pb P round onto 0.3's when fpu is about 1e9), and 0.05.
 auto tie_prior(std::size_t actions) {
   return lfmcts::CallablePrior([actions](const TieTree::State& s) {
     const float levels[5] = {0.3f, 0.3f, std::nextafter(0.3f, 1.0f), std::nextafter(0.3f, 0.0f),
@@ -67,9 +68,10 @@ void require_same_tree(const TieTree& domain, const lfmcts::SearchConfig& config
                        std::uint64_t seed, bool reuse = false) {
   const Tree sparse = tree_of(domain, config, lfmcts::PuctVariant4{.c_pb = c_pb}, seed, reuse);
   const Tree scan = tree_of(domain, config, ScalarPuct4{.c_pb = c_pb}, seed, reuse);
-  INFO("actions " << domain.actions << ", fpu mode " << lfmcts::fpu_mode_name(config.fpu_mode)
-                  << ", c_pb " << c_pb << ", seed " << seed << ", normalize_q "
-                  << config.normalize_q << ", reuse " << reuse);
+  INFO("actions " << domain.actions << ", fpu mode "
+                  << lfmcts::fpu_mode_name(config.effective_fpu_mode()) << ", c_pb " << c_pb
+                  << ", seed " << seed << ", normalize_q " << config.normalize_q << ", reuse "
+                  << reuse);
   REQUIRE(sparse.nodes.size() == scan.nodes.size());
   for (std::size_t i = 0; i < scan.nodes.size(); ++i) {
     INFO("node " << i);
@@ -102,6 +104,13 @@ TEST_CASE("sparse PUCT variant 4 selection: the full scan's tree, bit for bit",
                           lfmcts::SearchConfig{.iterations = 2000, .first_play_urgency = 0.4}, c_pb,
                           seed);
       }
+    // Near-ties: with a first-play value near 1e9 (fixed, or relative with rewards near 1e9),
+    // 0.3 and its float neighbours score the same (an ulp of 1e9 is 1.2e-7), 0.05 does not.
+    for (const std::uint64_t seed : {3u, 4u}) {
+      require_same_tree(domain, lfmcts::SearchConfig{.iterations = 2000, .first_play_urgency = 1e9},
+                        1.0, seed);
+      require_same_tree(TieTree{actions, domain.depth, true, 1e9}, relative(0.1), 1.0, seed);
+    }
   }
 }
 

@@ -692,6 +692,11 @@ class Search {
     if (sparse_) {
       visited_mask_.resize(size, 0);
       prior_order_.resize(size, 0);
+      // Action order until the priors are in (sort_by_prior below): the order of the zero
+      // priors left behind should the provider throw.
+      if (count <= 64)
+        for (std::size_t i = 0; i < count; ++i)
+          prior_order_[first + i] = static_cast<std::uint8_t>(i);
     }
     unvisited_[node] = static_cast<std::uint16_t>(count);
     stats_[node].first_child = first;
@@ -1053,8 +1058,9 @@ class Search {
   }
 #endif
 
-  /// Recomputes the selection's cached means, visit counts and unvisited counts from stats_
-  /// (after advance).
+  /// Recomputes the selection's caches from stats_ (after advance): means, visit counts, priors,
+  /// unvisited counts, and with first-play urgency the visited prior mass, the visited masks
+  /// and the prior order.
   void rebuild_selection_cache() {
     q_.resize(stats_.size());
     n_.resize(stats_.size());
