@@ -625,7 +625,7 @@ class Search {
           // on every descent, bit for bit.
           if (fpu_mode_ == FpuMode::relative)
             visited_prior_[s.parent] = sum_visited_prior(s.parent);
-          if (sparse_ && stats_[s.parent].child_count <= 64)
+          if (sparse_ && stats_[s.parent].child_count <= sparse_max_children)
             visited_mask_[s.parent] |= std::uint64_t{1} << (node - stats_[s.parent].first_child);
         }
         if (config_.normalize_q) {
@@ -694,7 +694,7 @@ class Search {
       prior_order_.resize(size, 0);
       // Action order until the priors are in (sort_by_prior below): the order of the zero
       // priors left behind should the provider throw.
-      if (count <= 64)
+      if (count <= sparse_max_children)
         for (std::size_t i = 0; i < count; ++i)
           prior_order_[first + i] = static_cast<std::uint8_t>(i);
     }
@@ -737,7 +737,7 @@ class Search {
   /// prior_order_[first .. first + count): the children's indices (0 .. count - 1) by
   /// decreasing prior, the lower index first among equal priors (at most 64 children).
   void sort_by_prior(std::uint32_t first, std::size_t count) {
-    if (count > 64) return;
+    if (count > sparse_max_children) return;
     std::uint8_t* order = prior_order_.data() + first;
     const float* prior = p_.data() + first;
     for (std::size_t i = 0; i < count; ++i) {  // insertion sort: stable, and count is small
@@ -890,7 +890,7 @@ class Search {
     const double fpu =
         fpu_mode_ == FpuMode::unvisited_first ? 0.0 : first_play_value(node, scale, offset);
     if constexpr (std::is_same_v<P, PuctVariant4>)
-      if (sparse_ && parent.child_count <= 64 && std::isfinite(fpu))
+      if (sparse_ && parent.child_count <= sparse_max_children && std::isfinite(fpu))
         return select_sparse(node, fpu, scale, offset, s);
     // The children's visits, priors and means from the compact per-node arrays (n_, p_, q_),
     // not from their NodeStats: a scan then reads a few cache lines, not one per two children.
@@ -1083,7 +1083,7 @@ class Search {
       prior_order_.resize(stats_.size());
       for (std::size_t i = 0; i < stats_.size(); ++i) {
         const NodeStats& n = stats_[i];
-        if (n.child_count == 0 || n.child_count > 64) continue;
+        if (n.child_count == 0 || n.child_count > sparse_max_children) continue;
         for (std::uint32_t k = 0; k < n.child_count; ++k)
           if (stats_[n.first_child + k].visits != 0) visited_mask_[i] |= std::uint64_t{1} << k;
         sort_by_prior(n.first_child, n.child_count);
@@ -1159,6 +1159,7 @@ class Search {
   // most 64 children: per node, the mask of its visited children; per child slot, the order of
   // its siblings by decreasing prior (sort_by_prior).
   bool sparse_ = false;
+  static constexpr std::size_t sparse_max_children = 64;  // the bits of a visited_mask_ entry
   std::vector<std::uint64_t> visited_mask_;
   std::vector<std::uint8_t> prior_order_;
   mutable std::vector<double> scratch_priors_d_;
