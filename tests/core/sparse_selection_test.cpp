@@ -3,12 +3,14 @@
 // scan over all children: the same tree, bit for bit, as a user policy with the same formulas
 // (which takes the generic scan), with priors built for exact ties and one-ulp near-ties (which
 // score the same once the first-play value is large: 1e9), with more than 64 children (the
-// scan), with normalised Q, and after tree reuse.
+// scan), with normalised Q, after tree reuse, and on domains with legal actions, two players or
+// stochastic steps (open loop).
 #include <bit>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdint>
 #include <lfmcts/core/core.hpp>
+#include <span>
 #include <vector>
 
 #include "toy_domains.hpp"
@@ -50,21 +52,25 @@ struct Tree {
   lfmcts::Action action = 0;
 };
 
-template <class P>
-Tree tree_of(const TieTree& domain, const lfmcts::SearchConfig& config, P policy,
-             std::uint64_t seed, bool reuse) {
-  lfmcts::Search<TieTree, P> search(config, policy);
+template <class Domain, class P>
+Tree tree_of(const Domain& domain, const lfmcts::SearchConfig& config, P policy, std::uint64_t seed,
+             bool reuse) {
+  lfmcts::Search<Domain, P> search(config, policy);
   lfmcts::DefaultRng rng(seed);
   auto prior = tie_prior(domain.actions);
-  lfmcts::Action action = search.run(domain, TieTree::State{}, rng, prior).action;
+  lfmcts::Action action = search.run(domain, typename Domain::State{}, rng, prior).action;
   if (reuse) {  // the kept subtree's masks and prior order are rebuilt
-    search.advance(action);
+    if constexpr (lfmcts::HasStochasticStep<Domain, lfmcts::DefaultRng>)
+      search.advance(action, domain.step(typename Domain::State{}, action, rng));
+    else
+      search.advance(action);
     action = search.resume(domain, rng, prior).action;
   }
   return {{search.nodes().begin(), search.nodes().end()}, action};
 }
 
-void require_same_tree(const TieTree& domain, const lfmcts::SearchConfig& config, double c_pb,
+template <class Domain>
+void require_same_tree(const Domain& domain, const lfmcts::SearchConfig& config, double c_pb,
                        std::uint64_t seed, bool reuse = false) {
   const Tree sparse = tree_of(domain, config, lfmcts::PuctVariant4{.c_pb = c_pb}, seed, reuse);
   const Tree scan = tree_of(domain, config, ScalarPuct4{.c_pb = c_pb}, seed, reuse);
@@ -82,6 +88,29 @@ void require_same_tree(const TieTree& domain, const lfmcts::SearchConfig& config
   }
   REQUIRE(sparse.action == scan.action);
 }
+
+/// TieTree where a third of the actions are illegal, another third at each node: its children are
+/// the legal ones only, their priors renormalised over them.
+struct LegalTieTree : TieTree {
+  void legal_actions(const State& s, std::span<bool> legal) const {
+    for (std::size_t a = 0; a < legal.size(); ++a)
+      if ((s.path + a) % 3 == 1) legal[a] = false;
+  }
+};
+
+/// LegalTieTree as a two-player zero-sum game: the players alternate, and the relative first-play
+/// value takes the parent's mean from the other player's view.
+struct GameTieTree : LegalTieTree {
+  int player(const State& s) const { return static_cast<int>(s.depth % 2); }
+};
+
+/// TieTree with a stochastic step (one of two successors at random): the search is open-loop.
+/// (Declaring this step hides TieTree's deterministic one.)
+struct OpenLoopTieTree : TieTree {
+  State step(const State& s, lfmcts::Action a, lfmcts::DefaultRng& rng) const {
+    return {s.path * 1000003u + a + 1 + (lfmcts::uniform_index(rng, 2) << 20), s.depth + 1};
+  }
+};
 
 lfmcts::SearchConfig relative(double reduction) {
   return {.iterations = 2000,
@@ -132,4 +161,27 @@ TEST_CASE("sparse PUCT variant 4 selection: more than 64 children, normalised Q,
   // A negative prior weight: unvisited scores then fall as the prior grows, so the search
   // scans all children instead (and agrees).
   require_same_tree(TieTree{15, 6}, relative(0.1), -0.5, 8);
+}
+
+TEST_CASE("sparse PUCT variant 4 selection: legal actions, two players, open loop",
+          "[search][policy][fpu][legal][player]") {
+  static_assert(lfmcts::HasLegalActions<LegalTieTree> && !lfmcts::HasPlayer<LegalTieTree>);
+  static_assert(lfmcts::HasLegalActions<GameTieTree> && lfmcts::HasPlayer<GameTieTree>);
+  static_assert(lfmcts::HasStochasticStep<OpenLoopTieTree, lfmcts::DefaultRng> &&
+                !lfmcts::HasStep<OpenLoopTieTree>);
+  for (const std::uint64_t seed : {1u, 2u})
+    for (const bool reuse : {false, true}) {
+      const lfmcts::SearchConfig fixed{.iterations = 2000, .first_play_urgency = 0.4};
+      for (const std::size_t actions : {std::size_t{2}, std::size_t{15}, std::size_t{64}}) {
+        const TieTree tree{actions, 5, true};
+        require_same_tree(LegalTieTree{tree}, relative(0.1), 1.0, seed, reuse);
+        require_same_tree(LegalTieTree{tree}, fixed, 1.0, seed, reuse);
+        require_same_tree(GameTieTree{{tree}}, relative(0.1), 1.0, seed, reuse);
+        require_same_tree(GameTieTree{{tree}}, fixed, 3.0, seed, reuse);
+      }
+      require_same_tree(OpenLoopTieTree{{15, 6}}, relative(0.1), 1.0, seed, reuse);
+      require_same_tree(OpenLoopTieTree{{15, 6}}, fixed, 1.0, seed, reuse);
+      // Near-ties among the legal children (first-play values near 1e9).
+      require_same_tree(LegalTieTree{{15, 4, true, 1e9}}, relative(0.1), 1.0, seed, reuse);
+    }
 }
