@@ -313,9 +313,7 @@ class Simulator {
     }
     scratch_.resize(pool_.size());
     for (auto& s : scratch_) s.reserve(config_.capacity);
-    histograms_.resize(pool_.size());
-    reused_.assign(pool_.size(), 0);
-    trees_.resize(pool_.size());
+    worker_metrics_.resize(pool_.size());
     blocked_.reserve(config_.capacity);
     order_.reserve(config_.capacity);
     free_.reserve(config_.capacity + 1);
@@ -369,9 +367,11 @@ class Simulator {
   /// The run's metrics so far (wall time: the time spent inside step()).
   RunMetrics metrics() const {
     RunMetrics m = metrics_;
-    for (const LatencyHistogram& h : histograms_) m.decision_us.merge(h);
-    for (const std::uint64_t n : reused_) m.reused_decisions += n;
-    for (const TreeMetrics& t : trees_) m.trees.merge(t);
+    for (const WorkerMetrics& w : worker_metrics_) {  // in worker order
+      m.decision_us.merge(w.decision_us);
+      m.reused_decisions += w.reused_decisions;
+      m.trees.merge(w.trees);
+    }
     m.wall_time_s = wall_time_s_;
     return m;
   }
@@ -524,9 +524,10 @@ class Simulator {
                      : planners_[worker]->decide(scene, rng);
     const auto stop = std::chrono::steady_clock::now();
     const double us = std::chrono::duration<double, std::micro>(stop - start).count();
-    histograms_[worker].add(us);
-    reused_[worker] += d.reused ? 1 : 0;
-    if (d.search) trees_[worker].add(d.search->nodes, d.search->max_depth);
+    WorkerMetrics& wm = worker_metrics_[worker];
+    wm.decision_us.add(us);
+    wm.reused_decisions += d.reused ? 1 : 0;
+    if (d.search) wm.trees.add(d.search->nodes, d.search->max_depth);
     a.last_decision_us = static_cast<float>(us);
     a.ax_mps2 = d.ax_mps2;
     a.ay_mps2 = d.ay_mps2;
@@ -727,9 +728,13 @@ class Simulator {
   bool uses_memory_ = false;                             // planners_ keep per-vehicle memory
   std::vector<std::unique_ptr<AgentMemory>> memories_;   // per trip, while it is on the road
   std::vector<std::vector<lanefree::Vehicle>> scratch_;  // one Scene buffer per worker
-  std::vector<LatencyHistogram> histograms_;             // one per worker
-  std::vector<std::uint64_t> reused_;  // per worker: decisions that went on from a kept tree
-  std::vector<TreeMetrics> trees_;     // per worker: the search trees' sizes
+  /// What one worker's decisions add to the run's metrics; merged by metrics().
+  struct WorkerMetrics {
+    LatencyHistogram decision_us;        // decision times
+    std::uint64_t reused_decisions = 0;  // decisions that went on from a kept tree
+    TreeMetrics trees;                   // the search trees' sizes
+  };
+  std::vector<WorkerMetrics> worker_metrics_;  // one per worker
   RingBuffer<AgentState> agents_;
   ArrivalSchedule schedule_;
   std::vector<Trip> trips_;
