@@ -119,27 +119,43 @@ BENCHMARK(reuse_drive)
     ->ArgNames({"iterations", "reuse"})
     ->Unit(benchmark::kMillisecond);
 
-/// The rollout alone (evaluate of a root child), 8 neighbours: the hot path.
-void rollout(benchmark::State& state) {
-  const std::vector<Vehicle> others = bench::neighbours(8);
-  LaneFreeDomain domain(MdpParams{.nudging = state.range(0) != 0});
-  const NodeState root = domain.reset(
+/// The root state of bench::neighbours(n) around an ego mid-road (nudging or front-only).
+NodeState bench_root(LaneFreeDomain& domain, const std::vector<Vehicle>& others) {
+  return domain.reset(
       Scene{Vehicle{.px_m = 200.0, .py_m = 5.1, .vx_mps = 27.0, .desired_speed_mps = 30.0, .id = 0},
             others, Road{}});
-  const NodeState child = domain.step(root, neutral_action);
+}
+
+/// The rollout alone (evaluate of a root child), 8 or 32 neighbours: the hot path. 32 is a
+/// jammed road's view (a queue within 50 m on either side).
+void rollout(benchmark::State& state) {
+  const std::vector<Vehicle> others = bench::neighbours(static_cast<int>(state.range(1)));
+  LaneFreeDomain domain(MdpParams{.nudging = state.range(0) != 0});
+  const NodeState child = domain.step(bench_root(domain, others), neutral_action);
   lfmcts::DefaultRng rng(3);
   for (auto _ : state) benchmark::DoNotOptimize(domain.evaluate(child, rng));
   state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
 }
-BENCHMARK(rollout)->Arg(0)->Arg(1)->ArgName("nudging");
+BENCHMARK(rollout)->ArgsProduct({{0, 1}, {8, 32}})->ArgNames({"nudging", "neighbours"});
+
+/// The potential field's sum r_f at a root child (every rollout's final reward takes one).
+void field(benchmark::State& state) {
+  const std::vector<Vehicle> others = bench::neighbours(static_cast<int>(state.range(1)));
+  LaneFreeDomain domain(MdpParams{.nudging = state.range(0) != 0});
+  const NodeState child = domain.step(bench_root(domain, others), neutral_action);
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(child);
+    benchmark::DoNotOptimize(domain.field_sum(child));
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations()));
+}
+BENCHMARK(field)->ArgsProduct({{0, 1}, {8, 32, 64}})->ArgNames({"nudging", "neighbours"});
 
 /// The 62 features of one state, 8 neighbours.
 void features(benchmark::State& state) {
   const std::vector<Vehicle> others = bench::neighbours(8);
   LaneFreeDomain domain;
-  const NodeState root = domain.reset(
-      Scene{Vehicle{.px_m = 200.0, .py_m = 5.1, .vx_mps = 27.0, .desired_speed_mps = 30.0, .id = 0},
-            others, Road{}});
+  const NodeState root = bench_root(domain, others);
   std::vector<float> out(feature_count);
   for (auto _ : state) {
     encode_features(domain, root, out);
