@@ -117,6 +117,11 @@ void print_summary(const hw::RunMetrics& m, const hw::HighwayConfig& c,
   std::printf("  insertion backlog   %llu at the end, %llu at most\n",
               static_cast<unsigned long long>(m.insertion_backlog),
               static_cast<unsigned long long>(m.max_insertion_backlog));
+  if (!std::isnan(m.road_full_at_s))
+    std::printf(
+        "  road full           at t = %.2f s (%zu vehicles, simulation.capacity): the run "
+        "stopped there, %.0f of %.0f s simulated (simulation.on_full = \"stop\")\n",
+        m.road_full_at_s, s.capacity, m.simulated_time_s, s.duration_s);
   std::printf("  decisions           %llu, mean %.1f us, p99 %.1f us\n",
               static_cast<unsigned long long>(m.decisions()), m.decision_us.mean_us(),
               m.decision_us.quantile_us(0.99));

@@ -42,6 +42,9 @@ struct RunFlags {
   std::vector<KeyFlag> key_flags = {
       {"--on-collision", "simulation.on_collision",
        "what colliding vehicles do: continue (default) or remove"},
+      {"--on-full", "simulation.on_full",
+       "a vehicle due on a road that holds simulation.capacity: stop (default: the run ends "
+       "there) or fail"},
       {"--collision-gap", "metrics.collision_gap_m",
        "bumper gap (m) below which a pair in lateral overlap is a gap collision (2.5)"},
       {"--ttc-threshold", "metrics.ttc_threshold_s",

@@ -7,8 +7,10 @@ For each flow, one table per metric (collisions, gap collisions, mean speed, mea
 row per iteration count, one column per planner: "ours mean +- sd (paper mean +- sd)"; where
 the paper gives one value per flow (speed, delay), a last row holds it. A cell
 with fewer than 5 seeds says how many; "-" is a value nobody has (not run yet, or not in the
-paper). The nn planner, which does not search, gets its own line per flow. Standard library
-only; prints to stdout.
+paper). A cell whose runs ended early because the road filled (road_full_at_s, the
+highway's simulation.on_full = "stop") says in how many seeds and when, on average: its values
+are over the shorter runs. The nn planner, which does not search, gets its own line per flow.
+Standard library only; prints to stdout.
 """
 import argparse
 import csv
@@ -40,6 +42,20 @@ def fmt(mean, sd, digits, n=None):
         text += f" ± {sd:.{digits}f}"
     if n is not None and n < 5:
         text += f" (n={n})"
+    return text
+
+
+def ours_cell(g, metric, digits):
+    """Our mean +- sd of `metric` in group g, with the seed count and early ends."""
+    if g is None or number(g.get(metric + ".mean")) is None:
+        return "-"
+    n = number(g.get(metric + ".n"))
+    text = fmt(number(g[metric + ".mean"]), number(g.get(metric + ".sd")), digits,
+               int(n) if n is not None else None)
+    full = number(g.get("road_full_at_s.n"))
+    if full:
+        text += (f" [road full at {number(g['road_full_at_s.mean']):.0f} s,"
+                 f" {int(full)} of {g['seeds']} seeds]")
     return text
 
 
@@ -77,12 +93,7 @@ def main():
             for it in iterations:
                 cells = []
                 for planner in PLANNERS:
-                    g = ours.get((planner, flow, it))
-                    mine = "-"
-                    if g is not None and number(g.get(metric + ".mean")) is not None:
-                        n = number(g.get(metric + ".n"))
-                        mine = fmt(number(g[metric + ".mean"]), number(g.get(metric + ".sd")),
-                                   digits, int(n) if n is not None else None)
+                    mine = ours_cell(ours.get((planner, flow, it)), metric, digits)
                     p = theirs.get((metric, planner, flow, it))
                     cells.append(f"{mine} ({fmt(p[0], p[1], digits) if p else '-'})")
                 print(f"| {it} | " + " | ".join(cells) + " |")
@@ -93,11 +104,7 @@ def main():
             g = ours.get(("nn", flow, None))
             p = theirs.get((metric, "nn", flow, None))
             if g is not None or p is not None:
-                mine = "-"
-                if g is not None and number(g.get(metric + ".mean")) is not None:
-                    n = number(g.get(metric + ".n"))
-                    mine = fmt(number(g[metric + ".mean"]), number(g.get(metric + ".sd")), digits,
-                               int(n) if n is not None else None)
+                mine = ours_cell(g, metric, digits)
                 print(f"\nnn (no search): {mine} ({fmt(p[0], p[1], digits) if p else '-'})")
             print()
 

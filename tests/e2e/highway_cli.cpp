@@ -142,6 +142,10 @@ TEST_CASE("bad input: exit 2, one line naming the key or flag, no summary.json",
        "simulation.on_collision = \"explode\": allowed one of \"continue\", \"remove\""},
       {"on_collision_flag", "", "--on-collision stop",
        "simulation.on_collision = \"stop\": allowed one of \"continue\", \"remove\""},
+      {"on_full", R"({"simulation": {"on_full": "wait"}})", "",
+       "simulation.on_full = \"wait\": allowed one of \"stop\", \"fail\""},
+      {"on_full_flag", "", "--on-full continue",
+       "simulation.on_full = \"continue\": allowed one of \"stop\", \"fail\""},
       {"accumulation", R"({"reward": {"accumulation": "sum"}})", "",
        "reward.accumulation = \"sum\": allowed one of \"final_state\", \"discounted_path\""},
       {"discount", "", "--discount 1.5", "reward.discount = 1.5"},
@@ -172,7 +176,8 @@ TEST_CASE("bad input: exit 2, one line naming the key or flag, no summary.json",
 TEST_CASE("a failed run leaves nothing that looks complete", "[e2e]") {
   const fs::path out = scratch("capacity");
   std::ofstream(out / "summary.json") << "{\"stale\": true}\n";  // from an earlier run
-  const fs::path cfg = write_config("capacity", R"({"simulation": {"capacity": 4}})");
+  const fs::path cfg =
+      write_config("capacity", R"({"simulation": {"capacity": 4, "on_full": "fail"}})");
   const Result r =
       run("--config " + cfg.string() +
               " --flow 12000 --duration 30 --iterations 10 --quiet --out " + out.string(),
@@ -185,4 +190,23 @@ TEST_CASE("a failed run leaves nothing that looks complete", "[e2e]") {
   CHECK_FALSE(fs::exists(out / "trips.csv"));
   for (const auto& e : fs::directory_iterator(out))
     CHECK(e.path().filename().string().front() != '.');  // temporaries removed
+}
+
+TEST_CASE("a road that fills ends the run, complete, saying when (on_full = stop)", "[e2e]") {
+  const fs::path out = scratch("road_full");
+  const fs::path cfg = write_config("road_full", R"({"simulation": {"capacity": 4}})");
+  const Result r = run("--config " + cfg.string() +
+                           " --flow 12000 --duration 30 --iterations 10 --out " + out.string(),
+                       "road_full");
+  CHECK(r.status == 0);
+  CHECK(r.out.find("road full           at t = ") != std::string::npos);
+  const nlohmann::json s = nlohmann::json::parse(std::ifstream(out / "summary.json"));
+  CHECK(s.at("complete") == true);
+  CHECK(s.at("vehicles_on_road") == 4);
+  CHECK(s.at("config").at("simulation").at("on_full") == "stop");
+  const double full = s.at("road_full_at_s").get<double>();
+  CHECK(full > 0.0);
+  CHECK(s.at("simulated_time_s").get<double>() == full + 0.25);
+  CHECK(s.at("simulated_time_s").get<double>() < 30.0);
+  CHECK(fs::exists(out / "trips.csv"));
 }

@@ -40,7 +40,8 @@ TEST_CASE("config: every key is read, and to_json round-trips", "[highway][confi
   const std::string text = R"({
     "description": "all keys",
     "road": {"length_m": 400, "width_m": 12},
-    "simulation": {"time_step_s": 0.5, "duration_s": 60, "seed": 9, "capacity": 300, "threads": 2},
+    "simulation": {"time_step_s": 0.5, "duration_s": 60, "seed": 9, "capacity": 300, "threads": 2,
+                   "on_full": "fail"},
     "demand": {"flow_veh_per_h": 5400, "arrival": "poisson", "departure_speed_mps": 20,
                "desired_speed_range_mps": [26, 30], "longitudinal_gap_m": 3,
                "lateral_gap_m": 0.2, "vehicle_length_m": 4, "vehicle_width_m": 1.8},
@@ -67,6 +68,7 @@ TEST_CASE("config: every key is read, and to_json round-trips", "[highway][confi
   CHECK(c.simulation.seed == 9);
   CHECK(c.simulation.capacity == 300);
   CHECK(c.simulation.threads == 2);
+  CHECK(c.simulation.on_full == hw::FullRoadAction::fail);
   CHECK(c.simulation.demand.arrival == hw::ArrivalProcess::poisson);
   CHECK(c.simulation.demand.desired_speed_min_mps == 26);
   CHECK(c.simulation.demand.desired_speed_max_mps == 30);

@@ -121,15 +121,57 @@ TEST_CASE("simulator: leaving the road is a boundary event, the vehicle is clamp
   CHECK(sim.trips()[0].boundary_events == 1);
 }
 
-TEST_CASE("simulator: capacity exceeded during a run is a clear error", "[highway][ring]") {
+TEST_CASE("simulator: capacity exceeded during a run is a clear error (on_full = fail)",
+          "[highway][ring]") {
   hw::SimulationConfig c;
   c.capacity = 5;
   c.duration_s = 60.0;
   c.demand.flow_veh_per_h = 12000.0;
+  c.on_full = hw::FullRoadAction::fail;
   hw::Simulator sim(c, maker<KeepVelocity>());
   REQUIRE_THROWS_AS(sim.run(), hw::CapacityError);
   hw::Simulator again(c, maker<KeepVelocity>());
   REQUIRE_THROWS_WITH(again.run(), Catch::Contains("simulation.capacity = 5 exceeded"));
+}
+
+TEST_CASE("simulator: a full road ends the run where the next vehicle was due (on_full = stop)",
+          "[highway][ring]") {
+  // 12000 veh/h at 25 m/s: none of the first vehicles reaches the end of the 500-m road (20 s)
+  // before the sixth is due, so a road for 5 fills then.
+  hw::SimulationConfig c;
+  c.duration_s = 60.0;
+  c.demand.flow_veh_per_h = 12000.0;
+  REQUIRE(c.on_full == hw::FullRoadAction::stop);  // the default
+  hw::SimulationConfig roomy = c;                  // the same run with room for everyone
+  c.capacity = 5;
+  hw::Simulator sim(c, maker<KeepVelocity>());
+  sim.run();
+  hw::Simulator all(roomy, maker<KeepVelocity>());
+  all.run();
+  const hw::RunMetrics m = sim.metrics();
+  REQUIRE(sim.done());
+  REQUIRE(sim.road_full());
+  REQUIRE(all.trips().size() > 6);
+  REQUIRE(all.trips()[4].entry_time_s < 20.0);
+  // The road filled when the sixth vehicle of the roomy run entered, and the run ended with
+  // that step: the first five trips are the roomy run's, the sixth waits at the entrance.
+  CHECK(m.road_full_at_s == all.trips()[5].entry_time_s);
+  CHECK(m.simulated_time_s == m.road_full_at_s + c.time_step_s);
+  CHECK(m.steps == static_cast<std::uint64_t>(std::llround(m.simulated_time_s / c.time_step_s)));
+  CHECK(m.steps < sim.total_steps());
+  REQUIRE(sim.trips().size() == 5);
+  for (std::size_t i = 0; i < 5; ++i) {
+    CHECK(sim.trips()[i].entry_time_s == all.trips()[i].entry_time_s);
+    CHECK(sim.trips()[i].id == all.trips()[i].id);
+  }
+  CHECK(m.vehicles_on_road == 5);
+  CHECK(m.vehicles_entered == 5);
+  CHECK(m.insertion_backlog >= 1);
+  CHECK(m.vehicles_balance());
+  // The roomy run never filled its road and ran every step.
+  CHECK(std::isnan(all.metrics().road_full_at_s));
+  CHECK_FALSE(all.road_full());
+  CHECK(all.steps_done() == all.total_steps());
 }
 
 TEST_CASE("simulator: scenes hold the vehicles within the view range on both sides",

@@ -9,14 +9,16 @@ cat >grid.json <<'G'
   "iterations": [10, 30],
   "seeds": [1, 2],
   "duration_s": 30,
-  "vary": {"simulation.capacity": [1024, 2]}
+  "vary": {"simulation.capacity": [1024, 2]},
+  "config": {"simulation": {"on_full": "fail"}}
 }
 G
 "$SWEEP" plan grid.json --out par --highway "$HIGHWAY" >/dev/null
 "$SWEEP" plan grid.json --out seq --highway "$HIGHWAY" >/dev/null
 n=$(jq '.shards | length' par/plan.json)
 [ "$n" -eq 12 ] || fail "12 shards expected, planned $n"
-# Capacity 2 fails at 2000 veh/h after a few seconds: those 6 shards fail, the 6 others run.
+# Capacity 2 fails at 2000 veh/h after a few seconds (on_full = fail): those 6 shards fail, the
+# 6 others run.
 rc=0
 "$SWEEP" run par -j 2 >par.out 2>&1 || rc=$?
 [ "$rc" -eq 1 ] || fail "run with failing shards: exit $rc, expected 1"

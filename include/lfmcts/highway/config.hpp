@@ -193,6 +193,8 @@ inline constexpr const char* output_every_allowed =
 
 inline constexpr std::pair<const char*, CollisionAction> collision_action_names[] = {
     {"continue", CollisionAction::continue_driving}, {"remove", CollisionAction::remove}};
+inline constexpr std::pair<const char*, FullRoadAction> full_road_action_names[] = {
+    {"stop", FullRoadAction::stop}, {"fail", FullRoadAction::fail}};
 inline constexpr std::pair<const char*, lanefree::RewardAccumulation> accumulation_names[] = {
     {"final_state", lanefree::RewardAccumulation::final_state},
     {"discounted_path", lanefree::RewardAccumulation::discounted_path}};
@@ -242,14 +244,16 @@ inline HighwayConfig parse_config(const nlohmann::ordered_json& root) {
     read(*road, "road", "width_m", sim.road.width_m);
   }
   if (const json* s = member(root, "simulation")) {
-    check_object(*s, "simulation",
-                 {"time_step_s", "duration_s", "seed", "capacity", "threads", "on_collision"});
+    check_object(
+        *s, "simulation",
+        {"time_step_s", "duration_s", "seed", "capacity", "threads", "on_collision", "on_full"});
     read(*s, "simulation", "time_step_s", sim.time_step_s);
     read(*s, "simulation", "duration_s", sim.duration_s);
     read_unsigned(*s, "simulation", "seed", sim.seed);
     read_unsigned(*s, "simulation", "capacity", sim.capacity);
     read_unsigned(*s, "simulation", "threads", sim.threads);
     read_enum(*s, "simulation", "on_collision", sim.on_collision, collision_action_names);
+    read_enum(*s, "simulation", "on_full", sim.on_full, full_road_action_names);
   }
   if (const json* d = member(root, "demand")) {
     DemandConfig& dm = sim.demand;
@@ -572,7 +576,8 @@ inline nlohmann::ordered_json to_json(const HighwayConfig& c) {
                      {"seed", s.seed},
                      {"capacity", s.capacity},
                      {"threads", s.threads},
-                     {"on_collision", enum_name(s.on_collision, detail::collision_action_names)}};
+                     {"on_collision", enum_name(s.on_collision, detail::collision_action_names)},
+                     {"on_full", enum_name(s.on_full, detail::full_road_action_names)}};
   j["demand"] = {{"flow_veh_per_h", d.flow_veh_per_h},
                  {"arrival", enum_name(d.arrival, detail::arrival_names)},
                  {"departure_speed_mps", d.departure_speed_mps},

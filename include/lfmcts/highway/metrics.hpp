@@ -187,6 +187,13 @@ enum class CollisionAction : std::uint8_t {
   remove,            ///< both leave the road at once and are counted as removed
 };
 
+/// What the simulator does when a vehicle is due to enter and the road already holds
+/// simulation.capacity vehicles (a jam that does not clear: the queue grows without bound).
+enum class FullRoadAction : std::uint8_t {
+  stop,  ///< the run ends after that step, complete, with road_full_at_s set
+  fail,  ///< CapacityError: the run fails and writes no summary
+};
+
 /// How a vehicle is driven.
 enum class Controller : std::uint8_t {
   planner,   ///< plans every step with the run's planner
@@ -229,6 +236,9 @@ struct Trip {
 struct RunMetrics {
   std::uint64_t steps = 0;
   double simulated_time_s = 0.0;
+  /// When a vehicle could not enter because the road was full (on_full = stop), which ended
+  /// the run; NaN if it never was.
+  double road_full_at_s = std::numeric_limits<double>::quiet_NaN();
   std::uint64_t collisions = 0;
   std::uint64_t boundary_events = 0;
   std::uint64_t vehicles_entered = 0;  ///< inserted at x = 0 (scripted vehicles not included)

@@ -105,6 +105,8 @@ struct SimulationConfig {
   MetricsConfig metrics{};
   /// What happens to two vehicles that collide (JSON simulation.on_collision).
   CollisionAction on_collision = CollisionAction::continue_driving;
+  /// What happens when a vehicle is due and `capacity` are on the road (simulation.on_full).
+  FullRoadAction on_full = FullRoadAction::stop;
   std::vector<ScriptedVehicle> vehicles{};
 
   /// Throws ConfigError naming the first bad key (JSON path), its value and what is allowed.
@@ -200,6 +202,9 @@ inline void SimulationConfig::validate() const {
   if (!(std::isfinite(metrics.ttc_threshold_s) && metrics.ttc_threshold_s > 0.0 &&
         metrics.ttc_threshold_s <= 60.0))
     config_fail("metrics.ttc_threshold_s", num(metrics.ttc_threshold_s), "a number in (0, 60] s");
+  if (on_full != FullRoadAction::stop && on_full != FullRoadAction::fail)
+    config_fail("simulation.on_full", std::to_string(static_cast<int>(on_full)),
+                "stop (0) or fail (1)");
   if (on_collision != CollisionAction::continue_driving && on_collision != CollisionAction::remove)
     config_fail("simulation.on_collision", std::to_string(static_cast<int>(on_collision)),
                 "\"continue\" or \"remove\"");
@@ -351,7 +356,10 @@ class Simulator {
   double time_s() const noexcept { return static_cast<double>(step_) * config_.time_step_s; }
   std::uint64_t steps_done() const noexcept { return step_; }
   std::uint64_t total_steps() const noexcept { return total_steps_; }
-  bool done() const noexcept { return step_ >= total_steps_; }
+  /// The run is over: every step done, or the road full (on_full = stop).
+  bool done() const noexcept { return step_ >= total_steps_ || road_full_; }
+  /// The road was full when a vehicle was due (on_full = stop), which ended the run.
+  bool road_full() const noexcept { return road_full_; }
   const RingBuffer<AgentState>& agents() const noexcept { return agents_; }
   /// Every trip so far, in order of entry (scripted vehicles first).
   std::span<const Trip> trips() const noexcept { return trips_; }
@@ -405,12 +413,21 @@ class Simulator {
   }
 
  private:
-  void add_vehicle(const lanefree::Vehicle& v, Controller controller, double entry_time_s) {
-    if (agents_.full())
-      throw CapacityError(detail::cat("simulation.capacity = ", std::to_string(config_.capacity),
-                                      " exceeded at t = ", detail::num(entry_time_s), " s (",
-                                      std::to_string(agents_.size()),
-                                      " vehicles on the road): raise simulation.capacity"));
+  /// Puts v on the road. On a full road: with on_full = stop, marks the road full and returns
+  /// false (the run ends after this step); with fail, throws CapacityError.
+  bool add_vehicle(const lanefree::Vehicle& v, Controller controller, double entry_time_s) {
+    if (agents_.full()) {
+      if (config_.on_full == FullRoadAction::stop) {
+        road_full_ = true;
+        metrics_.road_full_at_s = entry_time_s;
+        return false;
+      }
+      throw CapacityError(detail::cat(
+          "simulation.capacity = ", std::to_string(config_.capacity),
+          " exceeded at t = ", detail::num(entry_time_s), " s (", std::to_string(agents_.size()),
+          " vehicles on the road): raise simulation.capacity, or set simulation.on_full = "
+          "\"stop\" to end the run there"));
+    }
     AgentState a;
     a.vehicle = v;
     a.controller = controller;
@@ -425,6 +442,7 @@ class Simulator {
     trips_.push_back(trip);
     if (uses_memory_) memories_.emplace_back();  // indexed by trip, like trips_
     max_length_m_ = std::max(max_length_m_, v.length_m);
+    return true;
   }
 
   void insert(double t) {
@@ -460,7 +478,7 @@ class Simulator {
         v.length_m = d.vehicle_length_m;
         v.width_m = d.vehicle_width_m;
         v.desired_speed_mps = uniform_real(rng, d.desired_speed_min_mps, d.desired_speed_max_mps);
-        add_vehicle(v, Controller::planner, t);
+        if (!add_vehicle(v, Controller::planner, t)) break;  // full: it waits, the run ends
         --metrics_.insertion_backlog;
         ++metrics_.vehicles_entered;
       }
@@ -754,6 +772,7 @@ class Simulator {
   RunMetrics metrics_;
   std::uint64_t step_ = 0;
   std::uint64_t total_steps_ = 0;
+  bool road_full_ = false;  // a vehicle was due on a full road (on_full = stop): the run ends
   std::uint64_t next_id_ = 0;
   double max_length_m_ = 0.0;
   double wall_time_s_ = 0.0;

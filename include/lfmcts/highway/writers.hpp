@@ -357,6 +357,7 @@ inline nlohmann::ordered_json metrics_json(const RunMetrics& m) {
           {"vehicle_steps", m.vehicle_steps},
           {"steps", m.steps},
           {"simulated_time_s", m.simulated_time_s},
+          {"road_full_at_s", number(m.road_full_at_s)},
           {"decisions", m.decisions()},
           {"reused_decisions", m.reused_decisions},
           {"trees",
