@@ -357,9 +357,9 @@ class Simulator {
   std::uint64_t steps_done() const noexcept { return step_; }
   std::uint64_t total_steps() const noexcept { return total_steps_; }
   /// The run is over: every step done, or the road full (on_full = stop).
-  bool done() const noexcept { return step_ >= total_steps_ || road_full_; }
+  bool done() const noexcept { return step_ >= total_steps_ || road_full(); }
   /// The road was full when a vehicle was due (on_full = stop), which ended the run.
-  bool road_full() const noexcept { return road_full_; }
+  bool road_full() const noexcept { return !std::isnan(metrics_.road_full_at_s); }
   const RingBuffer<AgentState>& agents() const noexcept { return agents_; }
   /// Every trip so far, in order of entry (scripted vehicles first).
   std::span<const Trip> trips() const noexcept { return trips_; }
@@ -418,8 +418,7 @@ class Simulator {
   bool add_vehicle(const lanefree::Vehicle& v, Controller controller, double entry_time_s) {
     if (agents_.full()) {
       if (config_.on_full == FullRoadAction::stop) {
-        road_full_ = true;
-        metrics_.road_full_at_s = entry_time_s;
+        metrics_.road_full_at_s = entry_time_s;  // road_full(): the run ends
         return false;
       }
       throw CapacityError(detail::cat(
@@ -772,7 +771,6 @@ class Simulator {
   RunMetrics metrics_;
   std::uint64_t step_ = 0;
   std::uint64_t total_steps_ = 0;
-  bool road_full_ = false;  // a vehicle was due on a full road (on_full = stop): the run ends
   std::uint64_t next_id_ = 0;
   double max_length_m_ = 0.0;
   double wall_time_s_ = 0.0;
