@@ -175,6 +175,18 @@ TEST_CASE("config: each kind of bad input names the key, the value and what is a
     CHECK_THROWS_WITH(hw::resolve(c, hw::planner_registry()),
                       Contains(std::string("output.every = 0: ") + every_allowed));
   }
+  {  // an enum value no name stands for, set in code, is refused with the names allowed
+    hw::SimulationConfig s;
+    s.on_full = static_cast<hw::FullRoadAction>(7);
+    CHECK_THROWS_WITH(s.validate(),
+                      Contains("simulation.on_full = 7") && Contains(R"("stop" or "fail")"));
+    s.on_full = hw::FullRoadAction::fail;
+    s.on_collision = static_cast<hw::CollisionAction>(5);
+    CHECK_THROWS_WITH(s.validate(), Contains("simulation.on_collision = 5") &&
+                                        Contains(R"("continue" or "remove")"));
+    s.on_collision = hw::CollisionAction::remove;
+    CHECK_NOTHROW(s.validate());
+  }
   CHECK(error_of("{}").empty());
   REQUIRE_THROWS_WITH(hw::load_config_file("/nonexistent/x.json"),
                       Contains("--config = /nonexistent/x.json"));

@@ -204,7 +204,7 @@ inline void SimulationConfig::validate() const {
     config_fail("metrics.ttc_threshold_s", num(metrics.ttc_threshold_s), "a number in (0, 60] s");
   if (on_full != FullRoadAction::stop && on_full != FullRoadAction::fail)
     config_fail("simulation.on_full", std::to_string(static_cast<int>(on_full)),
-                "stop (0) or fail (1)");
+                "\"stop\" or \"fail\"");
   if (on_collision != CollisionAction::continue_driving && on_collision != CollisionAction::remove)
     config_fail("simulation.on_collision", std::to_string(static_cast<int>(on_collision)),
                 "\"continue\" or \"remove\"");
