@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 #include <string>
+#include <utility>
 
 #include "helpers.hpp"
 
@@ -186,6 +187,15 @@ TEST_CASE("config: each kind of bad input names the key, the value and what is a
                                         Contains(R"("continue" or "remove")"));
     s.on_collision = hw::CollisionAction::remove;
     CHECK_NOTHROW(s.validate());
+  }
+  {  // the list of allowed names is built from the enum's name table
+    enum class E { a, b, c };
+    constexpr std::pair<const char*, E> one[] = {{"a", E::a}};
+    constexpr std::pair<const char*, E> three[] = {{"a", E::a}, {"b", E::b}, {"c", E::c}};
+    CHECK(hw::detail::quoted_names_or(one) == R"("a")");
+    CHECK(hw::detail::quoted_names_or(three) == R"("a", "b" or "c")");
+    STATIC_REQUIRE(hw::detail::enum_named(E::c, three));
+    STATIC_REQUIRE_FALSE(hw::detail::enum_named(E::b, one));
   }
   CHECK(error_of("{}").empty());
   REQUIRE_THROWS_WITH(hw::load_config_file("/nonexistent/x.json"),

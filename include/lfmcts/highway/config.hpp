@@ -191,10 +191,7 @@ inline constexpr std::pair<const char*, Compression> compression_names[] = {
 inline constexpr const char* output_every_allowed =
     "an integer 1 .. 1000000 (trajectories.csv and fcd.xml keep steps 0, K, 2K, ...)";
 
-inline constexpr std::pair<const char*, CollisionAction> collision_action_names[] = {
-    {"continue", CollisionAction::continue_driving}, {"remove", CollisionAction::remove}};
-inline constexpr std::pair<const char*, FullRoadAction> full_road_action_names[] = {
-    {"stop", FullRoadAction::stop}, {"fail", FullRoadAction::fail}};
+// collision_action_names and full_road_action_names sit beside their enums in metrics.hpp.
 inline constexpr std::pair<const char*, lanefree::RewardAccumulation> accumulation_names[] = {
     {"final_state", lanefree::RewardAccumulation::final_state},
     {"discounted_path", lanefree::RewardAccumulation::discounted_path}};

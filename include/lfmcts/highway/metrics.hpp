@@ -43,6 +43,8 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <string>
+#include <utility>
 
 namespace lfmcts::highway {
 
@@ -193,6 +195,38 @@ enum class FullRoadAction : std::uint8_t {
   stop,  ///< the run ends after that step, complete, with road_full_at_s set
   fail,  ///< CapacityError: the run fails and writes no summary
 };
+
+namespace detail {
+
+/// The names the configuration file uses for the enumerators, in the order the messages list
+/// them. One table per enum serves the reader, the writer and validate()'s messages alike.
+inline constexpr std::pair<const char*, CollisionAction> collision_action_names[] = {
+    {"continue", CollisionAction::continue_driving}, {"remove", CollisionAction::remove}};
+inline constexpr std::pair<const char*, FullRoadAction> full_road_action_names[] = {
+    {"stop", FullRoadAction::stop}, {"fail", FullRoadAction::fail}};
+
+/// True when `value` is one of the enumerators `names` lists.
+template <class Enum, std::size_t N>
+constexpr bool enum_named(Enum value, const std::pair<const char*, Enum> (&names)[N]) {
+  for (const auto& entry : names)
+    if (entry.second == value) return true;
+  return false;
+}
+
+/// The names of `names`, quoted, as a message lists them: "a" or "b"; "a", "b" or "c".
+template <class Enum, std::size_t N>
+std::string quoted_names_or(const std::pair<const char*, Enum> (&names)[N]) {
+  std::string out;
+  for (std::size_t i = 0; i < N; ++i) {
+    if (i > 0) out += i + 1 == N ? " or " : ", ";
+    out += '"';
+    out += names[i].first;
+    out += '"';
+  }
+  return out;
+}
+
+}  // namespace detail
 
 /// How a vehicle is driven.
 enum class Controller : std::uint8_t {

@@ -202,12 +202,12 @@ inline void SimulationConfig::validate() const {
   if (!(std::isfinite(metrics.ttc_threshold_s) && metrics.ttc_threshold_s > 0.0 &&
         metrics.ttc_threshold_s <= 60.0))
     config_fail("metrics.ttc_threshold_s", num(metrics.ttc_threshold_s), "a number in (0, 60] s");
-  if (on_full != FullRoadAction::stop && on_full != FullRoadAction::fail)
+  if (!detail::enum_named(on_full, detail::full_road_action_names))
     config_fail("simulation.on_full", std::to_string(static_cast<int>(on_full)),
-                "\"stop\" or \"fail\"");
-  if (on_collision != CollisionAction::continue_driving && on_collision != CollisionAction::remove)
+                detail::quoted_names_or(detail::full_road_action_names));
+  if (!detail::enum_named(on_collision, detail::collision_action_names))
     config_fail("simulation.on_collision", std::to_string(static_cast<int>(on_collision)),
-                "\"continue\" or \"remove\"");
+                detail::quoted_names_or(detail::collision_action_names));
   const DemandConfig& d = demand;
   detail::require_non_negative("demand.flow_veh_per_h", d.flow_veh_per_h, " veh/h");
   detail::require_at_most("demand.flow_veh_per_h", d.flow_veh_per_h, L::max_flow_veh_per_h,
