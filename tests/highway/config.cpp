@@ -194,6 +194,7 @@ TEST_CASE("config: each kind of bad input names the key, the value and what is a
     constexpr std::pair<const char*, E> three[] = {{"a", E::a}, {"b", E::b}, {"c", E::c}};
     CHECK(hw::detail::quoted_names_or(one) == R"("a")");
     CHECK(hw::detail::quoted_names_or(three) == R"("a", "b" or "c")");
+    CHECK(hw::detail::quoted_names(three, ", ") == R"("a", "b", "c")");
     STATIC_REQUIRE(hw::detail::enum_named(E::c, three));
     STATIC_REQUIRE_FALSE(hw::detail::enum_named(E::b, one));
   }

@@ -143,22 +143,13 @@ void read_enum(const json& obj, const std::string& path, const char* key, Enum& 
                const std::pair<const char*, Enum> (&names)[N]) {
   const json* v = member(obj, key);
   if (!v) return;
-  std::string allowed;
   for (const auto& [name, value] : names) {
     if (v->is_string() && v->get<std::string>() == name) {
       out = value;
       return;
     }
-    allowed += cat(allowed.empty() ? "\"" : ", \"", name, "\"");
   }
-  config_fail(path + "." + key, show(*v), "one of " + allowed);
-}
-
-template <class Enum, std::size_t N>
-const char* enum_name(Enum value, const std::pair<const char*, Enum> (&names)[N]) {
-  for (const auto& [name, v] : names)
-    if (v == value) return name;
-  return "?";
+  config_fail(path + "." + key, show(*v), "one of " + quoted_names(names, ", "));
 }
 
 inline constexpr std::pair<const char*, ArrivalProcess> arrival_names[] = {

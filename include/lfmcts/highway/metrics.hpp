@@ -205,25 +205,47 @@ inline constexpr std::pair<const char*, CollisionAction> collision_action_names[
 inline constexpr std::pair<const char*, FullRoadAction> full_road_action_names[] = {
     {"stop", FullRoadAction::stop}, {"fail", FullRoadAction::fail}};
 
+/// The name `names` gives `value`, or nullptr when it lists no such enumerator.
+template <class Enum, std::size_t N>
+constexpr const char* find_name(Enum value, const std::pair<const char*, Enum> (&names)[N]) {
+  for (const auto& entry : names)
+    if (entry.second == value) return entry.first;
+  return nullptr;
+}
+
 /// True when `value` is one of the enumerators `names` lists.
 template <class Enum, std::size_t N>
 constexpr bool enum_named(Enum value, const std::pair<const char*, Enum> (&names)[N]) {
-  for (const auto& entry : names)
-    if (entry.second == value) return true;
-  return false;
+  return find_name(value, names) != nullptr;
 }
 
-/// The names of `names`, quoted, as a message lists them: "a" or "b"; "a", "b" or "c".
+/// The name `names` gives `value`, or "?" for a value no entry lists (a number cast to the
+/// enum), which the configuration reader then rejects.
 template <class Enum, std::size_t N>
-std::string quoted_names_or(const std::pair<const char*, Enum> (&names)[N]) {
+constexpr const char* enum_name(Enum value, const std::pair<const char*, Enum> (&names)[N]) {
+  const char* name = find_name(value, names);
+  return name != nullptr ? name : "?";
+}
+
+/// The names of `names`, quoted and joined by ", ", with `last` before the final one:
+/// `last` = " or " gives "a", "b" or "c"; `last` = ", " gives "a", "b", "c".
+template <class Enum, std::size_t N>
+std::string quoted_names(const std::pair<const char*, Enum> (&names)[N], const char* last) {
   std::string out;
   for (std::size_t i = 0; i < N; ++i) {
-    if (i > 0) out += i + 1 == N ? " or " : ", ";
+    if (i > 0) out += i + 1 == N ? last : ", ";
     out += '"';
     out += names[i].first;
     out += '"';
   }
   return out;
+}
+
+/// The names of `names`, quoted, as validate()'s messages list them: "a" or "b";
+/// "a", "b" or "c".
+template <class Enum, std::size_t N>
+std::string quoted_names_or(const std::pair<const char*, Enum> (&names)[N]) {
+  return quoted_names(names, " or ");
 }
 
 }  // namespace detail
