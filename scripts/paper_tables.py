@@ -9,7 +9,8 @@ the paper gives one value per flow (speed, delay), a last row holds it. A cell
 with fewer than 5 seeds says how many; "-" is a value nobody has (not run yet, or not in the
 paper). A cell whose runs ended early because the road filled (road_full_at_s, the
 highway's simulation.on_full = "stop") says in how many seeds and when, on average: its values
-are over the shorter runs. The nn planner, which does not search, gets its own line per flow.
+are over the shorter runs, and a count (collisions, gap collisions) adds its rate an hour of
+simulated time, pooled over the seeds (mean count / mean simulated_time_s * 3600). The nn planner, which does not search, gets its own line per flow.
 Standard library only; prints to stdout.
 """
 import argparse
@@ -24,6 +25,7 @@ METRICS = [
     ("mean_speed_mps", "mean speed (m/s)", 2),
     ("mean_delay_s", "mean delay (s)", 2),
 ]
+COUNTS = {"collisions", "safety.gap_collisions"}
 
 
 def number(text):
@@ -55,7 +57,12 @@ def ours_cell(g, metric, digits):
     full = number(g.get("road_full_at_s.n"))
     if full:
         text += (f" [road full at {number(g['road_full_at_s.mean']):.0f} s,"
-                 f" {int(full)} of {g['seeds']} seeds]")
+                 f" {int(full)} of {g['seeds']} seeds")
+        simulated = number(g.get("simulated_time_s.mean"))
+        if metric in COUNTS and simulated:
+            rate = number(g[metric + ".mean"]) / simulated * 3600
+            text += f"; {rate:.0f} an hour"
+        text += "]"
     return text
 
 
