@@ -2,7 +2,8 @@
 """The paper's figures from a merged sweep: a metric +- sd against the search budget, per flow.
 
 usage: scripts/plot_sweep.py DIR/groups.csv [--paper docs/paper-values.csv] [--out-dir DIR]
-                             [--metrics collisions mean_speed_mps mean_delay_s]
+                             [--metrics collisions safety.gap_collisions mean_speed_mps
+                                        mean_delay_s]
 
 Reads groups.csv of `sweep merge` (one row per group of shards that differ only in the seed, with
 `<metric>.mean`, `.sd`, `.n` columns) and writes one PNG per metric and flow,
@@ -10,7 +11,11 @@ Reads groups.csv of `sweep merge` (one row per group of shards that differ only 
 with error bars over the iterations (or time budgets) on a log axis; planners that do not search
 (no budget, e.g. nn) as a horizontal line with a +-sd band; the paper's values (docs/paper-values.csv,
 appendix D) as dashed lines in the planner's colour. The paper counts collisions per 3600 s: for
-runs of another duration its counts are scaled by duration / 3600 (said in the title).
+runs of another duration its counts are scaled by duration / 3600 (said in the title). Counts
+(collisions, gap collisions) are drawn on a symmetric-log axis, linear below 1, so that 0.2 and
+300000 an hour both show; their error bars stop at 0. A group in which some runs ended early
+because the road filled (road_full_at_s, simulation.on_full = "stop") gets an open square
+around its point: its values are over the shorter runs.
 python3 + matplotlib (Agg); plotting only, nothing in the pipeline needs it.
 """
 import argparse
@@ -28,8 +33,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 COLOURS = {"mcts": "tab:blue", "mcts-nudging": "tab:orange", "nn-mcts": "tab:green",
            "nn": "tab:red"}
 NAMES = {"mcts": "MCTS", "mcts-nudging": "MCTS (nudging)", "nn-mcts": "NN-MCTS", "nn": "NN"}
-LABELS = {"collisions": "collisions", "mean_speed_mps": "mean speed (m/s)",
-          "mean_delay_s": "mean delay (s)"}
+LABELS = {"collisions": "collisions", "safety.gap_collisions": "gap collisions (gap < 2.5 m)",
+          "mean_speed_mps": "mean speed (m/s)", "mean_delay_s": "mean delay (s)"}
+COUNTS = ("collisions", "safety.gap_collisions")
 AXES = ("planner", "flow_veh_per_h", "iterations", "time_budget_s", "duration_s", "seeds")
 
 
@@ -59,7 +65,8 @@ def main():
     ap.add_argument("--paper", help="the paper's values (docs/paper-values.csv)")
     ap.add_argument("--out-dir", help="folder for the PNG files (default: next to groups.csv)")
     ap.add_argument("--metrics", nargs="+",
-                    default=["collisions", "mean_speed_mps", "mean_delay_s"])
+                    default=["collisions", "safety.gap_collisions", "mean_speed_mps",
+                             "mean_delay_s"])
     args = ap.parse_args()
     with open(args.groups, newline="") as f:
         rows = list(csv.DictReader(f))
@@ -88,7 +95,7 @@ def main():
 
 
 def plot(rows, metric, flow, duration, budget, vary, paper, path):
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    fig, ax = plt.subplots(figsize=(9, 4.5))
     lines = defaultdict(list)
     for r in rows:
         key = (r["planner"],) + tuple(r[v] for v in vary)
@@ -99,7 +106,9 @@ def plot(rows, metric, flow, duration, budget, vary, paper, path):
                    for it, _, _ in v if it is not None] if budget == "iterations" else [])
     span = (min(reach), max(reach)) if reach else (30.0, 1000.0)
     scale = duration / 3600.0 if metric == "collisions" else 1.0
+    count = metric in COUNTS
     planners = []
+    filled = []  # the points of groups in which the road filled
     for key, rs in lines.items():
         planner = key[0]
         planners.append(planner)
@@ -107,12 +116,17 @@ def plot(rows, metric, flow, duration, budget, vary, paper, path):
         label = NAMES.get(planner, planner) + "".join(f", {v}={k}" for v, k in zip(vary, key[1:]))
         pts = [(number(r.get(budget)), number(r[f"{metric}.mean"]), number(r[f"{metric}.sd"]))
                for r in rs if number(r[f"{metric}.mean"]) is not None]
+        filled += [(number(r.get(budget)), number(r[f"{metric}.mean"])) for r in rs
+                   if number(r.get(budget)) is not None and number(r[f"{metric}.mean"]) is not None
+                   and (number(r.get("road_full_at_s.n")) or 0) > 0]
         searched = [p for p in pts if p[0] is not None]
         if searched:
             searched.sort()
+            sd = [p[2] or 0.0 for p in searched]
+            # A count is never negative: its bar stops at 0.
+            below = [min(e, p[1]) for e, p in zip(sd, searched)] if count else sd
             ax.errorbar([p[0] for p in searched], [p[1] for p in searched],
-                        yerr=[p[2] or 0.0 for p in searched], marker="o", capsize=3,
-                        color=colour, label=label)
+                        yerr=[below, sd], marker="o", capsize=3, color=colour, label=label)
         for p in pts:
             if p[0] is None:  # a planner that does not search: one value for every budget
                 ax.axhline(p[1], color=colour, label=label)
@@ -129,17 +143,26 @@ def plot(rows, metric, flow, duration, budget, vary, paper, path):
             if it is None:
                 ax.plot(span, [m * scale] * 2, "--", color=COLOURS.get(planner), alpha=0.8,
                         label=f"paper: {NAMES.get(planner, planner)}")
+    if filled:
+        ax.plot([p[0] for p in filled], [p[1] for p in filled], "s", markersize=11,
+                markerfacecolor="none", markeredgecolor="black",
+                label="road filled: runs ended early")
     if xs:
         ax.set_xscale("log")
+    if count:
+        ax.set_yscale("symlog", linthresh=1.0)
+        ax.set_ylim(bottom=0)
     ax.set_xlabel("MCTS iterations per decision" if budget == "iterations"
                   else "time budget per decision (s)")
     ax.set_ylabel(LABELS.get(metric, metric) + " (mean +- sd over seeds)")
     title = f"{LABELS.get(metric, metric)}, {fmt(flow)} veh/h, {fmt(duration)} s runs"
-    if metric == "collisions" and not math.isclose(duration, 3600.0):
+    if metric == "collisions" and not math.isclose(duration, 3600.0) and any(
+            m == metric and f == flow for m, _, f in paper):
         title += f"\n(paper's counts per 3600 s scaled by {fmt(duration)}/3600)"
     ax.set_title(title)
     ax.grid(True, which="both", alpha=0.3)
-    ax.legend(fontsize=8)
+    # Beside the axes, so that it hides no point.
+    ax.legend(fontsize=8, loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

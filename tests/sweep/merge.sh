@@ -89,7 +89,7 @@ grep -q "safety.gap_percentiles_m.1" m/results.md || fail "results.md lacks a ne
 ok
 # The figures: one per metric and flow, from groups.csv and the paper's values.
 "$SWEEP" merge m >figures.out 2>&1 || fail "merge with figures failed: $(cat figures.out)"
-for f in collisions_f9400 mean_speed_mps_f9400 mean_delay_s_f9400; do
+for f in collisions_f9400 safety.gap_collisions_f9400 mean_speed_mps_f9400 mean_delay_s_f9400; do
   [ -s "m/figures/$f.png" ] || fail "no figure m/figures/$f.png: $(cat figures.out)"
   [ "$(head -c 4 "m/figures/$f.png" | od -An -c | tr -d ' ')" = "211PNG" ] || fail "$f.png is not a PNG"
 done
