@@ -131,6 +131,9 @@ TEST_CASE("config: each kind of bad input names the key, the value and what is a
              Contains("planner.nudging = true"));
   CHECK_THAT(error_of(R"({"planner": {"visibility_m": 0}})"), Contains("planner.visibility_m"));
   CHECK_THAT(error_of(R"({"planner": {"iterations": 0}})"), Contains("planner.iterations = 0"));
+  CHECK_THAT(error_of(R"({"planner": {"iterations": 1000000001}})"),
+             Contains("planner.iterations = 1000000001: allowed 0 .. 1000000000 (0: no limit, "
+                      "with a time budget)"));
   CHECK_THAT(error_of(R"({"reward": {"speed_epsilon_mps": 0}})"),
              Contains("reward.speed_epsilon_mps"));
   CHECK_THAT(error_of(R"({"road": {"width_m": 1.0}})"),

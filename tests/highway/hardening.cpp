@@ -65,7 +65,10 @@ TEST_CASE("hardening: runs that would never end or cannot start are refused up f
   CHECK_THAT(error_of(R"({"demand": {"flow_veh_per_h": 1e308}})"),
              Contains("demand.flow_veh_per_h = 1e+308"));
   CHECK_THAT(error_of(R"({"simulation": {"time_step_s": 1e-9}})"),
-             Contains("simulation.time_step_s = 1e-09: allowed 0.001 .. 60 s"));
+             Contains("simulation.time_step_s = 1e-09: allowed 0.001 .. 10 s"));
+  // The simulator's bound is the MDP's (MdpParams: (0, 10] s), so one range is named.
+  CHECK_THAT(error_of(R"({"simulation": {"time_step_s": 11}})"),
+             Contains("simulation.time_step_s = 11: allowed 0.001 .. 10 s"));
   CHECK_THAT(error_of(R"({"simulation": {"duration_s": 0.1}})"),
              Contains("simulation.duration_s = 0.1: allowed at least one time step"));
   CHECK_THAT(error_of(R"({"simulation": {"duration_s": 1e6}, "demand": {"flow_veh_per_h": 1e5}})"),

@@ -533,7 +533,7 @@ inline void resolve(HighwayConfig& c, const PlannerRegistry& registry) {
   // The flags' own limits hold for the file's values too.
   if (c.planner.config.search.iterations > 1'000'000'000)
     detail::config_fail("planner.iterations", std::to_string(c.planner.config.search.iterations),
-                        "0 .. 1000000000 (as --iterations)");
+                        "0 .. 1000000000 (0: no limit, with a time budget)");
   if (c.planner.config.search.time_budget_s > 3600.0)
     detail::config_fail("planner.time_budget_s", detail::num(c.planner.config.search.time_budget_s),
                         "0 .. 3600 s per decision");
