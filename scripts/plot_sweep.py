@@ -114,12 +114,12 @@ def plot(rows, metric, flow, duration, budget, vary, paper, path):
         planners.append(planner)
         colour = COLOURS.get(planner)
         label = NAMES.get(planner, planner) + "".join(f", {v}={k}" for v, k in zip(vary, key[1:]))
-        pts = [(number(r.get(budget)), number(r[f"{metric}.mean"]), number(r[f"{metric}.sd"]))
+        # (budget, mean, sd, whether the road filled in some run of the group)
+        pts = [(number(r.get(budget)), number(r[f"{metric}.mean"]), number(r[f"{metric}.sd"]),
+                (number(r.get("road_full_at_s.n")) or 0) > 0)
                for r in rs if number(r[f"{metric}.mean"]) is not None]
-        filled += [(number(r.get(budget)), number(r[f"{metric}.mean"])) for r in rs
-                   if number(r.get(budget)) is not None and number(r[f"{metric}.mean"]) is not None
-                   and (number(r.get("road_full_at_s.n")) or 0) > 0]
         searched = [p for p in pts if p[0] is not None]
+        filled += [p[:2] for p in searched if p[3]]
         if searched:
             searched.sort()
             sd = [p[2] or 0.0 for p in searched]
