@@ -78,8 +78,8 @@ struct MetricsConfig {
 /// Sanity limits of every simulation input (docs/highway.md, "Sanity limits"): far beyond any
 /// real scenario, they keep a typo from asking for an endless or unbounded run.
 struct SimulationLimits {
-  static constexpr double min_time_step_s = 1e-3;      ///< at most 1000 steps per simulated s
-  static constexpr double max_time_step_s = 10.0;      ///< the MDP's bound too (MdpParams)
+  static constexpr double min_time_step_s = 1e-3;  ///< at most 1000 steps per simulated s
+  static constexpr double max_time_step_s = lanefree::MdpParams::max_time_step_s;
   static constexpr double max_steps = 1e9;             ///< duration / time step
   static constexpr double max_flow_veh_per_h = 1e5;    ///< demand.flow_veh_per_h
   static constexpr double max_vehicles_per_run = 1e7;  ///< flow x duration (trip records)

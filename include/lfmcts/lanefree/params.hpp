@@ -33,8 +33,10 @@ enum class RolloutPolicy : std::uint8_t {
 /// Parameters of the MDP: time step, observation, rollout, reward and potential field.
 struct MdpParams {
   // --- dynamics and observation -------------------------------------------------------------
-  /// Time step T of the double integrator (paper: 0.25 s).
+  /// Time step T of the double integrator (paper: 0.25 s), in (0, max_time_step_s].
   double time_step_s = 0.25;
+  /// The largest time step validate() allows; the simulator's bound too (SimulationLimits).
+  static constexpr double max_time_step_s = 10.0;
   /// Longitudinal visibility d: neighbours with |dx| <= this at the root are observed (paper:
   /// 50 m). Also the range of the network features.
   double visibility_m = 50.0;
@@ -76,7 +78,8 @@ struct MdpParams {
 
   /// Throws std::invalid_argument naming the first bad field, its value and the allowed range.
   void validate() const {
-    positive("time_step_s", time_step_s, 10.0, "(0, 10] s");
+    static_assert(max_time_step_s == 10.0, "the message below names the bound");
+    positive("time_step_s", time_step_s, max_time_step_s, "(0, 10] s");
     positive("visibility_m", visibility_m, 1.0e4, "(0, 10000] m");
     if (rollout_depth > 10000)
       fail("rollout_depth", std::to_string(rollout_depth), "0 .. 10000 steps");
