@@ -101,7 +101,21 @@ void print_summary(const hw::RunMetrics& m, const hw::HighwayConfig& c,
         sm.tet_s, sm.tit_s2);
     std::printf("  leader gaps         min %.3f m, p1 %.2f m, p5 %.2f m\n", sm.min_gap_m,
                 sm.gaps.quantile_m(0.01), sm.gaps.quantile_m(0.05));
+    const hw::ZoneSafety& e = sm.zones[0];
+    const hw::ZoneSafety& r = sm.zones[1];
+    std::printf(
+        "  by zone             entrance (x < %.0f m): %llu collisions, %llu gap collisions, %llu "
+        "TTC events; rest of the road: %llu, %llu, %llu\n",
+        sm.entrance_zone_m, static_cast<unsigned long long>(e.collisions),
+        static_cast<unsigned long long>(e.gap_collisions),
+        static_cast<unsigned long long>(e.ttc_events),
+        static_cast<unsigned long long>(r.collisions),
+        static_cast<unsigned long long>(r.gap_collisions),
+        static_cast<unsigned long long>(r.ttc_events));
   }
+  std::printf("  conflicts at birth  %llu (insertion \"%s\")\n",
+              static_cast<unsigned long long>(sm.conflicts_at_birth),
+              hw::detail::enum_name(s.demand.insertion, hw::detail::insertion_rule_names));
   std::printf("  boundary events     %llu\n", static_cast<unsigned long long>(m.boundary_events));
   std::printf("  mean speed          %.3f m/s\n", m.mean_speed_mps());
   std::printf("  mean delay          %.3f s (over %llu exited vehicles)\n", m.mean_delay_s(),
@@ -114,6 +128,17 @@ void print_summary(const hw::RunMetrics& m, const hw::HighwayConfig& c,
       static_cast<unsigned long long>(m.vehicles_exited),
       static_cast<unsigned long long>(m.vehicles_on_road),
       static_cast<unsigned long long>(m.vehicles_removed));
+  std::printf(
+      "  inflow              %.0f veh/h of a demand of %.0f veh/h: %llu of %llu arrivals "
+      "served (%.1f %%)",
+      m.inflow_veh_per_h(), s.demand.flow_veh_per_h,
+      static_cast<unsigned long long>(m.vehicles_entered),
+      static_cast<unsigned long long>(m.arrivals),
+      m.arrivals == 0 ? 100.0 : 100.0 * m.served_share());
+  if (m.slowed_entries > 0)
+    std::printf(", %llu below the departure speed",
+                static_cast<unsigned long long>(m.slowed_entries));
+  std::printf("\n");
   std::printf("  insertion backlog   %llu at the end, %llu at most\n",
               static_cast<unsigned long long>(m.insertion_backlog),
               static_cast<unsigned long long>(m.max_insertion_backlog));

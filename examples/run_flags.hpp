@@ -49,6 +49,13 @@ struct RunFlags {
        "bumper gap (m) below which a pair in lateral overlap is a gap collision (2.5)"},
       {"--ttc-threshold", "metrics.ttc_threshold_s",
        "time to collision (s) below which a pair is a TTC event (1.5)"},
+      {"--insertion", "demand.insertion",
+       "where a new vehicle may enter: safe (default: a secure gap to every vehicle it would "
+       "follow) or gap (the earlier rule: 2.5 m free, whatever the speeds)"},
+      {"--reaction-time", "demand.reaction_time_s",
+       "reaction time (s) of the safe entrance's secure gap, 0 .. 10 (0.5)"},
+      {"--entrance-zone", "metrics.entrance_zone_m",
+       "the safety split: x below this (m) is the entrance zone (50)"},
       {"--accumulation", "reward.accumulation",
        "what a rollout backs up: final_state (default) or discounted_path"},
       {"--discount", "reward.discount", "discount of discounted_path, in (0, 1] (0.95)"},

@@ -11,6 +11,16 @@ paper). A cell whose runs ended early because the road filled (road_full_at_s, t
 highway's simulation.on_full = "stop") says in how many seeds and when, on average: its values
 are over the shorter runs, and a count (collisions, gap collisions) adds its rate an hour of
 simulated time, pooled over the seeds (mean count / mean simulated_time_s * 3600). The nn planner, which does not search, gets its own line per flow.
+
+After the paper's four, the entrance's tables, ours only (the paper has no such values): gap
+collisions in the entrance zone (safety.zones.entrance.gap_collisions, x below
+metrics.entrance_zone_m) and on the rest of the road (safety.zones.road.gap_collisions),
+conflicts at birth (safety.conflicts_at_birth: vehicles whose state at insertion already has a
+gap below collision_gap_m or a TTC below ttc_threshold_s behind a vehicle in lateral overlap;
+always 0 under demand.insertion = "safe", so a bad insertion rule shows in it at once) and the served share (served_share: entered / arrivals). A
+groups.csv merged from summaries of a binary before the entrance split (results/paper's) has
+none of their columns: then these tables are left out and its tables read as before; a group
+without a value (an older row in a newer CSV) shows "-".
 Standard library only; prints to stdout.
 """
 import argparse
@@ -25,7 +35,16 @@ METRICS = [
     ("mean_speed_mps", "mean speed (m/s)", 2),
     ("mean_delay_s", "mean delay (s)", 2),
 ]
-COUNTS = {"collisions", "safety.gap_collisions"}
+# Ours only: the paper has no values for these; a table is printed when groups.csv has the
+# column.
+OURS_ONLY = [
+    ("safety.zones.entrance.gap_collisions", "gap collisions in the entrance zone", 1),
+    ("safety.zones.road.gap_collisions", "gap collisions on the rest of the road", 1),
+    ("safety.conflicts_at_birth", "conflicts at birth (inserted into a gap or TTC conflict)", 1),
+    ("served_share", "served share (entered / arrivals)", 3),
+]
+COUNTS = {"collisions", "safety.gap_collisions", "safety.zones.entrance.gap_collisions",
+          "safety.zones.road.gap_collisions", "safety.conflicts_at_birth"}
 
 
 def number(text):
@@ -73,7 +92,9 @@ def main():
     args = ap.parse_args()
     try:
         with open(args.groups, newline="") as f:
-            groups = list(csv.DictReader(f))
+            reader = csv.DictReader(f)
+            groups = list(reader)
+            columns = set(reader.fieldnames or [])
         with open(args.paper, newline="") as f:
             paper = list(csv.DictReader(f))
     except OSError as e:
@@ -113,6 +134,20 @@ def main():
             if g is not None or p is not None:
                 mine = ours_cell(g, metric, digits)
                 print(f"\nnn (no search): {mine} ({fmt(p[0], p[1], digits) if p else '-'})")
+            print()
+        for metric, title, digits in OURS_ONLY:
+            if metric + ".mean" not in columns:
+                continue
+            print(f"{title}, ours:\n")
+            print("| iterations | " + " | ".join(PLANNERS) + " |")
+            print("|---:|" + "---|" * len(PLANNERS))
+            for it in iterations:
+                print(f"| {it} | " + " | ".join(
+                    ours_cell(ours.get((planner, flow, it)), metric, digits)
+                    for planner in PLANNERS) + " |")
+            g = ours.get(("nn", flow, None))
+            if g is not None:
+                print(f"\nnn (no search): {ours_cell(g, metric, digits)}")
             print()
 
 

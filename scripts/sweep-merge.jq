@@ -73,8 +73,14 @@ def column_name:
         ($groups[] | .key + [.seeds] + (.stats | map(.mean, .sd, .n)) | csvrow)
       else
         # results.md: the usual headline metrics first, then every metric, five to a table.
+        # The headline's last four are the entrance's (summaries since the entrance split):
+        # gap collisions in the entrance zone and on the rest of the road, conflicts at birth
+        # (0 under a safe insertion rule) and the served share. Absent metrics are left out;
+        # a group without a value shows n/a.
         (["collisions", "safety.gap_collisions", "mean_speed_mps", "mean_delay_s",
-          "mean_decision_us"] | map(. as $k | select($mcols | any(.[]; . == $k)))) as $head
+          "mean_decision_us", "safety.zones.entrance.gap_collisions",
+          "safety.zones.road.gap_collisions", "safety.conflicts_at_birth", "served_share"]
+         | map(. as $k | select($mcols | any(.[]; . == $k)))) as $head
         | ([$head] + ([range(0; $mcols | length; 5)] | map($mcols[.:(. + 5)]))) as $tables
         | "# Sweep results: \($title)",
           "",

@@ -45,7 +45,9 @@ TEST_CASE("config: every key is read, and to_json round-trips", "[highway][confi
                    "on_full": "fail"},
     "demand": {"flow_veh_per_h": 5400, "arrival": "poisson", "departure_speed_mps": 20,
                "desired_speed_range_mps": [26, 30], "longitudinal_gap_m": 3,
-               "lateral_gap_m": 0.2, "vehicle_length_m": 4, "vehicle_width_m": 1.8},
+               "lateral_gap_m": 0.2, "vehicle_length_m": 4, "vehicle_width_m": 1.8,
+               "insertion": "gap", "reaction_time_s": 0.8, "entry_speed": "highest_safe",
+               "lateral_choice": "safest"},
     "planner": {"kind": "mcts", "model": "", "iterations": 77, "time_budget_s": 0.5,
                 "expansion_threshold": 3, "max_nodes": 5000, "root_action": "max_q",
                 "first_play_urgency": 0.5, "policy": "puct_variant_4", "uct_c": 2,
@@ -55,6 +57,8 @@ TEST_CASE("config: every key is read, and to_json round-trips", "[highway][confi
                "collision_weight_beta": 4, "speed_weight_c": 5, "field_range_dmax_m": 40,
                "field_standstill_gap_m": 1, "field_time_headway_s": 0.7,
                "field_closing_time_s": 0.9, "field_lateral_margin_m": 0.3},
+    "metrics": {"safety": true, "collision_gap_m": 3, "ttc_threshold_s": 2,
+                "entrance_zone_m": 80},
     "output": {"trajectories": false, "fcd": false, "dataset": true, "every": 5,
                "compress": "gzip"},
     "vehicles": [{"id": 40, "x_m": 10, "y_m": 3, "vx_mps": 25, "vy_mps": 0.1,
@@ -73,6 +77,11 @@ TEST_CASE("config: every key is read, and to_json round-trips", "[highway][confi
   CHECK(c.simulation.demand.arrival == hw::ArrivalProcess::poisson);
   CHECK(c.simulation.demand.desired_speed_min_mps == 26);
   CHECK(c.simulation.demand.desired_speed_max_mps == 30);
+  CHECK(c.simulation.demand.insertion == hw::InsertionRule::gap);
+  CHECK(c.simulation.demand.reaction_time_s == 0.8);
+  CHECK(c.simulation.demand.entry_speed == hw::EntrySpeed::highest_safe);
+  CHECK(c.simulation.demand.lateral_choice == hw::LateralChoice::safest);
+  CHECK(c.simulation.metrics.entrance_zone_m == 80);
   CHECK(c.planner.kind == "mcts");
   CHECK_FALSE(c.planner.config.mdp.nudging);
   CHECK(c.planner.config.search.iterations == 77);

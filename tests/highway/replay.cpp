@@ -119,6 +119,32 @@ TEST_CASE("replay: two vehicles 1 m apart at equal speed are one gap collision, 
   CHECK(e.front_id == 1);
   CHECK(e.gap_m == Approx(1.0));
   CHECK(e.x_m == Approx(102.25));
+  CHECK(e.zone == hw::Zone::road);  // the rear vehicle at 100 m
+}
+
+TEST_CASE("replay: an event's zone is its rear vehicle's, split at the run's entrance zone",
+          "[highway][replay]") {
+  // Rear at 49.9 m (entrance), front 1 m ahead at 54.4 m; and a pair whose rear is at 50 m.
+  const std::vector<hw::ReplayVehicle> vs = {rv(1, 54.4, 2.0), rv(2, 49.9, 2.0), rv(3, 54.5, 8.0),
+                                             rv(4, 50.0, 8.0)};
+  hw::ReplayBuilder b;
+  b.add_step(0, 0.0, vs);
+  REQUIRE(b.events().size() == 2);
+  for (const hw::ReplayEvent& e : b.events())
+    CHECK(e.zone == (e.rear_id == 2 ? hw::Zone::entrance : hw::Zone::road));
+  const json j = b.to_json(json::object());
+  CHECK(j["counts"]["entrance_gap_collisions"] == 1);
+  CHECK(j["entrance_zone_m"] == 50.0);
+  // A zone of 60 m, as a run's summary.json would give it, takes both.
+  const json summary = {{"config", {{"metrics", {{"entrance_zone_m", 60.0}}}}}};
+  CHECK(hw::replay_entrance_zone_m(summary, "s.json") == 60.0);
+  CHECK(hw::replay_entrance_zone_m(json::object(), "s.json") == 50.0);  // older runs
+  CHECK_THROWS_WITH(
+      hw::replay_entrance_zone_m({{"config", {{"metrics", {{"entrance_zone_m", -1}}}}}}, "s.json"),
+      "s.json: config.metrics.entrance_zone_m = -1: allowed a finite number >= 0 (m)");
+  hw::ReplayBuilder wide({.entrance_zone_m = 60.0});
+  wide.add_step(0, 0.0, vs);
+  for (const hw::ReplayEvent& e : wide.events()) CHECK(e.zone == hw::Zone::entrance);
 }
 
 TEST_CASE("replay: an approach and an overlap are one gap collision and one collision",

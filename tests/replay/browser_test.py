@@ -289,6 +289,9 @@ def case_collision(a, work):
         check(len(rows) == 2, "the event list has %d rows, want 2" % len(rows))
         check(any("1.75" in r and "collision" in r and "gap" not in r and "2 \u2013 1" in r
                   for r in rows), "the event list has no collision of 2 and 1 at 1.75: %s" % rows)
+        # Both events are beyond the entrance zone (x about 140 m): the zone column says so.
+        check(all(r.endswith("road") for r in rows), "the event list's zones: %s" % rows)
+        check(all(e["zone"] == "road" for e in ev), "event zones %s" % [e["zone"] for e in ev])
         compare_vehicles("collision t=1.75", s["runs"][0]["vehicles"], steps[7],
                          s["runs"][0]["quantisation"])
         check(all(v["flags"] == 2 for v in s["runs"][0]["vehicles"]),

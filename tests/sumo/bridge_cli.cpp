@@ -216,6 +216,12 @@ TEST_CASE("bad input and a missing SUMO: one line, exit 2, nothing written", "[s
       {"", "--output-every 2", "output.every = 2: allowed 1 in sumo_bridge"},
       {"", "--gzip", "output.compress = \"gzip\": allowed \"none\" in sumo_bridge"},
       {"", "--set output.dataset=true", "output.dataset = true: allowed false in sumo_bridge"},
+      // Insertion is SUMO's own (safe); the simulator's other entrance rules are refused.
+      {"", "--insertion gap", "demand.insertion = \"gap\": allowed \"safe\" in sumo_bridge"},
+      {"", "--set demand.entry_speed=highest_safe",
+       "demand.entry_speed = \"highest_safe\": allowed \"departure\" in sumo_bridge"},
+      {"", "--set demand.lateral_choice=safest",
+       "demand.lateral_choice = \"safest\": allowed \"uniform\" in sumo_bridge"},
   };
   int k = 0;
   for (const Case& c : cases) {

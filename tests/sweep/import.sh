@@ -183,4 +183,38 @@ rc=0
   fail "import with a shard folder missing: exit $rc, $(cat bad.err)"
 [ -z "$(find d/shards -name 'summary.json*')" ] || fail "import with a shard folder missing wrote a summary"
 ok
+
+# The entrance rule. An old results.csv (of a plan made before demand.insertion existed, whose
+# configurations lack the key and ran with gap) is simulated: a plan whose plan.json and
+# configurations have the rule deleted, run and merged.
+"$SWEEP" plan grid.json --out old --highway "$HIGHWAY" >/dev/null
+jq 'del(.insertion)' old/plan.json >plan.tmp && mv plan.tmp old/plan.json
+for f in old/shards/*/config.json; do jq 'del(.demand.insertion)' "$f" >c.tmp && mv c.tmp "$f"; done
+"$SWEEP" run old -j 2 >/dev/null 2>&1 || fail "run of the legacy plan failed"
+"$SWEEP" merge old --no-figures >/dev/null || fail "merge of the legacy plan failed"
+[ "$(jq -r .config.demand.insertion old/shards/*/summary.json | sort -u)" = gap ] || fail "the legacy plan did not run with gap"
+ok
+# Into a new plan of the same grid (it pins safe): refused, the fingerprints differ.
+refused_into grid.json old/results.csv \
+  '^sweep: import: old/results.csv: line 2: shard [^ ]+ ran with another configuration \(config_sha256 '
+ok
+# Into a legacy plan made again (a re-planned old folder, or a new folder marked as planned
+# before the rule by a plan.json without "insertion"): imported, and merged back byte for byte.
+for how in replanned marked; do
+  rm -rf lp
+  if [ "$how" = replanned ]; then
+    "$SWEEP" plan grid.json --out lp --highway "$HIGHWAY" >/dev/null
+    jq 'del(.insertion)' lp/plan.json >plan.tmp && mv plan.tmp lp/plan.json
+    for f in lp/shards/*/config.json; do jq 'del(.demand.insertion)' "$f" >c.tmp && mv c.tmp "$f"; done
+  else
+    mkdir lp && echo '{}' >lp/plan.json
+  fi
+  "$SWEEP" plan grid.json --out lp --highway "$HIGHWAY" >/dev/null
+  jq -e '.insertion == "gap" and .insertion_legacy == true' lp/plan.json >/dev/null || fail "$how: lp/plan.json is not legacy"
+  out=$("$SWEEP" import lp old/results.csv 2>&1) || fail "$how: import of an old CSV into a legacy plan: $out"
+  [ "$out" = "imported 4 shards from old/results.csv; 0 were done already and are kept" ] || fail "$how: import said: $out"
+  "$SWEEP" merge lp --no-figures >/dev/null || fail "$how: merge of lp failed"
+  cmp old/results.csv lp/results.csv || fail "$how: results.csv after a legacy import differs"
+done
+ok
 finish

@@ -13,13 +13,14 @@ cat >grid.json <<'G'
 G
 "$SWEEP" plan grid.json --out m --highway "$HIGHWAY" >/dev/null
 # summary SHARD COLLISIONS SPEED DELAY GAP_COLLISIONS MIN_TTC: a summary.json as the binary writes
-# it, with a "safety" object and an array the merge has never seen.
+# it, with a "safety" object and an array the merge has never seen (in the plan folder $into,
+# default m).
 summary() {
   jq -n --argjson c "$2" --argjson v "$3" --argjson d "$4" --argjson g "$5" --argjson t "$6" \
     '{collisions: $c, mean_speed_mps: $v, mean_delay_s: $d,
       safety: {gap_collisions: $g, min_ttc_s: $t, gap_percentiles_m: [1.5, $v]},
       planner: "x", version: "0.1.0", config: {simulation: {seed: 99, duration_s: 600}}}' \
-    >"m/shards/$1/summary.json"
+    >"${into:-m}/shards/$1/summary.json"
 }
 summary mcts-nudging_f9400_i100_s1 1 29.0 0.5 4 1.25
 summary mcts-nudging_f9400_i100_s2 2 29.5 null 6 null
@@ -86,6 +87,60 @@ grep -qF "| nn | 9400 | - | 600 | 2 | 12.0 +- 2.8 | 25.0 +- 7.1 | 28.25 +- 0.35 
   fail "results.md nn row: $(grep '| nn |' m/results.md | head -1)"
 grep -q "6 of 9 shards done" m/results.md || fail "results.md does not say how many shards are done"
 grep -q "safety.gap_percentiles_m.1" m/results.md || fail "results.md lacks a new field"
+# Summaries without the entrance split: the headline is the one of before.
+grep -qx "| planner | veh/h | iterations | duration (s) | seeds | collisions | safety.gap_collisions | mean_speed_mps | mean_delay_s |" m/results.md ||
+  fail "results.md headline header: $(grep -m 1 '^| planner' m/results.md)"
+ok
+# The entrance split: the zones' gap collisions, conflicts at birth and the served share come
+# through as columns, and the headline appends them; shards whose summaries lack them (an older
+# binary's, imported) are empty cells and n/a.
+"$SWEEP" plan grid.json --out z --highway "$HIGHWAY" >/dev/null
+zsummary() {  # zsummary SHARD ENTRANCE ROAD CONFLICTS SERVED: summary 1 29.0 0.5 4 1.25 plus the split
+  into=z summary "$1" 1 29.0 0.5 4 1.25
+  jq --argjson e "$2" --argjson r "$3" --argjson c "$4" --argjson s "$5" \
+    '.served_share = $s | .vehicles_balance = true
+     | .safety += {conflicts_at_birth: $c, zones: {entrance: {gap_collisions: $e}, road: {gap_collisions: $r}}}' \
+    "z/shards/$1/summary.json" >z.tmp
+  mv z.tmp "z/shards/$1/summary.json"
+}
+zsummary mcts-nudging_f9400_i100_s1 3 1 2 0.5
+zsummary mcts-nudging_f9400_i100_s2 5 1 4 0.75
+into=z summary mcts-nudging_f9400_i100_s3 1 29.0 0.5 4 1.25  # an older binary's summary
+into=z summary mcts-nudging_f9400_i200_s1 1 29.0 0.5 4 1.25
+zsummary nn_f9400_s1 0 2 0 1
+"$SWEEP" merge z --no-figures >/dev/null || fail "merge of z failed"
+[ "$(head -n 1 z/results.csv | cut -d, -f8-)" = "collisions,mean_speed_mps,mean_delay_s,safety.gap_collisions,safety.min_ttc_s,safety.gap_percentiles_m.0,safety.gap_percentiles_m.1,safety.conflicts_at_birth,safety.zones.entrance.gap_collisions,safety.zones.road.gap_collisions,served_share" ] ||
+  fail "z/results.csv header: $(head -n 1 z/results.csv)"
+grep -q "^mcts-nudging_f9400_i100_s2,.*,4,5,1,0.75$" z/results.csv || fail "z row s2: $(grep '^mcts-nudging_f9400_i100_s2' z/results.csv)"
+grep -q "^mcts-nudging_f9400_i100_s3,.*,29,,,,$" z/results.csv || fail "z row s3 (older summary): $(grep '^mcts-nudging_f9400_i100_s3' z/results.csv)"
+grep -q "vehicles_balance" z/results.csv && fail "a boolean became a column"
+ok
+grep -qx "| planner | veh/h | iterations | duration (s) | seeds | collisions | safety.gap_collisions | mean_speed_mps | mean_delay_s | safety.zones.entrance.gap_collisions | safety.zones.road.gap_collisions | safety.conflicts_at_birth | served_share |" z/results.md ||
+  fail "z/results.md headline header: $(grep -m 1 '^| planner' z/results.md)"
+grep -qxF "| mcts-nudging | 9400 | 100 | 600 | 3 | 1.0 +- 0.0 | 4.0 +- 0.0 | 29.0 +- 0.0 | 0.500 +- 0.000 | 4.0 +- 1.4 (n=2) | 1.0 +- 0.0 (n=2) | 3.0 +- 1.4 (n=2) | 0.625 +- 0.177 (n=2) |" z/results.md ||
+  fail "z/results.md i100 row: $(grep -m 1 '| 100 |' z/results.md)"
+grep -qxF "| mcts-nudging | 9400 | 200 | 600 | 1 | 1.0 +- 0.0 | 4.0 +- 0.0 | 29.0 +- 0.0 | 0.500 +- 0.000 | n/a | n/a | n/a | n/a |" z/results.md ||
+  fail "z/results.md i200 row (older summary): $(grep -m 1 '| 200 |' z/results.md)"
+ok
+# scripts/paper_tables.py: the entrance's tables after the paper's four, "-" where a group has
+# no value; a groups.csv without the columns gets none of them.
+python3 "$TESTS/../../scripts/paper_tables.py" z/groups.csv --paper "$TESTS/../../docs/paper-values.csv" >z/tables.md ||
+  fail "paper_tables.py on z/groups.csv failed"
+tables=$(sed -n '/^### 9400 veh\/h$/,/^### 12000 veh\/h$/p' z/tables.md)  # the flow of the grid
+for t in "gap collisions in the entrance zone, ours:" "gap collisions on the rest of the road, ours:" \
+  "conflicts at birth (inserted into a gap or TTC conflict), ours:" "served share (entered / arrivals), ours:"; do
+  grep -qxF "$t" <<<"$tables" || fail "paper_tables.py: no table \"$t\""
+done
+grep -qxF "| 100 | - | 4.0 ± 1.4 (n=2) | - |" <<<"$tables" || fail "paper_tables.py entrance row 100: $(grep -m 1 -A 4 'entrance zone, ours' <<<"$tables")"
+[ "$(grep -A 12 -F "gap collisions in the entrance zone, ours:" <<<"$tables" | grep -c '^| 200 | - | - | - |$')" -eq 1 ] ||
+  fail "paper_tables.py entrance row 200 (older summary): $(grep -A 12 -F 'entrance zone, ours' <<<"$tables")"
+grep -qxF "nn (no search): 0.0 ± 0.0 (n=1)" <<<"$tables" || fail "paper_tables.py nn line: $(grep 'nn (no search)' <<<"$tables")"
+[ "$(grep -A 12 -F "served share (entered / arrivals), ours:" <<<"$tables" | grep -c '^| 100 | - | 0.625 ± 0.177 (n=2) | - |$')" -eq 1 ] ||
+  fail "paper_tables.py served share: $(grep -A 12 -F 'served share' <<<"$tables")"
+old_tables=$(python3 "$TESTS/../../scripts/paper_tables.py" m/groups.csv --paper "$TESTS/../../docs/paper-values.csv") ||
+  fail "paper_tables.py on m/groups.csv failed"
+grep -q "mean delay (s), ours (paper):" <<<"$old_tables" || fail "paper_tables.py on m/groups.csv: no paper tables"
+grep -q ", ours:$" <<<"$old_tables" && fail "paper_tables.py on a groups.csv without the split printed its tables"
 ok
 # The figures: one per metric and flow, from groups.csv and the paper's values.
 "$SWEEP" merge m >figures.out 2>&1 || fail "merge with figures failed: $(cat figures.out)"

@@ -1,4 +1,5 @@
-# sweep plan: deterministic, stable ids, shard count = the grid's product, re-plan keeps shards.
+# sweep plan: deterministic, stable ids, shard count = the grid's product, re-plan keeps shards;
+# the entrance rule (demand.insertion) is pinned, and a legacy plan keeps, and runs, "gap".
 source "$(dirname "$0")/lib.sh"
 cat >grid.json <<'G'
 {
@@ -59,5 +60,107 @@ G
 "$SWEEP" plan budget.json --out p4 --highway "$HIGHWAY" >/dev/null
 [ "$(jq -c '[.planner.time_budget_s, .planner.iterations]' p4/shards/mcts-nudging_f9400_t0.001_s7/config.json)" = "[0.001,0]" ] ||
   fail "time budget shard: $(ls p4/shards)"
+ok
+
+# The entrance rule is pinned: a new plan writes the binary's default ("safe") into every
+# configuration and into plan.json.
+[ "$("$HIGHWAY" --print-config | jq -r .demand.insertion)" = safe ] || fail "the binary's default rule is not safe"
+bad=$(jq -r 'select(.demand.insertion != "safe") | input_filename' p1/shards/*/config.json | head -n 3)
+[ -z "$bad" ] || fail "configs without demand.insertion = safe: $bad"
+jq -e '.insertion == "safe" and has("insertion_legacy") == false' p1/plan.json >/dev/null ||
+  fail "plan.json insertion: $(jq -c '{insertion, insertion_legacy}' p1/plan.json)"
+ok
+# A grid that names the default gets the same bytes (the key goes last in "demand" either way).
+jq '.seeds += [4] | .config.demand.insertion = "safe"' grid.json >safe.json
+out=$("$SWEEP" plan safe.json --out p1 --highway "$HIGHWAY")
+[ "$out" = "planned 160 shards in p1 (160 unchanged from an earlier plan)" ] || fail "re-plan naming safe said: $out"
+ok
+# A grid's own rule is pinned instead.
+jq '.config.demand.insertion = "gap"' budget.json >gap.json
+"$SWEEP" plan gap.json --out g --highway "$HIGHWAY" >/dev/null
+[ "$(jq -r .demand.insertion g/shards/*/config.json | sort -u)" = gap ] || fail "gap grid configs: $(jq -c .demand g/shards/*/config.json)"
+jq -e '.insertion == "gap" and has("insertion_legacy") == false' g/plan.json >/dev/null ||
+  fail "gap grid plan.json: $(jq -c '{insertion, insertion_legacy}' g/plan.json)"
+ok
+# A vary axis over the rule: each shard its own, plan.json lists them.
+jq '.vary = {"demand.insertion": ["gap", "safe"]}' budget.json >vary.json
+"$SWEEP" plan vary.json --out v --highway "$HIGHWAY" >/dev/null
+[ "$(jq -r .demand.insertion v/shards/mcts-nudging_f9400_t0.01_insertiongap_s7/config.json)" = gap ] &&
+  [ "$(jq -r .demand.insertion v/shards/mcts-nudging_f9400_t0.01_insertionsafe_s7/config.json)" = safe ] ||
+  fail "vary over demand.insertion: $(jq -c .demand v/shards/*/config.json)"
+[ "$(jq -c .insertion v/plan.json)" = '["gap","safe"]' ] || fail "vary plan.json insertion: $(jq -c .insertion v/plan.json)"
+ok
+
+# Planning again into a pinned plan keeps its rule, not the binary's default of the day: a plan
+# made when the default was gap (simulated) gets gap in its new shards too.
+cat >tiny.json <<'G'
+{"planners": ["mcts-nudging", "nn"], "flows": [3000], "iterations": [5], "seeds": [1, 2], "duration_s": 3}
+G
+"$SWEEP" plan tiny.json --out k --highway "$HIGHWAY" >/dev/null
+jq '.insertion = "gap"' k/plan.json >plan.tmp && mv plan.tmp k/plan.json
+for c in k/shards/*/config.json; do jq '.demand.insertion = "gap"' "$c" >c.tmp && mv c.tmp "$c"; done
+jq '.seeds += [3]' tiny.json >tiny3.json
+out=$("$SWEEP" plan tiny3.json --out k --highway "$HIGHWAY")
+[ "$out" = "planned 6 shards in k (4 unchanged from an earlier plan)" ] || fail "re-plan of a gap plan said: $out"
+[ "$(jq -r .demand.insertion k/shards/*/config.json | sort -u)" = gap ] && [ "$(jq -r .insertion k/plan.json)" = gap ] ||
+  fail "re-plan of a gap plan: $(jq -c .demand.insertion k/shards/*/config.json | tr '\n' ' ')"
+ok
+
+# A legacy plan (planned before the rule existed: plan.json without "insertion", configurations
+# without demand.insertion) is simulated from a new plan. Planning again into it keeps every
+# configuration byte for byte and records the earlier rule, gap, as legacy.
+"$SWEEP" plan tiny.json --out l --highway "$HIGHWAY" >/dev/null
+jq 'del(.insertion)' l/plan.json >plan.tmp && mv plan.tmp l/plan.json
+for c in l/shards/*/config.json; do jq 'del(.demand.insertion)' "$c" >c.tmp && mv c.tmp "$c"; done
+(cd l/shards && md5sum -- */config.json) >legacy.md5
+out=$("$SWEEP" plan tiny.json --out l --highway "$HIGHWAY")
+[ "$out" = "planned 4 shards in l (4 unchanged from an earlier plan)" ] || fail "legacy re-plan said: $out"
+(cd l/shards && md5sum --quiet -c ../../legacy.md5) || fail "legacy re-plan changed a configuration"
+jq -e '.insertion == "gap" and .insertion_legacy == true' l/plan.json >/dev/null ||
+  fail "legacy plan.json: $(jq -c '{insertion, insertion_legacy}' l/plan.json)"
+ok
+# ... and the next plan into it still treats it as legacy; new shards (another seed) get no key.
+out=$("$SWEEP" plan tiny3.json --out l --highway "$HIGHWAY")
+[ "$out" = "planned 6 shards in l (4 unchanged from an earlier plan)" ] || fail "second legacy re-plan said: $out"
+(cd l/shards && md5sum --quiet -c ../../legacy.md5) || fail "second legacy re-plan changed a configuration"
+jq -e '.demand | has("insertion") | not' l/shards/nn_f3000_s3/config.json >/dev/null ||
+  fail "a new shard of a legacy plan names the rule: $(jq -c .demand l/shards/nn_f3000_s3/config.json)"
+jq -e '.insertion == "gap" and .insertion_legacy == true' l/plan.json >/dev/null ||
+  fail "legacy plan.json after the second re-plan: $(jq -c '{insertion, insertion_legacy}' l/plan.json)"
+ok
+# Its shards run with gap, not with the binary's default; so does a shard resumed after an
+# interrupted run (its summary incomplete); a new plan's run with safe.
+"$SWEEP" run l -j 2 >l.out 2>&1 || fail "run of the legacy plan: $(cat l.out)"
+[ "$(jq -r .config.demand.insertion l/shards/*/summary.json | sort -u)" = gap ] ||
+  fail "legacy shards ran with: $(jq -r .config.demand.insertion l/shards/*/summary.json | sort | uniq -c)"
+ok
+jq '.complete = false' l/shards/mcts-nudging_f3000_i5_s2/summary.json >s.tmp && mv s.tmp l/shards/mcts-nudging_f3000_i5_s2/summary.json
+out=$("$SWEEP" run l 2>&1) || fail "resume of the legacy plan: $out"
+grep -q "running 1 of 6 shards" <<<"$out" || fail "resume of the legacy plan ran: $out"
+jq -e '.complete == true and .config.demand.insertion == "gap"' l/shards/mcts-nudging_f3000_i5_s2/summary.json >/dev/null ||
+  fail "resumed legacy shard: $(jq -c '{complete, r: .config.demand.insertion}' l/shards/mcts-nudging_f3000_i5_s2/summary.json)"
+ok
+"$SWEEP" plan tiny.json --out n --highway "$HIGHWAY" >/dev/null
+"$SWEEP" run n --only 'nn_*' >n.out 2>&1 || fail "run of a new plan: $(cat n.out)"
+[ "$(jq -r .config.demand.insertion n/shards/nn_*/summary.json | sort -u)" = safe ] || fail "a new plan's shards did not run with safe"
+ok
+# A grid that names the rule over a legacy plan with results: the configurations would change,
+# refused as any other change; over a legacy plan without results: pinned, no longer legacy.
+jq '.config.demand.insertion = "safe"' tiny3.json >tinysafe.json
+rc=0
+"$SWEEP" plan tinysafe.json --out l --highway "$HIGHWAY" >/dev/null 2>err.txt || rc=$?
+[ "$rc" -eq 2 ] && grep -q "in l has results from a different configuration" err.txt ||
+  fail "a rule over a legacy plan with results: exit $rc, $(cat err.txt)"
+jq 'del(.seeds[2]) | .config.demand.insertion = "gap"' tiny3.json >tinygap.json
+mkdir -p e && echo '{}' >e/plan.json  # a legacy folder with no shards
+"$SWEEP" plan tinygap.json --out e --highway "$HIGHWAY" >/dev/null
+[ "$(jq -r .demand.insertion e/shards/*/config.json | sort -u)" = gap ] &&
+  jq -e '.insertion == "gap" and has("insertion_legacy") == false' e/plan.json >/dev/null ||
+  fail "a rule over an empty legacy folder: $(jq -c '{insertion, insertion_legacy}' e/plan.json)"
+ok
+mkdir -p bad && echo 'not json' >bad/plan.json
+rc=0
+"$SWEEP" plan tiny.json --out bad --highway "$HIGHWAY" >/dev/null 2>err.txt || rc=$?
+[ "$rc" -eq 2 ] && grep -q "bad/plan.json is not valid JSON" err.txt || fail "plan over a bad plan.json: exit $rc, $(cat err.txt)"
 ok
 finish

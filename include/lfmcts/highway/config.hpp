@@ -247,7 +247,8 @@ inline HighwayConfig parse_config(const nlohmann::ordered_json& root) {
     DemandConfig& dm = sim.demand;
     check_object(*d, "demand",
                  {"flow_veh_per_h", "arrival", "departure_speed_mps", "desired_speed_range_mps",
-                  "longitudinal_gap_m", "lateral_gap_m", "vehicle_length_m", "vehicle_width_m"});
+                  "longitudinal_gap_m", "lateral_gap_m", "vehicle_length_m", "vehicle_width_m",
+                  "insertion", "reaction_time_s", "entry_speed", "lateral_choice"});
     read(*d, "demand", "flow_veh_per_h", dm.flow_veh_per_h);
     read_enum(*d, "demand", "arrival", dm.arrival, arrival_names);
     read(*d, "demand", "departure_speed_mps", dm.departure_speed_mps);
@@ -261,6 +262,10 @@ inline HighwayConfig parse_config(const nlohmann::ordered_json& root) {
     read(*d, "demand", "lateral_gap_m", dm.lateral_gap_m);
     read(*d, "demand", "vehicle_length_m", dm.vehicle_length_m);
     read(*d, "demand", "vehicle_width_m", dm.vehicle_width_m);
+    read_enum(*d, "demand", "insertion", dm.insertion, insertion_rule_names);
+    read(*d, "demand", "reaction_time_s", dm.reaction_time_s);
+    read_enum(*d, "demand", "entry_speed", dm.entry_speed, entry_speed_names);
+    read_enum(*d, "demand", "lateral_choice", dm.lateral_choice, lateral_choice_names);
   }
   lanefree::PlannerConfig& pc = c.planner.config;
   if (const json* p = member(root, "planner")) {
@@ -353,10 +358,12 @@ inline HighwayConfig parse_config(const nlohmann::ordered_json& root) {
   }
   if (const json* mt = member(root, "metrics")) {
     MetricsConfig& mc = sim.metrics;
-    check_object(*mt, "metrics", {"safety", "collision_gap_m", "ttc_threshold_s"});
+    check_object(*mt, "metrics",
+                 {"safety", "collision_gap_m", "ttc_threshold_s", "entrance_zone_m"});
     read(*mt, "metrics", "safety", mc.safety);
     read(*mt, "metrics", "collision_gap_m", mc.collision_gap_m);
     read(*mt, "metrics", "ttc_threshold_s", mc.ttc_threshold_s);
+    read(*mt, "metrics", "entrance_zone_m", mc.entrance_zone_m);
   }
   if (const json* o = member(root, "output")) {
     check_object(*o, "output", {"trajectories", "fcd", "dataset", "every", "compress"});
@@ -573,7 +580,11 @@ inline nlohmann::ordered_json to_json(const HighwayConfig& c) {
                  {"longitudinal_gap_m", d.longitudinal_gap_m},
                  {"lateral_gap_m", d.lateral_gap_m},
                  {"vehicle_length_m", d.vehicle_length_m},
-                 {"vehicle_width_m", d.vehicle_width_m}};
+                 {"vehicle_width_m", d.vehicle_width_m},
+                 {"insertion", enum_name(d.insertion, detail::insertion_rule_names)},
+                 {"reaction_time_s", d.reaction_time_s},
+                 {"entry_speed", enum_name(d.entry_speed, detail::entry_speed_names)},
+                 {"lateral_choice", enum_name(d.lateral_choice, detail::lateral_choice_names)}};
   json planner = {
       {"kind", c.planner.kind},
       {"model", c.planner.model_path},
@@ -618,7 +629,8 @@ inline nlohmann::ordered_json to_json(const HighwayConfig& c) {
                  {"discount", m.discount}};
   j["metrics"] = {{"safety", s.metrics.safety},
                   {"collision_gap_m", s.metrics.collision_gap_m},
-                  {"ttc_threshold_s", s.metrics.ttc_threshold_s}};
+                  {"ttc_threshold_s", s.metrics.ttc_threshold_s},
+                  {"entrance_zone_m", s.metrics.entrance_zone_m}};
   j["output"] = {{"trajectories", c.output.trajectories},
                  {"fcd", c.output.fcd},
                  {"dataset", c.output.dataset},

@@ -36,6 +36,17 @@
 /// - gaps: every vehicle's gap to its nearest leader in lateral overlap within the view range
 ///   (planner.visibility_m), one sample per vehicle and measured state: min_gap_m, and the 1st
 ///   and 5th percentiles (a histogram of 1 cm bins, so exact to 1 cm).
+/// - conflicts_at_birth: inserted vehicles whose state at insertion (x = 0, the entry speed,
+///   before their first decision) already has g < collision_gap_m or TTC < ttc_threshold_s as a
+///   follower of a vehicle on the road in lateral overlap; counted once per vehicle.
+///
+/// Zones (metrics.entrance_zone_m, 50 m by default): every measure is also split between the
+/// entrance zone, x < entrance_zone_m, and the rest of the road. A pair event (collision, gap
+/// collision, TTC event) and a pair step belong to the zone of the rear vehicle's centre in the
+/// state where it is counted (for an event, the state in which it starts; on a tie in x, the
+/// vehicle listed second); TET, TIT, the smallest TTC and the gap samples to the zone of the
+/// follower's centre in each state. The zones add up to the totals (the smallest values: the
+/// smaller of the two).
 
 #include <algorithm>
 #include <array>
@@ -170,6 +181,24 @@ struct TreeMetrics {
   }
 };
 
+/// The safety measures of one zone of the road (entrance or the rest; file comment).
+struct ZoneSafety {
+  std::uint64_t collisions = 0;  ///< overlap onsets whose rear vehicle is in the zone
+  std::uint64_t collision_pair_steps = 0;
+  std::uint64_t gap_collisions = 0;
+  std::uint64_t ttc_events = 0;
+  double min_ttc_s = std::numeric_limits<double>::infinity();  ///< inf: no closing pair
+  double tet_s = 0.0;
+  double tit_s2 = 0.0;
+  double min_gap_m = std::numeric_limits<double>::infinity();  ///< inf: no leader ever
+  GapHistogram gaps{};
+};
+
+/// The two zones of the safety split: the first metrics.entrance_zone_m metres, and the rest.
+enum class Zone : std::uint8_t { entrance = 0, road = 1 };
+inline constexpr std::size_t zone_count = 2;
+inline constexpr const char* zone_names[zone_count] = {"entrance", "road"};
+
 /// The surrogate safety measures of a run (definitions in the file comment).
 struct SafetyMetrics {
   bool measured = true;  ///< false with metrics.safety off: only the pair steps are counted
@@ -181,6 +210,12 @@ struct SafetyMetrics {
   double tit_s2 = 0.0;  ///< time integrated time-to-collision
   double min_gap_m = std::numeric_limits<double>::infinity();  ///< inf: no leader ever
   GapHistogram gaps{};                                         ///< nearest-leader gaps
+  /// Inserted vehicles that broke the gap or TTC threshold against a vehicle on the road in
+  /// the state they were inserted into, before their first decision.
+  std::uint64_t conflicts_at_birth = 0;
+  double entrance_zone_m = 50.0;  ///< the zone split's boundary (metrics.entrance_zone_m)
+  /// Every measure above (collisions included) split by zone, indexed by Zone.
+  std::array<ZoneSafety, zone_count> zones{};
 };
 
 /// What the simulator does with two vehicles whose rectangles overlap.
@@ -262,6 +297,7 @@ struct Trip {
   Controller controller = Controller::planner;
   double entry_time_s = 0.0;
   double entry_x_m = 0.0;
+  double entry_speed_mps = 0.0;  ///< vx at entry (below the departure speed: a slowed entry)
   double desired_speed_mps = 0.0;
   double exit_time_s = std::numeric_limits<double>::quiet_NaN();  ///< NaN while on the road
   double vx_sum_mps = 0.0;          ///< sum of vx over the steps sampled
@@ -274,6 +310,10 @@ struct Trip {
   double min_gap_m =
       std::numeric_limits<double>::infinity();  ///< to any vehicle in lateral overlap
   double removed_time_s = std::numeric_limits<double>::quiet_NaN();  ///< set when removed
+  std::uint32_t entrance_collisions = 0;      ///< of collisions: in the entrance zone
+  std::uint32_t entrance_gap_collisions = 0;  ///< of gap_collisions: in the entrance zone
+  std::uint32_t entrance_ttc_events = 0;      ///< of ttc_events: in the entrance zone
+  bool conflict_at_birth = false;             ///< see SafetyMetrics::conflicts_at_birth
 
   [[nodiscard]] bool removed() const noexcept { return !std::isnan(removed_time_s); }
 
@@ -313,6 +353,20 @@ struct RunMetrics {
   TreeMetrics trees{};                 ///< the search trees behind the decisions
   double wall_time_s = 0.0;
   SafetyMetrics safety{};
+
+  std::uint64_t slowed_entries = 0;  ///< inserted below the departure speed (highest_safe)
+
+  /// Vehicles inserted per hour of simulated time (veh/h); NaN before any time passed.
+  [[nodiscard]] double inflow_veh_per_h() const noexcept {
+    return simulated_time_s > 0.0
+               ? static_cast<double>(vehicles_entered) * 3600.0 / simulated_time_s
+               : std::numeric_limits<double>::quiet_NaN();
+  }
+  /// The share of the demand's arrivals that entered; NaN when none arrived.
+  [[nodiscard]] double served_share() const noexcept {
+    return arrivals == 0 ? std::numeric_limits<double>::quiet_NaN()
+                         : static_cast<double>(vehicles_entered) / static_cast<double>(arrivals);
+  }
 
   /// entered + scripted = exited + on the road + removed: every vehicle is accounted for.
   [[nodiscard]] bool vehicles_balance() const noexcept {

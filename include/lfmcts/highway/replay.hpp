@@ -12,7 +12,10 @@
 ///   gap collision  onset of lateral overlap (|dy| < (w_a + w_b)/2) with a bumper-to-bumper gap
 ///                  |dx| - (l_a + l_b)/2 below the threshold (summary.json's
 ///                  config.metrics.collision_gap_m, 2.5 m when absent); an overlap is one too.
-/// "Onset": the pair is in that state at this step and was not at the previous step. A
+/// "Onset": the pair is in that state at this step and was not at the previous step. Each
+/// event has the zone of its rear vehicle's centre (entrance when x < the summary's
+/// config.metrics.entrance_zone_m, 50 m when absent; road otherwise), as metrics.hpp splits
+/// the simulator's counts. A
 /// vehicle's flags say whether it overlaps another (red), or else is in a gap collision (orange).
 ///
 /// Encoding: every kept step is a frame; per vehicle and frame, x, y, vx, vy, ax and ay are
@@ -85,12 +88,14 @@ struct ReplayEvent {
   double x_m = 0.0;            ///< midpoint of the two centres
   double y_m = 0.0;
   double gap_m = 0.0;  ///< bumper-to-bumper gap |dx| - (l_a + l_b)/2 (negative when overlapping)
+  Zone zone = Zone::road;  ///< of the rear vehicle's centre (see the file comment)
 };
 
 /// What to keep and how events are found.
 struct ReplayOptions {
-  std::size_t every = 1;         ///< keep every K-th step as a frame (plus every event step)
-  double gap_threshold_m = 2.5;  ///< gap collision below this bumper-to-bumper gap
+  std::size_t every = 1;          ///< keep every K-th step as a frame (plus every event step)
+  double gap_threshold_m = 2.5;   ///< gap collision below this bumper-to-bumper gap
+  double entrance_zone_m = 50.0;  ///< events whose rear vehicle is at x below this: entrance
 };
 
 /// Per-vehicle event flags of a frame.
@@ -217,10 +222,12 @@ class ReplayBuilder {
   nlohmann::ordered_json to_json(const nlohmann::ordered_json& summary) const {
     using detail::base64_le;
     using json = nlohmann::ordered_json;
-    std::uint64_t collisions = 0, gaps = 0;
+    std::uint64_t collisions = 0, gaps = 0, entrance_collisions = 0, entrance_gaps = 0;
     json events = json::array();
     for (const ReplayEvent& e : events_) {
       (e.kind == ReplayEvent::Kind::collision ? collisions : gaps) += 1;
+      if (e.zone == Zone::entrance)
+        (e.kind == ReplayEvent::Kind::collision ? entrance_collisions : entrance_gaps) += 1;
       events.push_back({{"kind", e.kind == ReplayEvent::Kind::collision ? "collision" : "gap"},
                         {"step", e.step},
                         {"time_s", e.time_s},
@@ -228,7 +235,8 @@ class ReplayBuilder {
                         {"front_id", e.front_id},
                         {"x_m", e.x_m},
                         {"y_m", e.y_m},
-                        {"gap_m", e.gap_m}});
+                        {"gap_m", e.gap_m},
+                        {"zone", zone_names[static_cast<std::size_t>(e.zone)]}});
     }
     std::vector<std::uint8_t> constant(controllers_.size());
     for (std::size_t i = 0; i < controllers_.size(); ++i)
@@ -236,12 +244,15 @@ class ReplayBuilder {
     return {{"summary", summary},
             {"every", options_.every},
             {"gap_threshold_m", options_.gap_threshold_m},
+            {"entrance_zone_m", options_.entrance_zone_m},
             {"counts",
              {{"frames", frames()},
               {"rows", rows()},
               {"vehicles", vehicles()},
               {"collisions", collisions},
-              {"gap_collisions", gaps}}},
+              {"gap_collisions", gaps},
+              {"entrance_collisions", entrance_collisions},
+              {"entrance_gap_collisions", entrance_gaps}}},
             {"events", events},
             {"frames",
              {{"step_u32", base64_le<4>(std::span<const std::uint64_t>(frame_steps_))},
@@ -309,14 +320,16 @@ class ReplayBuilder {
         const std::uint8_t flag = overlap ? replay_flag_overlap : replay_flag_gap;
         flags_[order_[oi]] |= flag;
         flags_[order_[oj]] |= flag;
-        const ReplayEvent event{.kind = ReplayEvent::Kind::gap,
-                                .step = step,
-                                .time_s = time_s,
-                                .rear_id = a.id,
-                                .front_id = b.id,
-                                .x_m = 0.5 * (a.x_m + b.x_m),
-                                .y_m = 0.5 * (a.y_m + b.y_m),
-                                .gap_m = gap};
+        const ReplayEvent event{
+            .kind = ReplayEvent::Kind::gap,
+            .step = step,
+            .time_s = time_s,
+            .rear_id = a.id,
+            .front_id = b.id,
+            .x_m = 0.5 * (a.x_m + b.x_m),
+            .y_m = 0.5 * (a.y_m + b.y_m),
+            .gap_m = gap,
+            .zone = a.x_m < options_.entrance_zone_m ? Zone::entrance : Zone::road};
         if (gap < options_.gap_threshold_m) {
           gap_now_.push_back(key);
           if (!std::binary_search(gap_before_.begin(), gap_before_.end(), key))
@@ -361,20 +374,36 @@ class ReplayBuilder {
   std::vector<std::uint8_t> row_flags_;
 };
 
+namespace detail {
+/// summary.json's (or {"config": ...}'s) config.metrics.<key> when present, `fallback`
+/// otherwise; a value that is not a finite number >= 0 is a ReplayInputError naming `source`.
+inline double replay_metrics_key(const nlohmann::ordered_json& summary, const char* key,
+                                 double fallback, const std::string& source) {
+  const auto config = summary.find("config");
+  if (config == summary.end() || !config->is_object()) return fallback;
+  const auto metrics = config->find("metrics");
+  if (metrics == config->end() || !metrics->is_object()) return fallback;
+  const auto value = metrics->find(key);
+  if (value == metrics->end()) return fallback;
+  if (!value->is_number() || !std::isfinite(value->get<double>()) || value->get<double>() < 0.0)
+    throw ReplayInputError(source + ": config.metrics." + key + " = " + value->dump() +
+                           ": allowed a finite number >= 0 (m)");
+  return value->get<double>();
+}
+}  // namespace detail
+
 /// The gap threshold of a run: summary.json's (or {"config": ...}'s) config.metrics.
 /// collision_gap_m when present, 2.5 m otherwise. `source` names the file in errors.
 inline double replay_gap_threshold_m(const nlohmann::ordered_json& summary,
                                      const std::string& source) {
-  const auto config = summary.find("config");
-  if (config == summary.end() || !config->is_object()) return 2.5;
-  const auto metrics = config->find("metrics");
-  if (metrics == config->end() || !metrics->is_object()) return 2.5;
-  const auto gap = metrics->find("collision_gap_m");
-  if (gap == metrics->end()) return 2.5;
-  if (!gap->is_number() || !std::isfinite(gap->get<double>()) || gap->get<double>() < 0.0)
-    throw ReplayInputError(source + ": config.metrics.collision_gap_m = " + gap->dump() +
-                           ": allowed a finite number >= 0 (m)");
-  return gap->get<double>();
+  return detail::replay_metrics_key(summary, "collision_gap_m", 2.5, source);
+}
+
+/// The entrance zone of a run: config.metrics.entrance_zone_m when present, 50 m otherwise
+/// (runs made before the zone split had none: their events are split at 50 m too).
+inline double replay_entrance_zone_m(const nlohmann::ordered_json& summary,
+                                     const std::string& source) {
+  return detail::replay_metrics_key(summary, "entrance_zone_m", 50.0, source);
 }
 
 /// Records a run for its replay (the highway binary's --replay): observe every step, then
@@ -384,7 +413,8 @@ class ReplayRecorder final : public StepObserver {
   ReplayRecorder(const HighwayConfig& c, std::size_t every)
       : builder_({.every = every,
                   .gap_threshold_m = replay_gap_threshold_m(
-                      nlohmann::ordered_json{{"config", highway::to_json(c)}}, "configuration")}) {}
+                      nlohmann::ordered_json{{"config", highway::to_json(c)}}, "configuration"),
+                  .entrance_zone_m = c.simulation.metrics.entrance_zone_m}) {}
 
   void on_step(const StepView& view) override {
     const RingBuffer<AgentState>& agents = *view.agents;
@@ -581,8 +611,9 @@ inline ReplayBuilder read_replay_run(const std::filesystem::path& dir, std::size
       scripted[static_cast<std::uint32_t>(num("id"))] = s;
     }
   }
-  ReplayBuilder builder(
-      {.every = every, .gap_threshold_m = replay_gap_threshold_m(summary, summary_path)});
+  ReplayBuilder builder({.every = every,
+                         .gap_threshold_m = replay_gap_threshold_m(summary, summary_path),
+                         .entrance_zone_m = replay_entrance_zone_m(summary, summary_path)});
 
   std::ifstream in(csv_path, std::ios::binary);
   if (!in)

@@ -121,7 +121,7 @@ header h1 { font-size: 15px; margin: 0 0 2px; font-weight: 600; }
     <div><label><input id="f-collision" type="checkbox" checked> collisions</label>
       <label><input id="f-gap" type="checkbox" checked> gap collisions</label></div>
     <div id="events-wrap"><table id="events"><thead><tr><th>t (s)</th><th>event</th>
-      <th>vehicles</th><th>gap (m)</th><th>x (m)</th></tr></thead><tbody></tbody></table></div>
+      <th>vehicles</th><th>gap (m)</th><th>x (m)</th><th>zone</th></tr></thead><tbody></tbody></table></div>
     <div id="events-note" class="muted"></div>
   </div>
   <div class="panel" id="info"><h2>Vehicle</h2><div class="muted">Click a vehicle to follow
@@ -496,14 +496,15 @@ header h1 { font-size: 15px; margin: 0 0 2px; font-weight: 600; }
       tr.innerHTML = "<td>" + e.time_s.toFixed(2) + "</td><td class='k-" + e.kind + "'>" +
         (RUNS.length > 1 ? "run " + (e.run + 1) + " " : "") + (e.kind === "collision" ? "collision" : "gap collision") +
         "</td><td>" + e.rear_id + " &ndash; " + e.front_id + "</td><td>" + e.gap_m.toFixed(2) +
-        "</td><td>" + e.x_m.toFixed(1) + "</td>";
+        "</td><td>" + e.x_m.toFixed(1) + "</td><td>" + (e.zone || "") + "</td>";
       tr.addEventListener("click", () => jumpToEvent(listed.indexOf(e)));
       frag.appendChild(tr);
     });
     body.appendChild(frag);
     const nc = EVENTS.filter((e) => e.kind === "collision").length, ng = EVENTS.length - nc;
     document.getElementById("events-title").textContent =
-      "Events: " + nc + " collision" + (nc === 1 ? "" : "s") + ", " + ng + " gap collision" + (ng === 1 ? "" : "s");
+      "Events: " + nc + " collision" + (nc === 1 ? "" : "s") + ", " + ng + " gap collision" + (ng === 1 ? "" : "s") +
+      (EVENTS.some((e) => e.zone) ? ", " + EVENTS.filter((e) => e.zone === "entrance").length + " in the entrance zone" : "");
     document.getElementById("events-note").textContent = listed.length > MAX_LISTED
       ? "the first " + MAX_LISTED + " of " + listed.length + " are listed; n and p step through all"
       : listed.length === 0 ? "none" : "";

@@ -33,6 +33,7 @@
 #include <functional>
 #include <limits>
 #include <memory>
+#include <optional>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -73,6 +74,8 @@ struct MetricsConfig {
   double collision_gap_m = 2.5;
   /// A time to collision below this is a TTC event, and TET / TIT integrate below it (SSAM).
   double ttc_threshold_s = 1.5;
+  /// The safety measures are split between x < this (the entrance zone) and the rest (m).
+  double entrance_zone_m = 50.0;
 };
 
 /// Sanity limits of every simulation input (docs/highway.md, "Sanity limits"): far beyond any
@@ -88,6 +91,7 @@ struct SimulationLimits {
   static constexpr double max_road_width_m = 1000.0;
   static constexpr double max_vehicle_size_m = 100.0;            ///< vehicle length and width
   static constexpr double max_gap_m = 1000.0;                    ///< entry safety gaps
+  static constexpr double max_reaction_time_s = 10.0;            ///< demand.reaction_time_s
   static constexpr std::uint32_t max_scripted_id = 0x7fff'ffff;  ///< inserted ids never wrap
 };
 
@@ -202,6 +206,11 @@ inline void SimulationConfig::validate() const {
   if (!(std::isfinite(metrics.ttc_threshold_s) && metrics.ttc_threshold_s > 0.0 &&
         metrics.ttc_threshold_s <= 60.0))
     config_fail("metrics.ttc_threshold_s", num(metrics.ttc_threshold_s), "a number in (0, 60] s");
+  if (!(std::isfinite(metrics.entrance_zone_m) && metrics.entrance_zone_m >= 0.0 &&
+        metrics.entrance_zone_m <= L::max_road_length_m))
+    config_fail("metrics.entrance_zone_m", num(metrics.entrance_zone_m),
+                detail::cat("0 .. ", num(L::max_road_length_m),
+                            " m (the safety split: x below it is the entrance zone)"));
   if (!detail::enum_named(on_full, detail::full_road_action_names))
     config_fail("simulation.on_full", std::to_string(static_cast<int>(on_full)),
                 detail::quoted_names_or(detail::full_road_action_names));
@@ -233,6 +242,19 @@ inline void SimulationConfig::validate() const {
   detail::require_non_negative("demand.lateral_gap_m", d.lateral_gap_m, " m");
   detail::require_at_most("demand.longitudinal_gap_m", d.longitudinal_gap_m, L::max_gap_m, " m");
   detail::require_at_most("demand.lateral_gap_m", d.lateral_gap_m, L::max_gap_m, " m");
+  if (!detail::enum_named(d.insertion, detail::insertion_rule_names))
+    config_fail("demand.insertion", std::to_string(static_cast<int>(d.insertion)),
+                detail::quoted_names_or(detail::insertion_rule_names));
+  if (!detail::enum_named(d.entry_speed, detail::entry_speed_names))
+    config_fail("demand.entry_speed", std::to_string(static_cast<int>(d.entry_speed)),
+                detail::quoted_names_or(detail::entry_speed_names));
+  if (!detail::enum_named(d.lateral_choice, detail::lateral_choice_names))
+    config_fail("demand.lateral_choice", std::to_string(static_cast<int>(d.lateral_choice)),
+                detail::quoted_names_or(detail::lateral_choice_names));
+  if (!(std::isfinite(d.reaction_time_s) && d.reaction_time_s >= 0.0 &&
+        d.reaction_time_s <= L::max_reaction_time_s))
+    config_fail("demand.reaction_time_s", num(d.reaction_time_s),
+                detail::cat("0 .. ", num(L::max_reaction_time_s), " s"));
   detail::require_positive("demand.vehicle_length_m", d.vehicle_length_m, " m");
   detail::require_positive("demand.vehicle_width_m", d.vehicle_width_m, " m");
   detail::require_at_most("demand.vehicle_length_m", d.vehicle_length_m, L::max_vehicle_size_m,
@@ -322,6 +344,8 @@ class Simulator {
     blocked_.reserve(config_.capacity);
     order_.reserve(config_.capacity);
     free_.reserve(config_.capacity + 1);
+    leaders_.reserve(config_.capacity);
+    placement_.reserve(config_.capacity);
     removed_.reserve(config_.capacity);
     for (PairSet* set : {&overlap_set_, &gap_set_, &ttc_set_}) {
       set->now.reserve(4 * config_.capacity);
@@ -347,6 +371,7 @@ class Simulator {
     leader_gap_.resize(config_.capacity);
     nearest_gap_.resize(config_.capacity);
     metrics_.safety.measured = config_.metrics.safety;
+    metrics_.safety.entrance_zone_m = config_.metrics.entrance_zone_m;
     measure_pairs(0.0);  // the state at t = 0 (no overlaps: validate() rejects them)
     metrics_.vehicles_on_road = agents_.size();
   }
@@ -437,6 +462,7 @@ class Simulator {
     trip.controller = controller;
     trip.entry_time_s = entry_time_s;
     trip.entry_x_m = v.px_m;
+    trip.entry_speed_mps = v.vx_mps;
     trip.desired_speed_mps = v.desired_speed_mps;
     trips_.push_back(trip);
     if (uses_memory_) memories_.emplace_back();  // indexed by trip, like trips_
@@ -451,39 +477,103 @@ class Simulator {
     if (metrics_.insertion_backlog > 0) {
       const DemandConfig& d = config_.demand;
       DefaultRng rng(derive_seed(config_.seed, detail::insertion_stream, step_));
-      const double half_w = 0.5 * d.vehicle_width_m;
       while (metrics_.insertion_backlog > 0) {
-        // Vehicles that can block the entrance are at the back of the x-ordered buffer.
-        blocked_.clear();
-        const double reach_m = 0.5 * (d.vehicle_length_m + max_length_m_) + d.longitudinal_gap_m;
-        for (std::size_t k = agents_.size(); k-- > 0;) {
-          const lanefree::Vehicle& o = agents_[k].vehicle;
-          if (o.px_m >= reach_m) break;
-          if (o.px_m >= 0.5 * (d.vehicle_length_m + o.length_m) + d.longitudinal_gap_m) continue;
-          const double half = 0.5 * (d.vehicle_width_m + o.width_m) + d.lateral_gap_m;
-          blocked_.push_back({o.py_m - half, o.py_m + half});
-        }
-        free_intervals(half_w, config_.road.width_m - half_w, blocked_, free_);
-        const auto y = pick_position(std::span<const Interval>(free_), rng);
-        if (!y) break;
+        const auto placed =
+            d.insertion == InsertionRule::gap ? place_by_gap(rng) : place_safely(rng);
+        if (!placed) break;
         lanefree::Vehicle v;
         if (next_id_ > std::numeric_limits<std::uint32_t>::max())
           throw std::runtime_error("vehicle ids exhausted (2^32 vehicles in one run)");
         v.id = static_cast<std::uint32_t>(next_id_++);
         v.px_m = 0.0;
-        v.py_m = *y;
-        v.vx_mps = d.departure_speed_mps;
+        v.py_m = placed->y_m;
+        v.vx_mps = placed->vx_mps;
         v.vy_mps = 0.0;
         v.length_m = d.vehicle_length_m;
         v.width_m = d.vehicle_width_m;
         v.desired_speed_mps = uniform_real(rng, d.desired_speed_min_mps, d.desired_speed_max_mps);
+        const bool conflict = conflict_at_birth(v);
         if (!add_vehicle(v, Controller::planner, t)) break;  // full: it waits, the run ends
+        if (conflict) {
+          ++metrics_.safety.conflicts_at_birth;
+          trips_.back().conflict_at_birth = true;
+        }
+        if (v.vx_mps < d.departure_speed_mps) ++metrics_.slowed_entries;
         --metrics_.insertion_backlog;
         ++metrics_.vehicles_entered;
       }
     }
     metrics_.max_insertion_backlog =
         std::max(metrics_.max_insertion_backlog, metrics_.insertion_backlog);
+  }
+
+  /// The "gap" rule (insertion.hpp): a free position at the departure speed, or nullopt.
+  std::optional<Placement> place_by_gap(DefaultRng& rng) {
+    const DemandConfig& d = config_.demand;
+    const double half_w = 0.5 * d.vehicle_width_m;
+    // Vehicles that can block the entrance are at the back of the x-ordered buffer.
+    blocked_.clear();
+    const double reach_m = 0.5 * (d.vehicle_length_m + max_length_m_) + d.longitudinal_gap_m;
+    for (std::size_t k = agents_.size(); k-- > 0;) {
+      const lanefree::Vehicle& o = agents_[k].vehicle;
+      if (o.px_m >= reach_m) break;
+      if (o.px_m >= 0.5 * (d.vehicle_length_m + o.length_m) + d.longitudinal_gap_m) continue;
+      const double half = 0.5 * (d.vehicle_width_m + o.width_m) + d.lateral_gap_m;
+      blocked_.push_back({o.py_m - half, o.py_m + half});
+    }
+    free_intervals(half_w, config_.road.width_m - half_w, blocked_, free_);
+    const auto y = pick_position(std::span<const Interval>(free_), rng);
+    if (!y) return std::nullopt;
+    return Placement{*y, d.departure_speed_mps};
+  }
+
+  /// The secure-gap constants of the "safe" rule (insertion.hpp).
+  SecureGapParams secure_gap_params() const noexcept {
+    const DemandConfig& d = config_.demand;
+    return {.reaction_time_s = d.reaction_time_s,
+            .braking_mps2 = entry_braking_mps2,
+            .min_gap_m = std::max(d.longitudinal_gap_m, config_.metrics.collision_gap_m),
+            .ttc_threshold_s = config_.metrics.ttc_threshold_s};
+  }
+
+  /// The "safe" rule (insertion.hpp): a position and speed, or nullopt.
+  std::optional<Placement> place_safely(DefaultRng& rng) {
+    const DemandConfig& d = config_.demand;
+    const SecureGapParams p = secure_gap_params();
+    const double half_w = 0.5 * d.vehicle_width_m;
+    // Every vehicle whose gap could be below the largest secure gap, s(departure, 0): the
+    // secure gap grows with the newcomer's speed and falls with the leader's.
+    const double reach_gap_m = secure_gap_m(d.departure_speed_mps, 0.0, p);
+    leaders_.clear();
+    for (std::size_t k = agents_.size(); k-- > 0;) {
+      const lanefree::Vehicle& o = agents_[k].vehicle;
+      if (o.px_m - 0.5 * (d.vehicle_length_m + max_length_m_) >= reach_gap_m) break;
+      const double gap = o.px_m - 0.5 * (o.length_m + d.vehicle_length_m);
+      if (gap >= reach_gap_m) continue;
+      const double half = 0.5 * (d.vehicle_width_m + o.width_m) + d.lateral_gap_m;
+      leaders_.push_back({o.py_m - half, o.py_m + half, gap, o.vx_mps});
+    }
+    return place_safe(half_w, config_.road.width_m - half_w, std::span<const EntryLeader>(leaders_),
+                      d.departure_speed_mps, d.entry_speed, d.lateral_choice, p, placement_, rng);
+  }
+
+  /// Whether a vehicle about to enter at x = 0 breaks the gap or TTC threshold as a follower of
+  /// a vehicle on the road in lateral overlap (metrics.hpp, conflicts_at_birth).
+  bool conflict_at_birth(const lanefree::Vehicle& v) const noexcept {
+    const double gap_limit = config_.metrics.collision_gap_m;
+    const double ttc_limit = config_.metrics.ttc_threshold_s;
+    const double reach_m = std::max(gap_limit, ttc_limit * v.vx_mps);
+    for (std::size_t k = agents_.size(); k-- > 0;) {
+      const lanefree::Vehicle& o = agents_[k].vehicle;
+      const double dx = o.px_m - v.px_m;
+      // Past both thresholds for any vehicle further ahead: nothing further matters.
+      if (dx - 0.5 * (max_length_m_ + v.length_m) >= reach_m) break;
+      const double gap = dx - 0.5 * (o.length_m + v.length_m);
+      if (!(std::abs(o.py_m - v.py_m) < 0.5 * (o.width_m + v.width_m))) continue;
+      if (gap < gap_limit) return true;
+      if (gap >= 0.0 && v.vx_mps > o.vx_mps && gap / (v.vx_mps - o.vx_mps) < ttc_limit) return true;
+    }
+    return false;
   }
 
   void sample_speeds() {
@@ -673,20 +763,32 @@ class Simulator {
         }
       }
     }
-    metrics_.safety.collision_pair_steps += overlap_set_.now.size();
+    SafetyMetrics& sm = metrics_.safety;
+    const double zone_m = config_.metrics.entrance_zone_m;
+    // The zone of a pair: its rear vehicle's (index_b, the one listed second) centre.
+    auto pair_zone = [&](const Pair& p) -> ZoneSafety& {
+      return sm.zones[agents_[p.index_b].vehicle.px_m < zone_m ? 0 : 1];
+    };
+    sm.collision_pair_steps += overlap_set_.now.size();
+    for (const Pair& p : overlap_set_.now) ++pair_zone(p).collision_pair_steps;
     if (safety) {
-      SafetyMetrics& sm = metrics_.safety;
       const double dt = config_.time_step_s;
       for (std::size_t j = 0; j < n; ++j) {
         const double ttc = follower_ttc_[j];
+        ZoneSafety& zs = sm.zones[agents_[j].vehicle.px_m < zone_m ? 0 : 1];
         if (ttc < ttc_limit) {
           sm.tet_s += dt;
           sm.tit_s2 += (ttc_limit - ttc) * dt;
+          zs.tet_s += dt;
+          zs.tit_s2 += (ttc_limit - ttc) * dt;
         }
         if (ttc < sm.min_ttc_s) sm.min_ttc_s = ttc;
+        if (ttc < zs.min_ttc_s) zs.min_ttc_s = ttc;
         if (leader_gap_[j] < inf) {
           sm.gaps.add(leader_gap_[j]);
           sm.min_gap_m = std::min(sm.min_gap_m, leader_gap_[j]);
+          zs.gaps.add(leader_gap_[j]);
+          zs.min_gap_m = std::min(zs.min_gap_m, leader_gap_[j]);
         }
         if (ttc < inf || nearest_gap_[j] < inf) {
           Trip& tj = trips_[agents_[j].trip];
@@ -698,11 +800,23 @@ class Simulator {
         ++sm.gap_collisions;
         ++trips_[p.trip_a].gap_collisions;
         ++trips_[p.trip_b].gap_collisions;
+        ZoneSafety& zs = pair_zone(p);
+        ++zs.gap_collisions;
+        if (&zs == &sm.zones[0]) {
+          ++trips_[p.trip_a].entrance_gap_collisions;
+          ++trips_[p.trip_b].entrance_gap_collisions;
+        }
       });
       ttc_set_.advance([&](const Pair& p) {
         ++sm.ttc_events;
         ++trips_[p.trip_a].ttc_events;
         ++trips_[p.trip_b].ttc_events;
+        ZoneSafety& zs = pair_zone(p);
+        ++zs.ttc_events;
+        if (&zs == &sm.zones[0]) {
+          ++trips_[p.trip_a].entrance_ttc_events;
+          ++trips_[p.trip_b].entrance_ttc_events;
+        }
       });
     }
     const bool remove = config_.on_collision == CollisionAction::remove;
@@ -711,6 +825,12 @@ class Simulator {
       ++metrics_.collisions;
       ++trips_[p.trip_a].collisions;
       ++trips_[p.trip_b].collisions;
+      ZoneSafety& zs = pair_zone(p);
+      ++zs.collisions;
+      if (&zs == &sm.zones[0]) {
+        ++trips_[p.trip_a].entrance_collisions;
+        ++trips_[p.trip_b].entrance_collisions;
+      }
       if (remove) {
         removed_.push_back(p.index_a);
         removed_.push_back(p.index_b);
@@ -757,6 +877,8 @@ class Simulator {
   std::vector<Trip> trips_;
   std::vector<Interval> blocked_;
   std::vector<Interval> free_;
+  std::vector<EntryLeader> leaders_;  // the "safe" rule's candidates to follow
+  PlacementScratch placement_;
   std::vector<std::uint32_t> order_;  // planning order (indices into agents_)
   PairSet overlap_set_;               // strict overlaps (collisions)
   PairSet gap_set_;                   // lateral overlap with gap < collision_gap_m

@@ -276,14 +276,17 @@ class FcdWriter final : public StepObserver {
 
 /// Writes trips.csv: id,controller,entry_time_s,entry_x_m,exit_time_s,desired_speed_mps,
 /// mean_speed_mps,travel_time_s,delay_s,collisions,boundary_events,gap_collisions,ttc_events,
-/// min_ttc_s,min_gap_m,removed_time_s (exit, travel time and delay empty for vehicles that did
-/// not exit; min_ttc_s and min_gap_m empty when never measured; removed_time_s empty unless the
-/// vehicle was taken off after a collision).
+/// min_ttc_s,min_gap_m,removed_time_s,entry_speed_mps,entrance_collisions,
+/// entrance_gap_collisions,entrance_ttc_events,conflict_at_birth (exit, travel time and delay
+/// empty for vehicles that did not exit; min_ttc_s and min_gap_m empty when never measured;
+/// removed_time_s empty unless the vehicle was taken off after a collision; the entrance_
+/// counts are the part of the vehicle's events in the entrance zone; conflict_at_birth 0 or 1).
 inline void write_trips_csv(OutputSink& file, std::span<const Trip> trips, double road_length_m) {
   file.write(
       "id,controller,entry_time_s,entry_x_m,exit_time_s,desired_speed_mps,mean_speed_mps,"
       "travel_time_s,delay_s,collisions,boundary_events,gap_collisions,ttc_events,min_ttc_s,"
-      "min_gap_m,removed_time_s\n");
+      "min_gap_m,removed_time_s,entry_speed_mps,entrance_collisions,entrance_gap_collisions,"
+      "entrance_ttc_events,conflict_at_birth\n");
   detail::LineBuilder line;
   for (const Trip& t : trips) {
     line.clear();
@@ -316,7 +319,15 @@ inline void write_trips_csv(OutputSink& file, std::span<const Trip> trips, doubl
     if (std::isfinite(t.min_gap_m)) line.fixed(t.min_gap_m, 4);
     line.text(",");
     if (t.removed()) line.fixed(t.removed_time_s, 4);
-    line.text("\n");
+    line.text(",");
+    line.fixed(t.entry_speed_mps, 4);
+    line.text(",");
+    line.integer(t.entrance_collisions);
+    line.text(",");
+    line.integer(t.entrance_gap_collisions);
+    line.text(",");
+    line.integer(t.entrance_ttc_events);
+    line.text(t.conflict_at_birth ? ",1\n" : ",0\n");
     file.write(line.view());
   }
 }
@@ -328,19 +339,30 @@ inline nlohmann::ordered_json metrics_json(const RunMetrics& m) {
     return nullptr;
   };
   const SafetyMetrics& sm = m.safety;
-  nlohmann::ordered_json safety = {{"collisions", m.collisions},
-                                   {"collision_pair_steps", sm.collision_pair_steps},
-                                   {"gap_collisions", sm.gap_collisions},
-                                   {"ttc_events", sm.ttc_events},
-                                   {"min_ttc_s", number(sm.min_ttc_s)},
-                                   {"tet_s", sm.tet_s},
-                                   {"tit_s2", sm.tit_s2},
-                                   {"min_gap_m", number(sm.min_gap_m)},
-                                   {"gap_p01_m", number(sm.gaps.quantile_m(0.01))},
-                                   {"gap_p05_m", number(sm.gaps.quantile_m(0.05))},
-                                   {"gap_samples", sm.gaps.count()}};
-  if (!sm.measured)  // metrics.safety = false: only the counts of overlaps are known
-    safety = {{"collisions", m.collisions}, {"collision_pair_steps", sm.collision_pair_steps}};
+  // The measures of the whole road (SafetyMetrics) or of one zone (ZoneSafety): the same fields.
+  // With metrics.safety = false only the counts of overlaps are known.
+  auto measures = [&](std::uint64_t collisions, const auto& z) -> nlohmann::ordered_json {
+    if (!sm.measured)
+      return {{"collisions", collisions}, {"collision_pair_steps", z.collision_pair_steps}};
+    return {{"collisions", collisions},
+            {"collision_pair_steps", z.collision_pair_steps},
+            {"gap_collisions", z.gap_collisions},
+            {"ttc_events", z.ttc_events},
+            {"min_ttc_s", number(z.min_ttc_s)},
+            {"tet_s", z.tet_s},
+            {"tit_s2", z.tit_s2},
+            {"min_gap_m", number(z.min_gap_m)},
+            {"gap_p01_m", number(z.gaps.quantile_m(0.01))},
+            {"gap_p05_m", number(z.gaps.quantile_m(0.05))},
+            {"gap_samples", z.gaps.count()}};
+  };
+  nlohmann::ordered_json safety = measures(m.collisions, sm);
+  nlohmann::ordered_json zones;
+  for (std::size_t z = 0; z < zone_count; ++z)
+    zones[zone_names[z]] = measures(sm.zones[z].collisions, sm.zones[z]);
+  safety["conflicts_at_birth"] = sm.conflicts_at_birth;
+  safety["entrance_zone_m"] = sm.entrance_zone_m;
+  safety["zones"] = zones;
   return {{"collisions", m.collisions},
           {"boundary_events", m.boundary_events},
           {"mean_speed_mps", number(m.mean_speed_mps())},
@@ -354,6 +376,9 @@ inline nlohmann::ordered_json metrics_json(const RunMetrics& m) {
           {"arrivals", m.arrivals},
           {"insertion_backlog", m.insertion_backlog},
           {"max_insertion_backlog", m.max_insertion_backlog},
+          {"inflow_veh_per_h", number(m.inflow_veh_per_h())},
+          {"served_share", number(m.served_share())},
+          {"slowed_entries", m.slowed_entries},
           {"vehicle_steps", m.vehicle_steps},
           {"steps", m.steps},
           {"simulated_time_s", m.simulated_time_s},

@@ -154,6 +154,23 @@ inline void validate_for_sumo(const highway::HighwayConfig& c, const ScenarioOpt
     throw BadInput(
         "output.compress = \"gzip\": allowed \"none\" in sumo_bridge (SUMO writes fcd.xml "
         "itself; compress the files after the run)");
+  // Insertion is SUMO's own, which is already safe (docs/sumo.md, "Insertion"): "safe" means
+  // SUMO's secure-gap check with the planner type's tau = demand.reaction_time_s, at the
+  // departure speed, departPosLat="random_free"; the simulator's other rules have no SUMO
+  // counterpart.
+  const highway::DemandConfig& d = s.demand;
+  if (d.insertion != highway::InsertionRule::safe)
+    throw BadInput(
+        "demand.insertion = \"gap\": allowed \"safe\" in sumo_bridge (SUMO inserts vehicles "
+        "itself, only where they can follow their leader safely)");
+  if (d.entry_speed != highway::EntrySpeed::departure)
+    throw BadInput(
+        "demand.entry_speed = \"highest_safe\": allowed \"departure\" in sumo_bridge (SUMO "
+        "delays an arrival that cannot enter safely at departSpeed)");
+  if (d.lateral_choice != highway::LateralChoice::uniform)
+    throw BadInput(
+        "demand.lateral_choice = \"safest\": allowed \"uniform\" in sumo_bridge (SUMO "
+        "draws departPosLat=\"random_free\")");
   for (std::size_t i = 0; i < s.vehicles.size(); ++i) {
     const highway::ScriptedVehicle& v = s.vehicles[i];
     if (v.controller == highway::Controller::constant && v.vehicle.vy_mps != 0.0)
@@ -250,8 +267,8 @@ inline std::string routes_xml(const highway::HighwayConfig& c,
       "check -->\n"
       "    <vType id=\"" +
       std::string(planner_type_id) + "\" " + size +
-      " accel=\"5\" decel=\"5\" emergencyDecel=\"9\" sigma=\"0\" tau=\"0.5\" "
-      "latAlignment=\"arbitrary\" color=\"0,160,255\"/>\n"
+      " accel=\"5\" decel=\"5\" emergencyDecel=\"9\" sigma=\"0\" tau=\"" + fmt(d.reaction_time_s) +
+      "\" latAlignment=\"arbitrary\" color=\"0,160,255\"/>\n"
       "    <!-- driven by SUMO: Krauss and SL2015 defaults, right moves as eager as left ones "
       "-->\n"
       "    <vType id=\"" +
