@@ -122,12 +122,17 @@ void print_summary(const hw::RunMetrics& m, const hw::HighwayConfig& c,
               static_cast<unsigned long long>(m.vehicles_exited));
   std::printf(
       "  vehicles            %llu entered, %llu scripted, %llu exited, %llu on the road, %llu "
-      "removed\n",
+      "removed",
       static_cast<unsigned long long>(m.vehicles_entered),
       static_cast<unsigned long long>(m.scripted_vehicles),
       static_cast<unsigned long long>(m.vehicles_exited),
       static_cast<unsigned long long>(m.vehicles_on_road),
       static_cast<unsigned long long>(m.vehicles_removed));
+  if (m.vehicles_left + m.vehicles_pending > 0)
+    std::printf(", %llu left on schedule, %llu still to appear",
+                static_cast<unsigned long long>(m.vehicles_left),
+                static_cast<unsigned long long>(m.vehicles_pending));
+  std::printf("\n");
   std::printf(
       "  inflow              %.0f veh/h of a demand of %.0f veh/h: %llu of %llu arrivals "
       "served (%.1f %%)",

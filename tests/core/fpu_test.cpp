@@ -4,6 +4,7 @@
 #include <cmath>
 #include <lfmcts/core/core.hpp>
 #include <limits>
+#include <optional>
 #include <vector>
 
 #include "toy_domains.hpp"
@@ -231,4 +232,73 @@ TEST_CASE("FPU settings are validated by name", "[config][fpu]") {
   CHECK_NOTHROW((SearchConfig{.fpu_mode = FpuMode::relative, .fpu_reduction = 0.3}.validate()));
   CHECK_NOTHROW((SearchConfig{.first_play_urgency = 1.0, .fpu_mode = FpuMode::fixed}.validate()));
   CHECK(std::string(lfmcts::fpu_mode_name(FpuMode::relative)) == "relative");
+}
+
+TEST_CASE("an FPU floor lets the search leave a prior's favourite that collides",
+          "[search][fpu][robust]") {
+  // Arm 0 is a collision (-10), arms 1 and 2 are safe (0.5, 0.4); the prior is sure of arm 0
+  // (0.99, 0.005, 0.005). PUCT variant 4 (c_b = sqrt 2, c_pb = 1), relative FPU 0.1.
+  // 1: no visits: fpu = 0, scores fpu + P: arm 0 (0.99): -10.
+  // 2: Q(parent) = -10, visited mass 0.99: fpu = -10 - 0.1 sqrt(0.99) = -10.0995. Arm 0:
+  //    -10 + sqrt2 sqrt(ln 1 / 1) + 0.99 / 2 = -9.505; arms 1, 2: -10.0995 + 0.005. Arm 0,
+  //    and so on: its score stays above -10, the others' below. Every visit goes to arm 0.
+  // With fpu_floor = 0: 2: fpu = max(-10.0995, 0) = 0; arms 1, 2 score 0.005 > -9.505: arm 1
+  //    (the lower index of equal scores): 0.5. 3: Q(parent) = -4.75, fpu 0 again; arm 1:
+  //    0.5 + sqrt2 sqrt(ln 2) + 0.005 / 2 = 1.680, arm 0: -10 + 1.177 + 0.495 = -8.33, arm 2:
+  //    0.005: arm 1. From then on arm 1's score stays above 0.5 and arm 2's at 0.005.
+  const Arms collide{{-10.0, 0.5, 0.4}};
+  auto sure = lfmcts::CallablePrior([](const Arms::State&) {
+    return std::array<float, 3>{0.99f, 0.005f, 0.005f};
+  });
+  const SearchConfig relative{.fpu_mode = FpuMode::relative, .fpu_reduction = 0.1};
+  auto with = [&](std::uint64_t iterations, std::optional<double> floor,
+                  std::uint32_t widening = 0) {
+    SearchConfig c = relative;
+    c.iterations = iterations;
+    c.fpu_floor = floor;
+    c.full_widening_visits = widening;
+    return root_visits(collide, c, lfmcts::PuctVariant4{}, 1, sure);
+  };
+  using V = std::vector<std::uint32_t>;
+  CHECK(with(1, std::nullopt) == V{1, 0, 0});
+  CHECK(with(2, std::nullopt) == V{2, 0, 0});
+  CHECK(with(100, std::nullopt) == V{100, 0, 0});
+  CHECK(with(1, 0.0) == V{1, 0, 0});
+  CHECK(with(2, 0.0) == V{1, 1, 0});
+  CHECK(with(3, 0.0) == V{1, 2, 0});
+  CHECK(with(100, 0.0) == V{1, 99, 0});
+  // A floor below the collision's value changes nothing: fpu = max(-10.0995, -20).
+  CHECK(with(100, -20.0) == V{100, 0, 0});
+  // Full widening from 2 visits, no floor: arm 0 twice, then the unvisited ones by prior
+  // (arm 1 before arm 2 at equal priors). 5: all visited, N = 4. Arm 0: -10 + sqrt2
+  // sqrt(ln 4 / 2) + 0.99 / 3 = -8.49; arm 1: 0.5 + sqrt2 sqrt(ln 4) + 0.005 / 2 = 2.168;
+  // arm 2: 2.068: arm 1.
+  CHECK(with(2, std::nullopt, 2) == V{2, 0, 0});
+  CHECK(with(3, std::nullopt, 2) == V{2, 1, 0});
+  CHECK(with(4, std::nullopt, 2) == V{2, 1, 1});
+  CHECK(with(5, std::nullopt, 2) == V{2, 2, 1});
+  // The search's choice (most visits) is a safe arm with the floor, the collision without.
+  for (std::uint64_t n : {30u, 100u, 1000u}) {
+    INFO(n << " iterations");
+    const V v = with(n, 0.0);
+    CHECK(v[0] < v[1]);
+    const V none = with(n, std::nullopt);
+    CHECK(none[0] == n);
+  }
+}
+
+TEST_CASE("the FPU floor and full widening are validated", "[config][fpu][robust]") {
+  using Catch::Matchers::Contains;
+  CHECK_THROWS_WITH((SearchConfig{.fpu_mode = FpuMode::relative,
+                                  .fpu_floor = std::numeric_limits<double>::quiet_NaN()}
+                         .validate()),
+                    Contains("fpu_floor = nan") && Contains("a finite number or unset"));
+  CHECK_THROWS_WITH((SearchConfig{.fpu_floor = 0.0}.validate()),
+                    Contains("fpu_floor = 0") && Contains("unless fpu_mode = relative"));
+  CHECK_THROWS_WITH(
+      (SearchConfig{.first_play_urgency = 1.0, .fpu_mode = FpuMode::fixed, .fpu_floor = -1.0}
+           .validate()),
+      Contains("fpu_floor"));
+  CHECK_NOTHROW((SearchConfig{.fpu_mode = FpuMode::relative, .fpu_floor = -1.0}.validate()));
+  CHECK_NOTHROW((SearchConfig{.full_widening_visits = 30}.validate()));
 }

@@ -313,6 +313,22 @@ TEST_CASE("config: first-play urgency modes and AlphaZero's PUCT reach the searc
   CHECK_THAT(error_of(R"({"planner": {"fpu_mode": "relative", "first_play_urgency": 0.5}})"),
              Contains("planner.first_play_urgency"));
   CHECK_THAT(error_of(R"({"planner": {"fpu_reduction": -1}})"), Contains("planner.fpu_reduction"));
+  // The relative value's floor and full widening (issue 30's candidates) reach the search.
+  const hw::HighwayConfig fl = resolved(
+      R"({"planner": {"kind": "nn-mcts", "fpu_floor": -0.5, "full_widening_visits": 30}})");
+  CHECK(fl.planner.config.search.fpu_floor == -0.5);
+  CHECK(fl.planner.config.search.full_widening_visits == 30);
+  CHECK(hw::to_json(fl)["planner"]["fpu_floor"] == -0.5);
+  CHECK(hw::to_json(d)["planner"]["fpu_floor"].is_null());
+  hw::HighwayConfig fl_back = hw::parse_config(hw::to_json(fl));
+  hw::resolve(fl_back, hw::planner_registry());
+  CHECK(hw::to_json(fl_back) == hw::to_json(fl));
+  CHECK_THAT(error_of(R"({"planner": {"fpu_floor": 0}})"),
+             Contains("planner.fpu_floor = 0") && Contains("unless fpu_mode = relative"));
+  CHECK_THAT(error_of(R"({"planner": {"kind": "nn-mcts", "fpu_floor": "low"}})"),
+             Contains("planner.fpu_floor = \"low\""));
+  CHECK_THAT(error_of(R"({"planner": {"full_widening_visits": -3}})"),
+             Contains("planner.full_widening_visits = -3"));
   CHECK_THAT(error_of(R"({"planner": {"policy": "alphazero"}})"),
              Contains("planner.policy") && Contains("puct_alphazero"));
   CHECK_THAT(error_of(R"({"planner": {"alphazero_c": -1}})"), Contains("planner.alphazero_c"));

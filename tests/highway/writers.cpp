@@ -86,11 +86,12 @@ TEST_CASE("writers: a run writes the four files with their headers", "[highway][
   CHECK(trips.rfind("id,controller,entry_time_s,entry_x_m,exit_time_s,desired_speed_mps,", 0) == 0);
   CHECK(trips.find(",collisions,boundary_events,gap_collisions,ttc_events,min_ttc_s,min_gap_m,"
                    "removed_time_s,entry_speed_mps,entrance_collisions,entrance_gap_collisions,"
-                   "entrance_ttc_events,conflict_at_birth\n") != std::string::npos);
+                   "entrance_ttc_events,conflict_at_birth,left_time_s\n") != std::string::npos);
   // No leader in lateral overlap ever (41 drives off to the left edge): TTC and gap empty;
-  // entered at 25 m/s, nothing in the entrance zone, no conflict at birth.
-  CHECK(trips.find("\n40,planner,0.0000,10.0000,,29.0000,25.0000,,,0,0,0,0,,,,25.0000,0,0,0,0\n") !=
-        std::string::npos);
+  // entered at 25 m/s, nothing in the entrance zone, no conflict at birth, no leave time.
+  CHECK(
+      trips.find("\n40,planner,0.0000,10.0000,,29.0000,25.0000,,,0,0,0,0,,,,25.0000,0,0,0,0,\n") !=
+      std::string::npos);
   const auto summary = nlohmann::json::parse(slurp(d / "summary.json"));
   for (const char* key :
        {"collisions", "boundary_events", "mean_speed_mps", "mean_delay_s", "vehicles_entered",

@@ -200,6 +200,14 @@ TEST_CASE("bad input and a missing SUMO: one line, exit 2, nothing written", "[s
   const std::string no_net = write_file(
       "nonet.sumocfg",
       "<configuration><input><net-file value=\"missing.net.xml\"/></input></configuration>\n");
+  const std::string scripted_cfg = write_file(
+      "scripted.json",
+      R"({"vehicles": [{"id": 1, "x_m": 100, "y_m": 5, "vx_mps": 20, "controller": "scripted",
+                        "profile": {"points": [{"at": 0, "vx_mps": 0}]}}]})");
+  const std::string appear_cfg = write_file(
+      "appear.json",
+      R"({"vehicles": [{"id": 1, "x_m": 100, "y_m": 5, "vx_mps": 0, "controller": "constant",
+                        "appear_s": 2}]})");
   struct Case {
     std::string env, args, expect;
   };
@@ -222,6 +230,10 @@ TEST_CASE("bad input and a missing SUMO: one line, exit 2, nothing written", "[s
        "demand.entry_speed = \"highest_safe\": allowed \"departure\" in sumo_bridge"},
       {"", "--set demand.lateral_choice=safest",
        "demand.lateral_choice = \"safest\": allowed \"uniform\" in sumo_bridge"},
+      // Schedules are the highway simulator's.
+      {"", "--config " + scripted_cfg,
+       "vehicles[0].controller = \"scripted\": allowed \"planner\" or \"constant\""},
+      {"", "--config " + appear_cfg, "vehicles[0].appear_s: allowed none in sumo_bridge"},
   };
   int k = 0;
   for (const Case& c : cases) {

@@ -30,7 +30,8 @@ enum class FpuMode : std::uint8_t {
   /// unvisited_score(v, ...) with v = Q(parent) - fpu_reduction * sqrt(visited prior mass),
   /// where Q(parent) is the parent's mean value (normalised like the children's Q when
   /// normalize_q is on; 0 for a parent with no visits yet) and the visited prior mass is the
-  /// sum of P(s, a) over the parent's children that have visits.
+  /// sum of P(s, a) over the parent's children that have visits; v = max(v, fpu_floor) when
+  /// fpu_floor is set.
   relative,
 };
 
@@ -74,6 +75,17 @@ struct SearchConfig {
   /// mass) factor. lc0 uses about 0.3 to 0.5 for values in [-1, 1]; 0 means "as good as the
   /// parent". Finite, >= 0.
   double fpu_reduction = 0.0;
+  /// FpuMode::relative only: the lowest value an unvisited child takes, in reward units (on
+  /// the [0, 1] scale with normalize_q, it is normalised like Q). Unset: no floor. With a floor
+  /// the first-play value cannot sink with a collapsing parent: when the prior's favourite
+  /// leads into a collision and drags the parent's Q below the floor, the other children are
+  /// tried. Finite when set.
+  std::optional<double> fpu_floor = std::nullopt;
+  /// Full widening: a node with at least this many visits tries each of its unvisited children
+  /// once (highest prior first, as unvisited_first does) before it revisits any, whatever the
+  /// FPU mode; so every legal action is visited once a node has this many visits plus one per
+  /// action. 0 (the default) turns it off; with fpu_mode = unvisited_first it changes nothing.
+  std::uint32_t full_widening_visits = 0;
   /// Normalised Q (as MuZero does): selection sees (Q - Q_min) / (Q_max - Q_min), with Q_min and
   /// Q_max the smallest and largest mean value of any non-root node of the current tree, so
   /// that the exploration constant is relative to the spread of values, whatever the reward's
@@ -104,6 +116,11 @@ struct SearchConfig {
            "unset with fpu_mode = relative (which takes fpu_reduction instead)");
     if (!std::isfinite(fpu_reduction) || fpu_reduction < 0.0)
       fail("fpu_reduction", std::to_string(fpu_reduction), "a finite number >= 0");
+    if (fpu_floor && !std::isfinite(*fpu_floor))
+      fail("fpu_floor", std::to_string(*fpu_floor), "a finite number or unset");
+    if (fpu_floor && fpu_mode != FpuMode::relative)
+      fail("fpu_floor", std::to_string(*fpu_floor),
+           "unset unless fpu_mode = relative (the floor of the relative first-play value)");
   }
 
   /// The mode in effect: `fpu_mode`, except that unvisited_first with first_play_urgency set

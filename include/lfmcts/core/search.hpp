@@ -777,15 +777,19 @@ class Search {
         if (parent.mover != stats_[first].mover) raw = -raw;
       parent_q = raw * scale + offset;
     }
-    return parent_q - config_.fpu_reduction * std::sqrt(visited_prior);
+    const double v = parent_q - config_.fpu_reduction * std::sqrt(visited_prior);
+    return config_.fpu_floor ? std::max(v, *config_.fpu_floor * scale + offset) : v;
   }
 
   std::uint32_t select_child(std::uint32_t node) const {
     const NodeStats& parent = stats_[node];
     const std::uint32_t first = parent.first_child;
     const std::uint32_t end = first + parent.child_count;
-    if (fpu_mode_ == FpuMode::unvisited_first && unvisited_[node] != 0) {
-      // Unvisited children first, highest prior first, lowest index among equals. Priors are
+    if (unvisited_[node] != 0 &&
+        (fpu_mode_ == FpuMode::unvisited_first ||
+         (config_.full_widening_visits != 0 && parent.visits >= config_.full_widening_visits))) {
+      // Unvisited children first, highest prior first, lowest index among equals (with
+      // full_widening_visits: once the node has that many visits). Priors are
       // finite and >= 0 (expand() checks), so any unvisited child beats the initial -1.
       // unvisited_ counts them, so once all are visited the scan is skipped.
       std::uint32_t best = end;

@@ -425,7 +425,9 @@ class TreeParallelSearch {
     const Node& parent = nodes_[node];
     const std::uint32_t first = parent.first_child;
     const std::uint32_t end = first + parent.child_count.load(std::memory_order_relaxed);
-    if (fpu_mode_ == FpuMode::unvisited_first) {
+    const std::uint32_t visits_now = parent.visits.load(std::memory_order_relaxed);
+    if (fpu_mode_ == FpuMode::unvisited_first ||
+        (config_.full_widening_visits != 0 && visits_now >= config_.full_widening_visits)) {
       std::uint32_t best = end;
       float best_prior = -1.0f;
       for (std::uint32_t c = first; c < end; ++c)
@@ -452,6 +454,7 @@ class TreeParallelSearch {
           if (parent.mover != nodes_[first].mover) parent_q = -parent_q;
       }
       fpu = parent_q - config_.fpu_reduction * std::sqrt(visited_prior);
+      if (config_.fpu_floor) fpu = std::max(fpu, *config_.fpu_floor);
     }
     SelectionStats s;
     s.parent_visits = parent_visits;

@@ -152,10 +152,28 @@ void read_enum(const json& obj, const std::string& path, const char* key, Enum& 
   config_fail(path + "." + key, show(*v), "one of " + quoted_names(names, ", "));
 }
 
+/// Reads an optional number: null unsets it, a number sets it, an absent key leaves it.
+/// Returns whether the key was there.
+inline bool read_optional(const json& obj, const std::string& path, const char* key,
+                          std::optional<double>& out) {
+  const json* f = member(obj, key);
+  if (f == nullptr) return false;
+  if (f->is_null()) {
+    out.reset();
+  } else {
+    double v = 0.0;
+    read(obj, path, key, v);
+    out = v;
+  }
+  return true;
+}
+
+inline constexpr std::pair<const char*, ProfileAxis> profile_axis_names[] = {
+    {"time", ProfileAxis::time}, {"distance", ProfileAxis::distance}};
+
 inline constexpr std::pair<const char*, ArrivalProcess> arrival_names[] = {
     {"equally_spaced", ArrivalProcess::equally_spaced}, {"poisson", ArrivalProcess::poisson}};
-inline constexpr std::pair<const char*, Controller> controller_names[] = {
-    {"planner", Controller::planner}, {"constant", Controller::constant}};
+
 inline constexpr std::pair<const char*, RootActionRule> root_action_names[] = {
     {"most_visits", RootActionRule::most_visits}, {"max_q", RootActionRule::max_q}};
 inline constexpr std::pair<const char*, lanefree::PolicyKind> policy_names[] = {
@@ -280,6 +298,8 @@ inline HighwayConfig parse_config(const nlohmann::ordered_json& root) {
                   "first_play_urgency",
                   "fpu_mode",
                   "fpu_reduction",
+                  "fpu_floor",
+                  "full_widening_visits",
                   "policy",
                   "uct_c",
                   "puct_c_b",
@@ -304,20 +324,14 @@ inline HighwayConfig parse_config(const nlohmann::ordered_json& root) {
     read_unsigned(*p, "planner", "expansion_threshold", pc.search.expansion_threshold);
     read_unsigned(*p, "planner", "max_nodes", pc.search.max_nodes);
     read_enum(*p, "planner", "root_action", pc.search.root_action, root_action_names);
-    if (const json* f = member(*p, "first_play_urgency")) {
-      if (f->is_null()) {
-        pc.search.first_play_urgency.reset();
-      } else {
-        double v = 0.0;
-        read(*p, "planner", "first_play_urgency", v);
-        pc.search.first_play_urgency = v;
-      }
-    }
+    read_optional(*p, "planner", "first_play_urgency", pc.search.first_play_urgency);
     c.planner.fpu_mode_given =
         member(*p, "fpu_mode") != nullptr || member(*p, "first_play_urgency") != nullptr;
     c.planner.fpu_reduction_given = member(*p, "fpu_reduction") != nullptr;
     read_enum(*p, "planner", "fpu_mode", pc.search.fpu_mode, fpu_mode_names);
     read(*p, "planner", "fpu_reduction", pc.search.fpu_reduction);
+    read_unsigned(*p, "planner", "full_widening_visits", pc.search.full_widening_visits);
+    c.planner.fpu_floor_given = read_optional(*p, "planner", "fpu_floor", pc.search.fpu_floor);
     read_enum(*p, "planner", "policy", pc.policy, policy_names);
     read(*p, "planner", "uct_c", pc.uct_c);
     read(*p, "planner", "puct_c_b", pc.puct_c_b);
@@ -385,7 +399,7 @@ inline HighwayConfig parse_config(const nlohmann::ordered_json& root) {
       const std::string path = cat("vehicles[", std::to_string(i), "]");
       check_object(v, path,
                    {"id", "x_m", "y_m", "vx_mps", "vy_mps", "desired_speed_mps", "length_m",
-                    "width_m", "controller"});
+                    "width_m", "controller", "appear_s", "leave_s", "profile"});
       for (const char* required : {"id", "x_m", "y_m", "vx_mps"})
         if (!member(v, required))
           config_fail(path + "." + required, "(missing)",
@@ -401,6 +415,34 @@ inline HighwayConfig parse_config(const nlohmann::ordered_json& root) {
       read(v, path, "length_m", s.vehicle.length_m);
       read(v, path, "width_m", s.vehicle.width_m);
       read_enum(v, path, "controller", s.controller, controller_names);
+      read(v, path, "appear_s", s.schedule.appear_s);
+      if (const json* l = member(v, "leave_s"); l != nullptr && !l->is_null())
+        read(v, path, "leave_s", s.schedule.leave_s);
+      if (const json* pr = member(v, "profile")) {
+        const std::string ppath = path + ".profile";
+        check_object(*pr, ppath, {"over", "points"});
+        read_enum(*pr, ppath, "over", s.schedule.over, profile_axis_names);
+        const json* pts = member(*pr, "points");
+        if (pts == nullptr || !pts->is_array())
+          config_fail(ppath + ".points", pts == nullptr ? "(missing)" : show(*pts),
+                      "an array of points {at, vx_mps, vy_mps}");
+        for (std::size_t k = 0; k < pts->size(); ++k) {
+          const json& pt = (*pts)[k];
+          const std::string kpath = cat(ppath, ".points[", std::to_string(k), "]");
+          check_object(pt, kpath, {"at", "vx_mps", "vy_mps"});
+          if (!member(pt, "at")) config_fail(kpath + ".at", "(missing)", "a number (s or m)");
+          ProfilePoint point;
+          read(pt, kpath, "at", point.at);
+          for (const auto& [key, field] : {std::pair{"vx_mps", &ProfilePoint::vx_mps},
+                                           std::pair{"vy_mps", &ProfilePoint::vy_mps}})
+            if (member(pt, key)) {
+              double x = 0.0;
+              read(pt, kpath, key, x);
+              point.*field = x;
+            }
+          s.schedule.points.push_back(point);
+        }
+      }
       sim.vehicles.push_back(s);
     }
   }
@@ -596,6 +638,8 @@ inline nlohmann::ordered_json to_json(const HighwayConfig& c) {
       {"first_play_urgency", nullptr},
       {"fpu_mode", enum_name(p.search.fpu_mode, detail::fpu_mode_names)},
       {"fpu_reduction", p.search.fpu_reduction},
+      {"fpu_floor", nullptr},
+      {"full_widening_visits", p.search.full_widening_visits},
       {"policy", enum_name(p.policy, detail::policy_names)},
       {"uct_c", p.uct_c},
       {"puct_c_b", p.puct_c_b},
@@ -614,6 +658,7 @@ inline nlohmann::ordered_json to_json(const HighwayConfig& c) {
       {"tree_reuse_position_m", p.tree_reuse.position_tolerance_m},
       {"tree_reuse_speed_mps", p.tree_reuse.speed_tolerance_mps}};
   if (p.search.first_play_urgency) planner["first_play_urgency"] = *p.search.first_play_urgency;
+  if (p.search.fpu_floor) planner["fpu_floor"] = *p.search.fpu_floor;
   j["planner"] = planner;
   j["reward"] = {{"collision_constant_d", m.collision_constant_d},
                  {"speed_epsilon_mps", m.speed_epsilon_mps},
@@ -637,16 +682,34 @@ inline nlohmann::ordered_json to_json(const HighwayConfig& c) {
                  {"every", c.output.every},
                  {"compress", enum_name(c.output.compress, detail::compression_names)}};
   json vehicles = json::array();
-  for (const ScriptedVehicle& v : s.vehicles)
-    vehicles.push_back({{"id", v.vehicle.id},
-                        {"x_m", v.vehicle.px_m},
-                        {"y_m", v.vehicle.py_m},
-                        {"vx_mps", v.vehicle.vx_mps},
-                        {"vy_mps", v.vehicle.vy_mps},
-                        {"desired_speed_mps", v.vehicle.desired_speed_mps},
-                        {"length_m", v.vehicle.length_m},
-                        {"width_m", v.vehicle.width_m},
-                        {"controller", enum_name(v.controller, detail::controller_names)}});
+  for (const ScriptedVehicle& v : s.vehicles) {
+    json one = {{"id", v.vehicle.id},
+                {"x_m", v.vehicle.px_m},
+                {"y_m", v.vehicle.py_m},
+                {"vx_mps", v.vehicle.vx_mps},
+                {"vy_mps", v.vehicle.vy_mps},
+                {"desired_speed_mps", v.vehicle.desired_speed_mps},
+                {"length_m", v.vehicle.length_m},
+                {"width_m", v.vehicle.width_m},
+                {"controller", enum_name(v.controller, detail::controller_names)}};
+    // The schedule's keys only where they differ from the defaults, so that a run without
+    // schedules prints the configuration it printed before they existed.
+    const Schedule& sc = v.schedule;
+    if (sc.appear_s != 0.0) one["appear_s"] = sc.appear_s;
+    if (std::isfinite(sc.leave_s)) one["leave_s"] = sc.leave_s;
+    if (!sc.points.empty()) {
+      json points = json::array();
+      for (const ProfilePoint& point : sc.points) {
+        json pt = {{"at", point.at}};
+        if (point.vx_mps) pt["vx_mps"] = *point.vx_mps;
+        if (point.vy_mps) pt["vy_mps"] = *point.vy_mps;
+        points.push_back(pt);
+      }
+      one["profile"] = {{"over", enum_name(sc.over, detail::profile_axis_names)},
+                        {"points", points}};
+    }
+    vehicles.push_back(one);
+  }
   j["vehicles"] = vehicles;
   return j;
 }

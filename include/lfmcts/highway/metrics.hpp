@@ -289,7 +289,16 @@ std::string quoted_names_or(const std::pair<const char*, Enum> (&names)[N]) {
 enum class Controller : std::uint8_t {
   planner,   ///< plans every step with the run's planner
   constant,  ///< keeps its initial velocity (scripted scenarios)
+  scripted,  ///< follows its profile of speeds (ScriptedVehicle::schedule)
 };
+
+namespace detail {
+/// The configuration's names of the controllers (reader, writer, trips.csv and messages).
+inline constexpr std::pair<const char*, Controller> controller_names[] = {
+    {"planner", Controller::planner},
+    {"constant", Controller::constant},
+    {"scripted", Controller::scripted}};
+}  // namespace detail
 
 /// One vehicle's trip: from its entry (insertion, or t = 0 for a scripted vehicle) to its exit.
 struct Trip {
@@ -310,6 +319,8 @@ struct Trip {
   double min_gap_m =
       std::numeric_limits<double>::infinity();  ///< to any vehicle in lateral overlap
   double removed_time_s = std::numeric_limits<double>::quiet_NaN();  ///< set when removed
+  /// Set when a scripted vehicle left at its schedule's leave time (not an exit at x = L).
+  double left_time_s = std::numeric_limits<double>::quiet_NaN();
   std::uint32_t entrance_collisions = 0;      ///< of collisions: in the entrance zone
   std::uint32_t entrance_gap_collisions = 0;  ///< of gap_collisions: in the entrance zone
   std::uint32_t entrance_ttc_events = 0;      ///< of ttc_events: in the entrance zone
@@ -341,9 +352,11 @@ struct RunMetrics {
   std::uint64_t scripted_vehicles = 0;
   std::uint64_t vehicles_exited = 0;  ///< all vehicles, scripted or inserted, that left the road
   std::uint64_t vehicles_on_road = 0;
-  std::uint64_t vehicles_removed = 0;       ///< taken off after a collision (on_collision = remove)
-  std::uint64_t arrivals = 0;               ///< demand arrivals so far
-  std::uint64_t insertion_backlog = 0;      ///< arrivals waiting at the entrance now
+  std::uint64_t vehicles_removed = 0;   ///< taken off after a collision (on_collision = remove)
+  std::uint64_t vehicles_left = 0;      ///< scripted vehicles taken off at their leave time
+  std::uint64_t vehicles_pending = 0;   ///< scripted vehicles whose appear time is still to come
+  std::uint64_t arrivals = 0;           ///< demand arrivals so far
+  std::uint64_t insertion_backlog = 0;  ///< arrivals waiting at the entrance now
   std::uint64_t max_insertion_backlog = 0;  ///< its maximum over the run
   double vx_sum_mps = 0.0;                  ///< over vehicle-steps
   std::uint64_t vehicle_steps = 0;
@@ -368,10 +381,11 @@ struct RunMetrics {
                          : static_cast<double>(vehicles_entered) / static_cast<double>(arrivals);
   }
 
-  /// entered + scripted = exited + on the road + removed: every vehicle is accounted for.
+  /// entered + scripted = exited + on the road + removed + left + pending: every vehicle is
+  /// accounted for.
   [[nodiscard]] bool vehicles_balance() const noexcept {
     return vehicles_entered + scripted_vehicles ==
-           vehicles_exited + vehicles_on_road + vehicles_removed;
+           vehicles_exited + vehicles_on_road + vehicles_removed + vehicles_left + vehicles_pending;
   }
 
   [[nodiscard]] std::uint64_t decisions() const noexcept { return decision_us.count(); }

@@ -56,6 +56,7 @@ struct PlannerSettings {
   /// (nn-mcts: relative, nn_mcts_fpu_reduction) then does not replace what was given.
   bool fpu_mode_given = false;
   bool fpu_reduction_given = false;  ///< see fpu_mode_given
+  bool fpu_floor_given = false;      ///< see fpu_mode_given
 };
 
 /// nn-mcts's first-play urgency unless the configuration sets one: relative, the parent's Q

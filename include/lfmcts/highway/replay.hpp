@@ -240,7 +240,7 @@ class ReplayBuilder {
     }
     std::vector<std::uint8_t> constant(controllers_.size());
     for (std::size_t i = 0; i < controllers_.size(); ++i)
-      constant[i] = controllers_[i] == Controller::constant ? 1 : 0;
+      constant[i] = controllers_[i] != Controller::planner ? 1 : 0;  // constant or scripted
     return {{"summary", summary},
             {"every", options_.every},
             {"gap_threshold_m", options_.gap_threshold_m},
@@ -585,7 +585,8 @@ inline ReplayBuilder read_replay_run(const std::filesystem::path& dir, std::size
       detail::summary_number(summary, summary_path, {"config", "demand", "vehicle_length_m"});
   const double width_default =
       detail::summary_number(summary, summary_path, {"config", "demand", "vehicle_width_m"});
-  // Scripted vehicles: their sizes and controllers, and their state at step 0.
+  // Scripted vehicles: their sizes and controllers, and their state at step 0 (those that
+  // appear later, appear_s > 0, are checked for their sizes only).
   struct Scripted {
     double x, y, vx, length, width;
     Controller controller;
@@ -608,6 +609,10 @@ inline ReplayBuilder read_replay_run(const std::filesystem::path& dir, std::size
                  num("length_m"), num("width_m"), Controller::planner};
       if (v.contains("controller") && v["controller"] == "constant")
         s.controller = Controller::constant;
+      if (v.contains("controller") && v["controller"] == "scripted")
+        s.controller = Controller::scripted;
+      if (v.contains("appear_s") && v["appear_s"].is_number() && v["appear_s"].get<double>() > 0)
+        s.seen = true;  // no row at step 0 to compare
       scripted[static_cast<std::uint32_t>(num("id"))] = s;
     }
   }

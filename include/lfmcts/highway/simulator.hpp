@@ -60,11 +60,66 @@ class ConfigError : public std::invalid_argument {
   using std::invalid_argument::invalid_argument;
 };
 
-/// A vehicle placed by hand at t = 0 (scripted scenarios).
+/// What the abscissa of a profile is.
+enum class ProfileAxis : std::uint8_t {
+  time,      ///< seconds since the vehicle appeared
+  distance,  ///< the vehicle's x (m)
+};
+
+/// One point of a scripted vehicle's profile: at `at`, the speed vx and / or the lateral
+/// velocity vy. Each channel is piecewise linear through the points that set it, and holds
+/// its first and last values before and after them.
+struct ProfilePoint {
+  double at = 0.0;
+  std::optional<double> vx_mps{};
+  std::optional<double> vy_mps{};
+};
+
+/// When a scripted vehicle is on the road, and (controller "scripted") how it drives.
+struct Schedule {
+  double appear_s = 0.0;  ///< it appears at its x, y at the first step starting at or after
+  /// It leaves the road at the first step starting at or after this (infinity: never).
+  double leave_s = std::numeric_limits<double>::infinity();
+  ProfileAxis over = ProfileAxis::time;
+  std::vector<ProfilePoint> points{};  ///< strictly increasing `at`
+
+  /// The profile's value of one channel at `at`; nullopt when no point sets it.
+  [[nodiscard]] std::optional<double> value(
+      double at, std::optional<double> ProfilePoint::*channel) const noexcept {
+    const ProfilePoint* before = nullptr;
+    for (const ProfilePoint& p : points) {
+      if (!(p.*channel)) continue;
+      if (p.at >= at) {
+        if (before == nullptr || p.at == at) return p.*channel;
+        const double f = (at - before->at) / (p.at - before->at);
+        return *(before->*channel) + f * (*(p.*channel) - *(before->*channel));
+      }
+      before = &p;
+    }
+    if (before == nullptr) return std::nullopt;
+    return before->*channel;
+  }
+};
+
+/// A vehicle placed by hand (scripted scenarios): at t = 0, or on its schedule.
 struct ScriptedVehicle {
   lanefree::Vehicle vehicle{};
   Controller controller = Controller::planner;
+  Schedule schedule{};
 };
+
+/// The accelerations that take a "scripted" vehicle to its profile's velocities one step of
+/// dt ahead: at time since_appear_s + dt, or at its predicted x + vx dt (ProfileAxis::distance).
+/// A channel the profile does not set keeps its velocity (a = 0).
+inline std::pair<double, double> scripted_accelerations(const Schedule& schedule,
+                                                        const lanefree::Vehicle& v,
+                                                        double since_appear_s, double dt) {
+  const double at =
+      schedule.over == ProfileAxis::time ? since_appear_s + dt : v.px_m + v.vx_mps * dt;
+  const auto vx = schedule.value(at, &ProfilePoint::vx_mps);
+  const auto vy = schedule.value(at, &ProfilePoint::vy_mps);
+  return {vx ? (*vx - v.vx_mps) / dt : 0.0, vy ? (*vy - v.vy_mps) / dt : 0.0};
+}
 
 /// The surrogate safety measures (JSON section "metrics"; definitions in metrics.hpp).
 struct MetricsConfig {
@@ -115,6 +170,9 @@ struct SimulationConfig {
 
   /// Throws ConfigError naming the first bad key (JSON path), its value and what is allowed.
   void validate() const;
+
+ private:
+  void validate_schedule(const ScriptedVehicle& s, const std::string& key) const;
 };
 
 /// The state of one vehicle on the road.
@@ -127,7 +185,8 @@ struct AgentState {
   std::int32_t action = -1;       ///< the planner's action index, -1 if none
   float last_decision_us = 0.0f;  ///< duration of its last decision (scheduling only)
   Controller controller = Controller::planner;
-  bool clamped = false;  ///< was clamped back onto the road in the last step
+  bool clamped = false;      ///< was clamped back onto the road in the last step
+  std::int32_t script = -1;  ///< index into SimulationConfig::vehicles, -1 if inserted
 };
 
 /// What observers see at every step: the state at time_s and the accelerations chosen.
@@ -295,12 +354,15 @@ inline void SimulationConfig::validate() const {
       config_fail(key + ".y_m", num(v.py_m),
                   detail::cat(num(0.5 * v.width_m), " .. ", num(road.width_m - 0.5 * v.width_m),
                               " m (the whole vehicle on a road ", num(road.width_m), " m wide)"));
+    validate_schedule(vehicles[i], key);
     for (std::size_t j = 0; j < i; ++j) {
       if (vehicles[j].vehicle.id == v.id)
         config_fail(
             key + ".id", std::to_string(v.id),
             detail::cat("an id no other vehicle has (vehicles[", std::to_string(j), "] has it)"));
-      if (lanefree::vehicles_overlap(vehicles[j].vehicle, v))
+      // Vehicles that appear later are placed whatever is there then.
+      if (vehicles[i].schedule.appear_s == 0.0 && vehicles[j].schedule.appear_s == 0.0 &&
+          lanefree::vehicles_overlap(vehicles[j].vehicle, v))
         config_fail(
             key, detail::cat("{x_m: ", num(v.px_m), ", y_m: ", num(v.py_m), "}"),
             detail::cat("a vehicle that does not overlap another at the start (it "
@@ -312,6 +374,53 @@ inline void SimulationConfig::validate() const {
     config_fail(
         "simulation.capacity", std::to_string(capacity),
         detail::cat(">= the number of scripted vehicles, ", std::to_string(vehicles.size())));
+}
+
+inline void SimulationConfig::validate_schedule(const ScriptedVehicle& s,
+                                                const std::string& key) const {
+  using detail::config_fail;
+  using detail::num;
+  using L = SimulationLimits;
+  const Schedule& sc = s.schedule;
+  // The last step starts at (steps - 1) T: a vehicle due later would never appear.
+  const double last_start_s =
+      static_cast<double>(std::max<long long>(0, std::llround(duration_s / time_step_s) - 1)) *
+      time_step_s;
+  if (!(std::isfinite(sc.appear_s) && sc.appear_s >= 0.0 &&
+        sc.appear_s <= last_start_s + 1e-6 * time_step_s))
+    config_fail(key + ".appear_s", num(sc.appear_s),
+                detail::cat("0 .. ", num(last_start_s),
+                            " s (the start of the run's last step: when the vehicle appears)"));
+  if (!(sc.leave_s > sc.appear_s) || std::isnan(sc.leave_s))
+    config_fail(key + ".leave_s", num(sc.leave_s),
+                detail::cat("a time after appear_s = ", num(sc.appear_s), " s, or null (never)"));
+  const bool scripted = s.controller == Controller::scripted;
+  if (scripted && sc.points.empty())
+    config_fail(key + ".profile", "(missing)",
+                "a profile with at least one point for controller \"scripted\"");
+  if (!scripted && !sc.points.empty())
+    config_fail(key + ".controller", detail::enum_name(s.controller, detail::controller_names),
+                "\"scripted\" for a vehicle with a profile");
+  for (std::size_t k = 0; k < sc.points.size(); ++k) {
+    const ProfilePoint& p = sc.points[k];
+    const std::string pk = detail::cat(key, ".profile.points[", std::to_string(k), "]");
+    const bool time = sc.over == ProfileAxis::time;
+    if (!std::isfinite(p.at) || (time && p.at < 0.0))
+      config_fail(pk + ".at", num(p.at),
+                  time ? "a finite time >= 0 s since the vehicle appeared" : "a finite x (m)");
+    if (k > 0 && !(p.at > sc.points[k - 1].at))
+      config_fail(pk + ".at", num(p.at),
+                  detail::cat("more than the previous point's ", num(sc.points[k - 1].at),
+                              " (points in increasing order)"));
+    if (!p.vx_mps && !p.vy_mps) config_fail(pk, "{}", "a point that sets vx_mps, vy_mps or both");
+    if (p.vx_mps &&
+        !(std::isfinite(*p.vx_mps) && *p.vx_mps >= 0.0 && *p.vx_mps <= L::max_speed_mps))
+      config_fail(pk + ".vx_mps", num(*p.vx_mps),
+                  detail::cat("0 .. ", num(L::max_speed_mps), " m/s"));
+    if (p.vy_mps && !(std::isfinite(*p.vy_mps) && std::fabs(*p.vy_mps) <= L::max_speed_mps))
+      config_fail(pk + ".vy_mps", num(*p.vy_mps),
+                  detail::cat("-", num(L::max_speed_mps), " .. ", num(L::max_speed_mps), " m/s"));
+  }
 }
 
 /// The simulator. Construct, then call step() until done(), or run().
@@ -359,14 +468,27 @@ class Simulator {
                                          std::size_t{1} << 20));
 
     // Scripted vehicles, front first; inserted vehicles get ids above every scripted one.
-    std::vector<ScriptedVehicle> scripted = config_.vehicles;
-    std::stable_sort(scripted.begin(), scripted.end(),
-                     [](const auto& a, const auto& b) { return a.vehicle.px_m > b.vehicle.px_m; });
-    for (const ScriptedVehicle& s : scripted) {
+    // Those that appear later wait in pending_, in order of appearance.
+    std::vector<std::int32_t> scripted(config_.vehicles.size());
+    for (std::size_t i = 0; i < scripted.size(); ++i) scripted[i] = static_cast<std::int32_t>(i);
+    std::stable_sort(scripted.begin(), scripted.end(), [this](std::int32_t a, std::int32_t b) {
+      return config_.vehicles[a].vehicle.px_m > config_.vehicles[b].vehicle.px_m;
+    });
+    for (const std::int32_t i : scripted) {
+      const ScriptedVehicle& s = config_.vehicles[static_cast<std::size_t>(i)];
       next_id_ = std::max<std::uint64_t>(next_id_, std::uint64_t{s.vehicle.id} + 1);
-      add_vehicle(s.vehicle, s.controller, 0.0);
+      if (s.schedule.appear_s > 0.0)
+        pending_.push_back(i);
+      else
+        add_vehicle(s.vehicle, s.controller, 0.0, i);
     }
+    std::stable_sort(pending_.begin(), pending_.end(), [this](std::int32_t a, std::int32_t b) {
+      return config_.vehicles[a].schedule.appear_s < config_.vehicles[b].schedule.appear_s;
+    });
     metrics_.scripted_vehicles = scripted.size();
+    metrics_.vehicles_pending = pending_.size();
+    for (const ScriptedVehicle& s : config_.vehicles)
+      has_leave_times_ = has_leave_times_ || std::isfinite(s.schedule.leave_s);
     follower_ttc_.resize(config_.capacity);
     leader_gap_.resize(config_.capacity);
     nearest_gap_.resize(config_.capacity);
@@ -413,6 +535,7 @@ class Simulator {
   void step() {
     const auto wall_start = std::chrono::steady_clock::now();
     const double t = time_s();
+    follow_schedules(t);
     insert(t);
     sample_speeds();
     plan();
@@ -440,7 +563,8 @@ class Simulator {
  private:
   /// Puts v on the road. On a full road: with on_full = stop, marks the road full and returns
   /// false (the run ends after this step); with fail, throws CapacityError.
-  bool add_vehicle(const lanefree::Vehicle& v, Controller controller, double entry_time_s) {
+  bool add_vehicle(const lanefree::Vehicle& v, Controller controller, double entry_time_s,
+                   std::int32_t script = -1) {
     if (agents_.full()) {
       if (config_.on_full == FullRoadAction::stop) {
         metrics_.road_full_at_s = entry_time_s;  // road_full(): the run ends
@@ -456,6 +580,7 @@ class Simulator {
     a.vehicle = v;
     a.controller = controller;
     a.trip = static_cast<std::uint32_t>(trips_.size());
+    a.script = script;
     agents_.push_back(a);
     Trip trip;
     trip.id = v.id;
@@ -468,6 +593,38 @@ class Simulator {
     if (uses_memory_) memories_.emplace_back();  // indexed by trip, like trips_
     max_length_m_ = std::max(max_length_m_, v.length_m);
     return true;
+  }
+
+  /// Scripted vehicles due to leave (leave_s) go, those due to appear (appear_s) are placed,
+  /// at the first step starting at or after their time (within a millionth of a step).
+  void follow_schedules(double t) {
+    const double due = t + 1e-6 * config_.time_step_s;
+    if (has_leave_times_) {
+      std::size_t left = 0;
+      agents_.remove_if([&](std::size_t, const AgentState& a) {
+        if (a.script < 0 ||
+            !(config_.vehicles[static_cast<std::size_t>(a.script)].schedule.leave_s <= due))
+          return false;
+        trips_[a.trip].left_time_s = t;
+        if (uses_memory_) memories_[a.trip].reset();
+        ++left;
+        return true;
+      });
+      metrics_.vehicles_left += left;
+    }
+    bool placed = false;
+    while (next_pending_ < pending_.size() &&
+           config_.vehicles[static_cast<std::size_t>(pending_[next_pending_])].schedule.appear_s <=
+               due) {
+      const std::int32_t i = pending_[next_pending_++];
+      const ScriptedVehicle& s = config_.vehicles[static_cast<std::size_t>(i)];
+      if (!add_vehicle(s.vehicle, s.controller, t, i)) break;  // full: the run ends
+      --metrics_.vehicles_pending;
+      placed = true;
+    }
+    if (placed)
+      agents_.sort_by(
+          [](const AgentState& p, const AgentState& q) { return p.vehicle.px_m > q.vehicle.px_m; });
   }
 
   void insert(double t) {
@@ -608,6 +765,13 @@ class Simulator {
       a.ax_mps2 = 0.0;
       a.ay_mps2 = 0.0;
       a.action = -1;
+      if (a.controller == Controller::scripted) {
+        const Schedule& sc = config_.vehicles[static_cast<std::size_t>(a.script)].schedule;
+        const auto [ax, ay] = scripted_accelerations(
+            sc, a.vehicle, time_s() - trips_[a.trip].entry_time_s, config_.time_step_s);
+        a.ax_mps2 = ax;
+        a.ay_mps2 = ay;
+      }
       return;
     }
     // The buffer is ordered by x, front first: scan outwards from i while in range.
@@ -875,6 +1039,9 @@ class Simulator {
   RingBuffer<AgentState> agents_;
   ArrivalSchedule schedule_;
   std::vector<Trip> trips_;
+  std::vector<std::int32_t> pending_;  // scripted vehicles still to appear, by appear_s
+  std::size_t next_pending_ = 0;
+  bool has_leave_times_ = false;  // some scripted vehicle has a leave time
   std::vector<Interval> blocked_;
   std::vector<Interval> free_;
   std::vector<EntryLeader> leaders_;  // the "safe" rule's candidates to follow

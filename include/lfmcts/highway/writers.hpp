@@ -250,8 +250,9 @@ class FcdWriter final : public StepObserver {
       line_.text("\" angle=\"");
       line_.fixed(angle_deg, 2);
       line_.text("\" type=\"");
-      line_.text(a.controller == Controller::planner ? std::string_view(planner_type_)
-                                                     : std::string_view("constant"));
+      line_.text(a.controller == Controller::planner
+                     ? std::string_view(planner_type_)
+                     : std::string_view(detail::enum_name(a.controller, detail::controller_names)));
       line_.text("\" speed=\"");
       line_.fixed(speed, 2);
       line_.text("\" pos=\"");
@@ -277,21 +278,24 @@ class FcdWriter final : public StepObserver {
 /// Writes trips.csv: id,controller,entry_time_s,entry_x_m,exit_time_s,desired_speed_mps,
 /// mean_speed_mps,travel_time_s,delay_s,collisions,boundary_events,gap_collisions,ttc_events,
 /// min_ttc_s,min_gap_m,removed_time_s,entry_speed_mps,entrance_collisions,
-/// entrance_gap_collisions,entrance_ttc_events,conflict_at_birth (exit, travel time and delay
-/// empty for vehicles that did not exit; min_ttc_s and min_gap_m empty when never measured;
+/// entrance_gap_collisions,entrance_ttc_events,conflict_at_birth,left_time_s (exit, travel time and
+/// delay empty for vehicles that did not exit; min_ttc_s and min_gap_m empty when never measured;
 /// removed_time_s empty unless the vehicle was taken off after a collision; the entrance_
-/// counts are the part of the vehicle's events in the entrance zone; conflict_at_birth 0 or 1).
+/// counts are the part of the vehicle's events in the entrance zone; conflict_at_birth 0 or 1;
+/// left_time_s set only for a scripted vehicle taken off at its schedule's leave time).
 inline void write_trips_csv(OutputSink& file, std::span<const Trip> trips, double road_length_m) {
   file.write(
       "id,controller,entry_time_s,entry_x_m,exit_time_s,desired_speed_mps,mean_speed_mps,"
       "travel_time_s,delay_s,collisions,boundary_events,gap_collisions,ttc_events,min_ttc_s,"
       "min_gap_m,removed_time_s,entry_speed_mps,entrance_collisions,entrance_gap_collisions,"
-      "entrance_ttc_events,conflict_at_birth\n");
+      "entrance_ttc_events,conflict_at_birth,left_time_s\n");
   detail::LineBuilder line;
   for (const Trip& t : trips) {
     line.clear();
     line.integer(t.id);
-    line.text(t.controller == Controller::planner ? ",planner," : ",constant,");
+    line.text(",");
+    line.text(detail::enum_name(t.controller, detail::controller_names));
+    line.text(",");
     line.fixed(t.entry_time_s, 4);
     line.text(",");
     line.fixed(t.entry_x_m, 4);
@@ -327,7 +331,9 @@ inline void write_trips_csv(OutputSink& file, std::span<const Trip> trips, doubl
     line.integer(t.entrance_gap_collisions);
     line.text(",");
     line.integer(t.entrance_ttc_events);
-    line.text(t.conflict_at_birth ? ",1\n" : ",0\n");
+    line.text(t.conflict_at_birth ? ",1," : ",0,");
+    if (!std::isnan(t.left_time_s)) line.fixed(t.left_time_s, 4);
+    line.text("\n");
     file.write(line.view());
   }
 }
@@ -372,6 +378,8 @@ inline nlohmann::ordered_json metrics_json(const RunMetrics& m) {
           {"scripted_vehicles", m.scripted_vehicles},
           {"vehicles_on_road", m.vehicles_on_road},
           {"vehicles_removed", m.vehicles_removed},
+          {"vehicles_left", m.vehicles_left},
+          {"vehicles_pending", m.vehicles_pending},
           {"vehicles_balance", m.vehicles_balance()},
           {"arrivals", m.arrivals},
           {"insertion_backlog", m.insertion_backlog},

@@ -173,6 +173,15 @@ inline void validate_for_sumo(const highway::HighwayConfig& c, const ScenarioOpt
         "draws departPosLat=\"random_free\")");
   for (std::size_t i = 0; i < s.vehicles.size(); ++i) {
     const highway::ScriptedVehicle& v = s.vehicles[i];
+    const std::string key = "vehicles[" + std::to_string(i) + "]";
+    if (v.controller == highway::Controller::scripted)
+      throw BadInput(key +
+                     ".controller = \"scripted\": allowed \"planner\" or \"constant\" in "
+                     "sumo_bridge (profiles are the highway simulator's)");
+    if (v.schedule.appear_s != 0.0 || std::isfinite(v.schedule.leave_s))
+      throw BadInput(key + (v.schedule.appear_s != 0.0 ? ".appear_s" : ".leave_s") +
+                     ": allowed none in sumo_bridge (its scripted vehicles are on the road from "
+                     "t = 0 to the end)");
     if (v.controller == highway::Controller::constant && v.vehicle.vy_mps != 0.0)
       throw BadInput("vehicles[" + std::to_string(i) +
                      "].vy_mps = " + detail::fmt(v.vehicle.vy_mps) +
