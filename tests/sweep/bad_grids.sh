@@ -36,6 +36,13 @@ expect vary_empty '.vary = {"planner.uct_c": []}' 'vary.planner.uct_c = []'
 expect vary_value '.vary = {"planner.uct_c": [1, -2]}' 'planner.uct_c = -2'
 expect vary_axis '.vary = {"simulation.seed": [1]}' 'vary key simulation.seed'
 expect planners_type '.planners = "mcts"' 'planners = "mcts"'
+expect scenes_empty '.scenes = {}' 'scenes = {}'
+expect scenes_type '.scenes = {"a": 3}' 'scenes.a is a number'
+expect scenes_name '.scenes = {"a_b": {}}' 'scenes: name "a_b"'
+expect scenes_file '.scenes = {"a": "nothere.json"}' 'scenes.a = '
+expect scenes_value '.scenes = {"a": {"demand": {"lateral_gap_m": -1}}}' 'demand.lateral_gap_m'
+echo '[1]' >scene_array.json
+expect scenes_array '.scenes = {"a": "scene_array.json"}' 'not a JSON object'
 # Not JSON, not an object, no such file.
 printf '{"planners": [' >broken.json
 rc=0; "$SWEEP" plan broken.json --out out_broken --highway "$HIGHWAY" 2>broken.err || rc=$?

@@ -163,4 +163,32 @@ rc=0
 "$SWEEP" plan tiny.json --out bad --highway "$HIGHWAY" >/dev/null 2>err.txt || rc=$?
 [ "$rc" -eq 2 ] && grep -q "bad/plan.json is not valid JSON" err.txt || fail "plan over a bad plan.json: exit $rc, $(cat err.txt)"
 ok
+# Scenes: an axis of configuration overlays, inline or from a file (relative to the grid), in
+# the ids after the planner; the file's content, not its path, is in the shards, and the axes win
+# over what a scene sets itself (its flow and duration here).
+mkdir -p scenes
+cat >scenes/stopped.json <<'S'
+{"description": "a stopped car", "demand": {"flow_veh_per_h": 1},
+ "simulation": {"duration_s": 5},
+ "vehicles": [{"id": 1, "x_m": 250, "y_m": 5.1, "vx_mps": 0, "controller": "constant"}]}
+S
+cat >scenes.json <<'G'
+{"planners": ["mcts-nudging", "nn"], "flows": [5400], "iterations": [30], "seeds": [1, 2],
+ "duration_s": 60,
+ "scenes": {"stopped": "scenes/stopped.json",
+            "slow": {"vehicles": [{"id": 7, "x_m": 100, "y_m": 3, "vx_mps": 5,
+                                   "controller": "constant"}]}},
+ "config": {"demand": {"arrival": "poisson"}}}
+G
+"$SWEEP" plan scenes.json --out sc --highway "$HIGHWAY" >/dev/null
+[ "$(jq -r '.shards[].id' sc/plan.json | tr '\n' ' ')" = \
+  "mcts-nudging_stopped_f5400_i30_s1 mcts-nudging_stopped_f5400_i30_s2 mcts-nudging_slow_f5400_i30_s1 mcts-nudging_slow_f5400_i30_s2 nn_stopped_f5400_s1 nn_stopped_f5400_s2 nn_slow_f5400_s1 nn_slow_f5400_s2 " ] ||
+  fail "scene ids: $(jq -r '.shards[].id' sc/plan.json | tr '\n' ' ')"
+ok
+c=sc/shards/mcts-nudging_stopped_f5400_i30_s2/config.json
+[ "$(jq -c '[.vehicles[0].x_m, .vehicles[0].vx_mps, .demand.flow_veh_per_h, .simulation.duration_s, .demand.arrival, has("description")]' "$c")" = \
+  '[250,0,5400,60,"poisson",false]' ] || fail "the stopped scene's shard: $(jq -c . "$c")"
+[ "$(jq -c '.vehicles[0].id' sc/shards/nn_slow_f5400_s1/config.json)" = 7 ] &&
+  jq -e '.shards[0].axes.scene == "stopped"' sc/plan.json >/dev/null || fail "the slow scene's shard or the scene axis"
+ok
 finish
