@@ -2,6 +2,8 @@
 // optional member player), on toy domains and on the Connect Four example.
 #include <catch2/catch.hpp>
 #include <lfmcts/core/core.hpp>
+#include <lfmcts/core/root_parallel.hpp>
+#include <lfmcts/core/tree_parallel.hpp>
 #include <numeric>
 #include <span>
 #include <vector>
@@ -232,6 +234,25 @@ TEST_CASE("two players: values are kept from the view of the player who moved",
   CHECK(terminal_wins > 0);
   // The root counts as moved into by the player not to move (o here).
   CHECK(nodes[0].mover == 1);
+}
+
+TEST_CASE("two players: root_value is for the player to move at the root, as the children's q",
+          "[search][two_players]") {
+  // x to move and wins at once (columns 1 or 5): the search's value of the root is x's, near
+  // +1, with the sign of the winning child's q, and exactly minus the root's stored sum (kept
+  // for o, who moved into it). The same in the tree- and root-parallel searches.
+  const auto start = connect_four::parse(connect_four::puzzles[0].rows);
+  Search<connect_four::Game> search(SearchConfig{.iterations = 2000});
+  DefaultRng rng(5);
+  const auto& r = search.run(connect_four::Game{}, start, rng);
+  REQUIRE((r.action == 1 || r.action == 5));
+  CHECK(r.children[r.action].q == 1.0);
+  CHECK(r.root_value > 0.5);
+  CHECK(r.root_value == -search.nodes()[0].value_sum / search.nodes()[0].visits);
+  lfmcts::TreeParallelSearch<connect_four::Game> tree(SearchConfig{.iterations = 2000}, 2);
+  CHECK(tree.run(connect_four::Game{}, start, 5).root_value > 0.5);
+  lfmcts::RootParallelSearch<connect_four::Game> roots(SearchConfig{.iterations = 2000}, 2);
+  CHECK(roots.run(connect_four::Game{}, start, 5).root_value > 0.5);
 }
 
 namespace {

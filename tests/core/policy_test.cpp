@@ -1,7 +1,11 @@
 // Selection-policy formulas against hand computation.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <lfmcts/core/core.hpp>
 #include <lfmcts/core/policy.hpp>
+#include <lfmcts/core/tree_parallel.hpp>
+
+#include "toy_domains.hpp"
 
 using lfmcts::PuctVariant4;
 using lfmcts::SelectionStats;
@@ -74,4 +78,39 @@ TEST_CASE("PuctAlphaZero score is Q + C P sqrt(N(s)) / (1 + N(s,a))", "[policy]"
   CHECK(az.unvisited_score(0.7, u) == Approx(1.7).epsilon(1e-12));
   // The default constant is MuZero's c_1.
   CHECK(lfmcts::PuctAlphaZero{}.c == 1.25);
+}
+
+TEST_CASE("policy constants that are not finite and >= 0 are refused, naming the field",
+          "[policy]") {
+  using lfmcts::PuctAlphaZero;
+  using lfmcts::RootParallelSearch;
+  using lfmcts::Search;
+  using lfmcts::SearchConfig;
+  using lfmcts::TreeParallelSearch;
+  using Catch::Matchers::Contains;
+  const double nan = std::nan("");
+  const double inf = HUGE_VAL;
+  for (const double bad : {nan, inf, -inf, -0.5}) {
+    INFO("constant " << bad);
+    CHECK_THROWS_WITH((Search<toy::Corridor, Uct>(SearchConfig{}, Uct{.c = bad})),
+                      Contains("lfmcts::Uct.c = ") && Contains("allowed a finite number >= 0"));
+    CHECK_THROWS_WITH((Search<toy::Corridor, PuctVariant4>(SearchConfig{},
+                                                            PuctVariant4{.c_b = 1.0, .c_pb = bad})),
+                      Contains("PuctVariant4.c_pb = "));
+    CHECK_THROWS_WITH((Search<toy::Corridor, PuctVariant4>(SearchConfig{},
+                                                            PuctVariant4{.c_b = bad, .c_pb = 1.0})),
+                      Contains("PuctVariant4.c_b = "));
+    CHECK_THROWS_WITH((Search<toy::Corridor, PuctAlphaZero>(SearchConfig{}, PuctAlphaZero{.c = bad})),
+                      Contains("PuctAlphaZero.c = "));
+    CHECK_THROWS_WITH((TreeParallelSearch<toy::Corridor, Uct>(SearchConfig{.iterations = 100}, 2,
+                                                               0.0, Uct{.c = bad})),
+                      Contains("lfmcts::Uct.c = "));
+    CHECK_THROWS_WITH((RootParallelSearch<toy::Corridor, Uct>(SearchConfig{.iterations = 100}, 2,
+                                                               Uct{.c = bad})),
+                      Contains("lfmcts::Uct.c = "));
+  }
+  // 0 and large finite constants are allowed (0: pure exploitation).
+  CHECK_NOTHROW((Search<toy::Corridor, Uct>(SearchConfig{}, Uct{.c = 0.0})));
+  CHECK_NOTHROW((Search<toy::Corridor, PuctVariant4>(SearchConfig{}, PuctVariant4{.c_b = 0.0,
+                                                                                  .c_pb = 1e6})));
 }

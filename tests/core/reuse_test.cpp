@@ -247,3 +247,40 @@ TEST_CASE("reuse: advance with a new observation derives the kept states again",
       CHECK(next.children[grown[grown[0].first_child + c].action].visits >= kept_visits[c]);
   }
 }
+
+TEST_CASE("reuse: advance into a legal child that was never expanded starts a fresh root there",
+          "[search][reuse][two_players][legal]") {
+  // A newcomer's game loop: the search plays x, then advances by x's move and by o's reply.
+  // With few iterations x's child is a leaf, so o's reply has no node yet: the tree restarts
+  // at the state both moves (here three, chained) lead to.
+  const connect_four::Game game;
+  const auto start = connect_four::parse(connect_four::puzzles[3].rows);
+  Search<connect_four::Game> search(SearchConfig{.iterations = 7});
+  DefaultRng rng(1);
+  search.run(game, start, rng);
+  search.advance(3);
+  REQUIRE(search.nodes()[0].child_count == 0);  // x's move: a leaf after 7 iterations
+  search.advance(4);                            // o's reply: legal, never expanded
+  search.advance(2);                            // and x's next move
+  REQUIRE(search.nodes().size() == 1);
+  const auto& r = search.resume(game, rng);
+  const auto expected = game.step(game.step(game.step(start, 3), 4), 2);
+  CHECK(search.states()[0].all == expected.all);
+  CHECK(search.states()[0].to_move == expected.to_move);
+  CHECK(search.states()[0].moves == expected.moves);
+  CHECK(r.iterations == 7);
+  CHECK(search.nodes()[0].visits == 7);
+  // x moved last into the new root (the opponent of o, who is to move there).
+  CHECK(search.nodes()[0].mover == (game.player(expected) == 0 ? 1 : 0));
+  // Out of range into an unexpanded node: refused when resume() steps it, naming the range.
+  search.advance(r.action);
+  if (search.nodes()[0].child_count == 0) {
+    search.advance(9);
+    CHECK_THROWS_WITH(search.resume(game, rng),
+                      Catch::Matchers::Contains("advance(9) into an unexpanded node") &&
+                          Catch::Matchers::Contains("allowed 0 .. 6"));
+  }
+  // An expanded root still refuses an action it has no child for.
+  search.run(game, start, rng);
+  CHECK_THROWS_WITH(search.advance(9), Catch::Matchers::Contains("no child under action 9"));
+}

@@ -158,9 +158,11 @@ TEST_CASE("sparse PUCT variant 4 selection: more than 64 children, normalised Q,
                       lfmcts::SearchConfig{.iterations = 2000, .first_play_urgency = 0.9}, 2.0,
                       seed, true);
   }
-  // A negative prior weight: unvisited scores then fall as the prior grows, so the search
-  // scans all children instead (and agrees).
-  require_same_tree(TieTree{15, 6}, relative(0.1), -0.5, 8);
+  // A negative prior weight (under which unvisited scores would fall as the prior grows, and
+  // the sparse path would not hold) is refused by the policy's validation.
+  CHECK_THROWS_WITH((lfmcts::Search<TieTree, lfmcts::PuctVariant4>(
+                        relative(0.1), lfmcts::PuctVariant4{.c_b = 1.0, .c_pb = -0.5})),
+                    Catch::Matchers::Contains("PuctVariant4.c_pb = -0.5"));
 }
 
 TEST_CASE("sparse PUCT variant 4 selection: legal actions, two players, open loop",

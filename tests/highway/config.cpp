@@ -274,6 +274,22 @@ TEST_CASE("config: first-play urgency modes and AlphaZero's PUCT reach the searc
   CHECK(d.planner.config.search.fpu_mode == lfmcts::FpuMode::relative);
   CHECK(d.planner.config.search.fpu_reduction == hw::nn_mcts_fpu_reduction);
   CHECK(d.planner.config.policy == lf::PolicyKind::puct_variant_4);
+  // ... with a floor of 0 under it and full widening at 20 visits (issue 30), unless given.
+  REQUIRE(d.planner.config.search.fpu_floor.has_value());
+  CHECK(*d.planner.config.search.fpu_floor == hw::nn_mcts_fpu_floor);
+  CHECK(hw::nn_mcts_fpu_floor == 0.0);
+  CHECK(d.planner.config.search.full_widening_visits == 20u);
+  CHECK_FALSE(resolved("{}").planner.config.search.fpu_floor.has_value());
+  CHECK(resolved("{}").planner.config.search.full_widening_visits == 0u);
+  const hw::HighwayConfig before = resolved(
+      R"({"planner": {"kind": "nn-mcts", "fpu_floor": null, "full_widening_visits": 0}})");
+  CHECK_FALSE(before.planner.config.search.fpu_floor.has_value());
+  CHECK(before.planner.config.search.full_widening_visits == 0u);
+  CHECK(*resolved(R"({"planner": {"kind": "nn-mcts", "fpu_floor": -0.5}})")
+             .planner.config.search.fpu_floor == -0.5);
+  // No floor under a first-play urgency that is not relative (it would be refused).
+  CHECK_FALSE(resolved(R"({"planner": {"kind": "nn-mcts", "fpu_mode": "unvisited_first"}})")
+                  .planner.config.search.fpu_floor.has_value());
   // A configuration that sets first-play urgency or its reduction keeps what it sets.
   CHECK(resolved(R"({"planner": {"kind": "nn-mcts", "fpu_mode": "unvisited_first"}})")
             .planner.config.search.effective_fpu_mode() == lfmcts::FpuMode::unvisited_first);
@@ -319,7 +335,9 @@ TEST_CASE("config: first-play urgency modes and AlphaZero's PUCT reach the searc
   CHECK(fl.planner.config.search.fpu_floor == -0.5);
   CHECK(fl.planner.config.search.full_widening_visits == 30);
   CHECK(hw::to_json(fl)["planner"]["fpu_floor"] == -0.5);
-  CHECK(hw::to_json(d)["planner"]["fpu_floor"].is_null());
+  CHECK(hw::to_json(d)["planner"]["fpu_floor"] == 0.0);  // nn-mcts's default (issue 30)
+  CHECK(hw::to_json(d)["planner"]["full_widening_visits"] == 20);
+  CHECK(hw::to_json(before)["planner"]["fpu_floor"].is_null());
   hw::HighwayConfig fl_back = hw::parse_config(hw::to_json(fl));
   hw::resolve(fl_back, hw::planner_registry());
   CHECK(hw::to_json(fl_back) == hw::to_json(fl));

@@ -5,6 +5,8 @@
 #      nlohmann_json hidden (CMAKE_DISABLE_FIND_PACKAGE_*);
 #   3. a core-only build of the source tree (LFMCTS_CORE_ONLY, dependencies hidden) installs into
 #      a second prefix, which core_consumer finds the same way;
+#   3b. tests/package/consumer (a plain find_package(lfmcts REQUIRED)) is refused by that
+#      prefix at configure time, naming the missing component;
 #   4. tests/package/subdir_consumer vendors the source tree with add_subdirectory and
 #      LFMCTS_CORE_ONLY, dependencies hidden.
 set(_hide -DCMAKE_DISABLE_FIND_PACKAGE_Eigen3=ON -DCMAKE_DISABLE_FIND_PACKAGE_nlohmann_json=ON)
@@ -42,5 +44,19 @@ if(EXISTS ${WORK_DIR}/core-prefix/include/lfmcts/nn)
 endif()
 build_and_run(core_only_install ${SOURCE_DIR}/tests/package/core_consumer ${WORK_DIR}/core-prefix
               core_consumer ${_hide})
+# A plain find_package(lfmcts REQUIRED) (both components) on the core-only install: refused at
+# configure time, naming the missing component.
+execute_process(COMMAND ${CMAKE_COMMAND} -S ${SOURCE_DIR}/tests/package/consumer
+                -B ${WORK_DIR}/full_on_core_only -DCMAKE_PREFIX_PATH=${WORK_DIR}/core-prefix
+                -DCMAKE_CXX_COMPILER=${CXX} ${_hide}
+                RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(rc EQUAL 0)
+  message(FATAL_ERROR "find_package(lfmcts REQUIRED) on a core-only install configured:\n${out}")
+endif()
+if(NOT err MATCHES "component lfmcts is not installed")
+  message(FATAL_ERROR "find_package(lfmcts REQUIRED) on a core-only install failed without "
+                      "naming the missing component:\n${err}")
+endif()
+message(STATUS "full consumer on the core-only install: refused at configure time")
 build_and_run(add_subdirectory ${SOURCE_DIR}/tests/package/subdir_consumer "" core_consumer
               ${_hide})

@@ -155,6 +155,31 @@ TEST_CASE(
     CHECK(f.filename().string().find(".partial") == std::string::npos);
 }
 
+TEST_CASE("the bridge counts its safety surrogates with the user's metrics.* thresholds",
+          "[sumo]") {
+  // The same 30 s at 12000 veh/h, counted with the default thresholds (2.5 m, 1.5 s) and with
+  // wider ones: a wider gap or TTC threshold holds every pair the narrower one holds, and at
+  // this density many more.
+  auto run = [](const std::string& extra, const std::string& tag) {
+    const fs::path out = scratch("sumo_thresholds_" + tag);
+    const Result r = run_bridge("--flow 12000 --duration 30 --iterations 10 --threads 2 --quiet "
+                                "--no-fcd --no-trajectories " + extra + " --out " + out.string(),
+                                tag);
+    INFO(r.err);
+    REQUIRE(r.status == 0);
+    return summary_of(out)["safety"];
+  };
+  const auto narrow = run("", "default");
+  const auto wide = run("--collision-gap 10 --ttc-threshold 4", "wide");
+  CHECK(narrow["gap_threshold_m"] == 2.5);
+  CHECK(narrow["ttc_threshold_s"] == 1.5);
+  CHECK(wide["gap_threshold_m"] == 10.0);
+  CHECK(wide["ttc_threshold_s"] == 4.0);
+  CHECK(wide["gap_collisions"].get<int>() > narrow["gap_collisions"].get<int>());
+  CHECK(wide["ttc_events"].get<int>() > narrow["ttc_events"].get<int>());
+  CHECK(wide["collisions"] == narrow["collisions"]);  // overlaps do not depend on them
+}
+
 TEST_CASE(
     "two SUMO vehicles on a collision course are one collision, under lfmcts control "
     "none",

@@ -21,12 +21,26 @@
 /// With FpuMode::unvisited_first (the default) the search never scores unvisited children: it
 /// tries them first, in descending prior order (lowest action index among equal priors).
 /// Ties between equal scores go to the lowest action index.
+///
+/// A policy may also have `void validate() const`, which the searches call on construction:
+/// the built-in ones refuse a constant that is not finite and >= 0 (std::invalid_argument naming
+/// the field), since a NaN or infinite constant would collapse the search onto one child.
 
 #include <cmath>
 #include <concepts>
 #include <cstdint>
+#include <stdexcept>
+#include <string>
 
 namespace lfmcts {
+
+namespace detail {
+inline void check_policy_constant(const char* field, double v) {
+  if (!(std::isfinite(v) && v >= 0.0))
+    throw std::invalid_argument(std::string("lfmcts::") + field + " = " + std::to_string(v) +
+                                ": allowed a finite number >= 0");
+}
+}  // namespace detail
 
 /// What a selection policy sees of one child.
 struct SelectionStats {
@@ -46,6 +60,8 @@ struct Uct {
   }
   /// First-play urgency: the unvisited child scores the given constant (Gelly & Wang 2006).
   double unvisited_score(double fpu, const SelectionStats&) const noexcept { return fpu; }
+  /// Throws std::invalid_argument unless c is finite and >= 0.
+  void validate() const { detail::check_policy_constant("Uct.c", c); }
 };
 
 /// PUCT "variant 4": UCT plus a prior bonus that decays with the child's visits.
@@ -63,6 +79,11 @@ struct PuctVariant4 {
   double unvisited_score(double fpu, const SelectionStats& s) const noexcept {
     return fpu + c_pb * static_cast<double>(s.prior);
   }
+  /// Throws std::invalid_argument unless c_b and c_pb are finite and >= 0.
+  void validate() const {
+    detail::check_policy_constant("PuctVariant4.c_b", c_b);
+    detail::check_policy_constant("PuctVariant4.c_pb", c_pb);
+  }
 };
 
 /// PUCT as AlphaZero uses it: the prior spreads the exploration, which grows with sqrt(N(s)).
@@ -78,6 +99,8 @@ struct PuctAlphaZero {
   double unvisited_score(double fpu, const SelectionStats& s) const noexcept {
     return fpu + exploration(s);
   }
+  /// Throws std::invalid_argument unless c is finite and >= 0.
+  void validate() const { detail::check_policy_constant("PuctAlphaZero.c", c); }
 
  private:
   double exploration(const SelectionStats& s) const noexcept {
@@ -92,6 +115,12 @@ concept SelectionPolicy = std::copyable<P> && requires(const P& p, const Selecti
   { p.score(s) } -> std::convertible_to<double>;
   { p.unvisited_score(0.0, s) } -> std::convertible_to<double>;
 };
+
+/// Calls p.validate() when the policy has one (a user's policy need not).
+template <class P>
+void validate_policy(const P& p) {
+  if constexpr (requires { p.validate(); }) p.validate();
+}
 
 static_assert(SelectionPolicy<Uct>);
 static_assert(SelectionPolicy<PuctVariant4>);

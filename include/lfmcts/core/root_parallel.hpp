@@ -298,6 +298,7 @@ class RootParallelSearch {
           total ? static_cast<float>(static_cast<double>(visits_[a]) / static_cast<double>(total))
                 : 0.0f;
     r.root_value = root_visits ? root_value_sum / static_cast<double>(root_visits) : 0.0;
+    if constexpr (HasPlayer<D>) r.root_value = -r.root_value;  // for the player to move (Search)
     r.action = choose_root_action(r.children, total, config_.root_action);
     r.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
   }

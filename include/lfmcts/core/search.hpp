@@ -108,7 +108,9 @@ struct SearchResult {
   Action action = 0;                      ///< the chosen root action
   std::vector<ChildStatistics> children;  ///< one per action, in action order (illegal too)
   std::vector<float> visit_distribution;  ///< N(root, a) / sum_a N(root, a), in action order
-  double root_value = 0.0;                ///< mean reward backed up through the root, 0 if none
+  /// Mean reward backed up through the root, 0 if none; two players: for the player to move at
+  /// the root (the view of the children's q).
+  double root_value = 0.0;
   std::uint64_t iterations = 0;           ///< iterations completed
   std::size_t nodes = 0;                  ///< nodes in the tree, root included
   std::size_t max_depth = 0;              ///< deepest node created (root = 0)
@@ -247,6 +249,7 @@ class Search {
   explicit Search(SearchConfig config = {}, P policy = {})
       : config_(std::move(config)), policy_(std::move(policy)) {
     config_.validate();
+    validate_policy(policy_);
     fpu_mode_ = config_.effective_fpu_mode();
     if constexpr (std::is_same_v<P, PuctVariant4>)
       sparse_ = fpu_mode_ != FpuMode::unvisited_first && std::isfinite(policy_.c_pb) &&
@@ -310,8 +313,13 @@ class Search {
   /// Tree reuse: makes the root's child under `action` the new root, keeping its subtree with
   /// all its statistics (visits, values, priors, terminal flags; ids, parents and depths are
   /// renumbered, the kept root first). The rest of the tree is dropped. Follow with resume() to
-  /// search on from there. Throws std::logic_error before the first run(), and
-  /// std::invalid_argument if the root has no child under `action` (an illegal action).
+  /// search on from there. When the root was never expanded (a leaf kept by an earlier
+  /// advance, such as the opponent's reply in a game), the tree restarts at the state `action`
+  /// leads to, with no statistics: resume() steps the root's state with the domain first (and
+  /// throws std::invalid_argument there if the action is out of range, illegal, or the root is
+  /// terminal; several such advances in a row are stepped in order). Throws std::logic_error
+  /// before the first run(), and std::invalid_argument if the expanded root has no child under
+  /// `action` (an illegal action).
   /// Open-loop searches (stochastic domains) must say what state the action led to: use
   /// advance(action, observed_state).
   void advance(Action action) {
@@ -377,6 +385,7 @@ class Search {
       const auto started = std::chrono::steady_clock::now();
       const std::size_t actions = prepare(domain);
       path_.clear();
+      if constexpr (!open_loop) step_pending_root(domain, actions);
       if constexpr (open_loop) {  // the root's state may be a new observation (advance)
         stats_[0].terminal = domain.is_terminal(states_[0]) ? 1 : 0;
         if constexpr (HasPlayer<D>)
@@ -411,6 +420,10 @@ class Search {
   void advance_subtree(Action action, const D* domain = nullptr, const State* observed = nullptr) {
     if (stats_.empty()) throw std::logic_error("lfmcts::Search::advance: no tree yet (call run())");
     const NodeStats& root = stats_[0];
+    if (root.child_count == 0) {
+      fresh_root(action, domain, observed);
+      return;
+    }
     std::uint32_t kept = 0;
     for (std::uint32_t c = root.first_child; c < root.first_child + root.child_count; ++c)
       if (stats_[c].action == action) kept = c;
@@ -482,6 +495,58 @@ class Search {
       }
   }
 
+  /// advance() from a root that was never expanded (a leaf kept by an earlier advance, say):
+  /// the tree restarts with one node, the state `action` leads to. With `observed`, that is the
+  /// state; otherwise resume() computes it as domain.step(root, action), after checking that
+  /// the action is in range and legal and the root is not terminal (pending_actions_).
+  void fresh_root(Action action, const D* domain, const State* observed) {
+    states_.erase(states_.begin() + 1, states_.end());
+    stats_.assign(1, NodeStats{});
+    if (observed) {
+      states_[0] = *observed;
+      if (domain) {
+        stats_[0].terminal = domain->is_terminal(*observed) ? 1 : 0;
+        if constexpr (HasPlayer<D>)
+          stats_[0].mover = detail::checked_player(*domain, *observed, 0) == 0 ? 1 : 0;
+      }
+    } else {
+      pending_actions_.push_back(action);
+    }
+    rebuild_selection_cache();
+    max_depth_ = 0;
+    q_min_ = std::numeric_limits<double>::infinity();
+    q_max_ = -std::numeric_limits<double>::infinity();
+  }
+
+  /// resume(): the root's state after fresh_root()s without an observed state, one step per
+  /// advance, in order.
+  void step_pending_root(const D& domain, std::size_t actions) {
+    while (!pending_actions_.empty()) {
+      step_pending(domain, actions, pending_actions_.front());
+      pending_actions_.erase(pending_actions_.begin());
+    }
+  }
+
+  void step_pending(const D& domain, std::size_t actions, Action a) {
+    const std::string who = "lfmcts::Search::advance(" + std::to_string(a) + ") into an unexpanded node: ";
+    if (a >= actions)
+      throw std::invalid_argument(who + "the action is out of range; allowed 0 .. " +
+                                  std::to_string(actions - 1));
+    if (domain.is_terminal(states_[0]))
+      throw std::invalid_argument(who + "the node is terminal, so no action is legal there");
+    if constexpr (HasLegalActions<D>) {
+      std::fill_n(legal_mask_.get(), actions, true);
+      domain.legal_actions(states_[0], std::span<bool>(legal_mask_.get(), actions));
+      if (!legal_mask_[a])
+        throw std::invalid_argument(who + "the action is illegal there (legal_actions)");
+    }
+    State next = domain.step(states_[0], a);
+    states_[0] = std::move(next);
+    stats_[0].terminal = domain.is_terminal(states_[0]) ? 1 : 0;
+    if constexpr (HasPlayer<D>)
+      stats_[0].mover = detail::checked_player(domain, states_[0], 0) == 0 ? 1 : 0;
+  }
+
   template <class Prior, class Evaluator>
   const SearchResult& run_checked(const D& domain, const State& root, Rng& rng, Prior& prior,
                                   Evaluator& evaluator) {
@@ -492,6 +557,7 @@ class Search {
                   "`f(state) -> range` in lfmcts::CallablePrior(f)");
     const auto started = std::chrono::steady_clock::now();
     const std::size_t actions = prepare(domain);
+    pending_actions_.clear();
     states_.clear();
     stats_.clear();
     q_.clear();
@@ -1132,6 +1198,9 @@ class Search {
                                                          static_cast<double>(total))
                                     : 0.0f;
     r.root_value = stats_[0].visits ? stats_[0].value_sum / stats_[0].visits : 0.0;
+    // Two players: the root's sum is kept for the player who moved into it; the result is for
+    // the player to move there, as the children's q are.
+    if constexpr (HasPlayer<D>) r.root_value = -r.root_value;
     r.action = choose_root_action(total);
     r.iterations = done;
     r.nodes = states_.size();
@@ -1175,6 +1244,8 @@ class Search {
   std::vector<NodeStats> reuse_stats_;
   std::vector<std::uint32_t> reuse_order_;  // advance(): old ids in the new order
   std::size_t max_depth_ = 0;
+  /// advance(action)s from an unexpanded root: the actions whose successors resume() computes.
+  std::vector<Action> pending_actions_;
   double q_min_ = 0.0;  // range of non-root node means (normalize_q)
   double q_max_ = 0.0;
   SearchResult result_;

@@ -91,6 +91,7 @@ class TreeParallelSearch {
         threads_(threads),
         virtual_loss_(virtual_loss) {
     config_.validate();
+    validate_policy(policy_);
     fpu_mode_ = config_.effective_fpu_mode();
     const std::string who = "lfmcts::TreeParallelSearch: ";
     if (threads < 1 || threads > max_threads)
@@ -503,6 +504,7 @@ class TreeParallelSearch {
                                                          static_cast<double>(total))
                                     : 0.0f;
     r.root_value = root.visits ? root.value_sum / root.visits : 0.0;
+    if constexpr (HasPlayer<D>) r.root_value = -r.root_value;  // for the player to move (Search)
     r.action = choose_root_action(r.children, total, config_.root_action);
     r.iterations = done;
     r.nodes = size_;

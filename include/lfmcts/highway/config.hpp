@@ -331,6 +331,7 @@ inline HighwayConfig parse_config(const nlohmann::ordered_json& root) {
     read_enum(*p, "planner", "fpu_mode", pc.search.fpu_mode, fpu_mode_names);
     read(*p, "planner", "fpu_reduction", pc.search.fpu_reduction);
     read_unsigned(*p, "planner", "full_widening_visits", pc.search.full_widening_visits);
+    c.planner.full_widening_given = member(*p, "full_widening_visits") != nullptr;
     c.planner.fpu_floor_given = read_optional(*p, "planner", "fpu_floor", pc.search.fpu_floor);
     read_enum(*p, "planner", "policy", pc.policy, policy_names);
     read(*p, "planner", "uct_c", pc.uct_c);

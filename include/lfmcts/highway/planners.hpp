@@ -19,6 +19,7 @@
 ///
 /// Thread safety: register at start-up, before any simulation runs; lookups are read-only.
 
+#include <cstdint>
 #include <functional>
 #include <map>
 #include <memory>
@@ -57,11 +58,20 @@ struct PlannerSettings {
   bool fpu_mode_given = false;
   bool fpu_reduction_given = false;  ///< see fpu_mode_given
   bool fpu_floor_given = false;      ///< see fpu_mode_given
+  bool full_widening_given = false;  ///< planner.full_widening_visits: see fpu_mode_given
 };
 
 /// nn-mcts's first-play urgency unless the configuration sets one: relative, the parent's Q
 /// minus this reduction (docs/results.md, "Does the network guide?", has the study).
 inline constexpr double nn_mcts_fpu_reduction = 0.1;
+
+/// nn-mcts's floor under that first-play urgency and its full widening, unless the
+/// configuration sets them: an unvisited child is valued at no less than 0 (a reward without a
+/// collision), however far the parent's Q sinks, and once a node has 20 visits every action
+/// not yet tried gets one. Without them the search follows a confident prior into a collision
+/// (issue 30; docs/results.md, "Robust guidance", has the study).
+inline constexpr double nn_mcts_fpu_floor = 0.0;
+inline constexpr std::uint32_t nn_mcts_full_widening_visits = 20;
 
 /// The network model shipped with the library (models/default.json).
 inline std::string default_model_path() {
@@ -242,6 +252,12 @@ inline void register_builtin_planners(PlannerRegistry& registry) {
                       if (!s.fpu_mode_given) s.config.search.fpu_mode = FpuMode::relative;
                       if (!s.fpu_reduction_given)
                         s.config.search.fpu_reduction = nn_mcts_fpu_reduction;
+                      // A floor belongs to relative first-play urgency only.
+                      if (!s.fpu_floor_given &&
+                          s.config.search.effective_fpu_mode() == FpuMode::relative)
+                        s.config.search.fpu_floor = nn_mcts_fpu_floor;
+                      if (!s.full_widening_given)
+                        s.config.search.full_widening_visits = nn_mcts_full_widening_visits;
                       default_model(s);
                     },
                 .make = [](const PlannerSettings& s) -> std::unique_ptr<AgentPlanner> {

@@ -129,15 +129,14 @@ class PairOnsets {
   std::uint64_t total_ = 0;
 };
 
-/// Surrogate safety thresholds (docs/sumo.md; the highway's definitions).
-inline constexpr double gap_collision_threshold_m = 2.5;
-inline constexpr double ttc_threshold_s = 1.5;
 
 /// What a bridge run measures besides the highway's RunMetrics.
 struct BridgeStats {
   std::uint64_t collisions_from_positions = 0;  ///< onsets of strict overlaps, ours
-  std::uint64_t gap_collisions = 0;             ///< onsets: lateral overlap, bumper gap < 2.5 m
-  std::uint64_t ttc_events = 0;                 ///< onsets: lateral overlap, TTC < 1.5 s
+  /// onsets: lateral overlap, bumper gap < metrics.collision_gap_m (2.5 m by default)
+  std::uint64_t gap_collisions = 0;
+  /// onsets: lateral overlap, TTC < metrics.ttc_threshold_s (1.5 s by default)
+  std::uint64_t ttc_events = 0;
   std::uint64_t controlled_vehicles = 0;
   std::uint64_t sumo_vehicles = 0;  ///< SUMO-driven vehicles seen on the road (and constant)
   // Deviation of SUMO's position after a step from our integrator's prediction.
@@ -993,6 +992,9 @@ class Bridge {
   /// Our collision onsets, gap collisions and TTC events after a step (SUMO's collisions are
   /// read from its collision output at the end: sumo_collisions()).
   void count_pairs() {
+    // The user's thresholds, as the simulator reads them (metrics.*; docs/highway.md).
+    const double gap_threshold_m = c_.simulation.metrics.collision_gap_m;
+    const double ttc_threshold_s = c_.simulation.metrics.ttc_threshold_s;
     const std::size_t n = road_order_.size();
     for (std::size_t i = 0; i < n; ++i) {
       const lanefree::Vehicle& a = road_order_[i]->state.vehicle;  // ahead of b
@@ -1000,10 +1002,10 @@ class Bridge {
         const lanefree::Vehicle& b = road_order_[j]->state.vehicle;
         const double dx = a.px_m - b.px_m;
         const double gap = dx - 0.5 * (a.length_m + b.length_m);
-        if (gap >= gap_collision_threshold_m + 100.0) break;
+        if (gap >= gap_threshold_m + 100.0) break;
         if (!(std::abs(a.py_m - b.py_m) < 0.5 * (a.width_m + b.width_m))) continue;
         if (lanefree::vehicles_overlap(a, b)) own_pairs_.add(a.id, b.id);
-        if (gap < gap_collision_threshold_m) gap_pairs_.add(a.id, b.id);
+        if (gap < gap_threshold_m) gap_pairs_.add(a.id, b.id);
         const double closing = b.vx_mps - a.vx_mps;
         if (gap >= 0.0 && closing > 0.0 && gap / closing < ttc_threshold_s)
           ttc_pairs_.add(a.id, b.id);
@@ -1119,9 +1121,9 @@ class Bridge {
     j["collisions_from_positions"] = s.collisions_from_positions;
     j["safety"] = {{"collisions", r.metrics.collisions},
                    {"gap_collisions", s.gap_collisions},
-                   {"gap_threshold_m", gap_collision_threshold_m},
+                   {"gap_threshold_m", c_.simulation.metrics.collision_gap_m},
                    {"ttc_events", s.ttc_events},
-                   {"ttc_threshold_s", ttc_threshold_s}};
+                   {"ttc_threshold_s", c_.simulation.metrics.ttc_threshold_s}};
     j["mean_speed_controlled_mps"] = number(mean(s.vx_sum_controlled, s.vehicle_steps_controlled));
     j["mean_speed_sumo_mps"] = number(mean(s.vx_sum_sumo, s.vehicle_steps_sumo));
     j["controlled_vehicles"] = s.controlled_vehicles;
