@@ -79,7 +79,9 @@ void decision(benchmark::State& state) {
 /// The highway's planners as it configures them (memoized prior): variant 0 = MCTS (nudging),
 /// 1 = NN-MCTS with unvisited children first (the paper's), 2 = NN-MCTS with relative
 /// first-play urgency 0.1 (the highway's nn-mcts default), 3 = 2 with the value head as leaf
-/// evaluator (leaf_evaluation network), 4 = 2 with mixed leaf evaluation (value_mix 0.5).
+/// evaluator (leaf_evaluation network), 4 = 2 with mixed leaf evaluation (value_mix 0.5),
+/// 5 = 2 with a floor of 0 under the first-play urgency and full widening at 20 visits (the
+/// highway's nn-mcts default since issue 30; 2 is the default before it).
 /// Variants 3 and 4 need a model with a value head (the shipped one has it).
 void guided(benchmark::State& state) {
   const auto iterations = static_cast<std::uint64_t>(state.range(0));
@@ -93,6 +95,10 @@ void guided(benchmark::State& state) {
     config.search.fpu_mode = lfmcts::FpuMode::relative;
     config.search.fpu_reduction = 0.1;
   }
+  if (variant == 5) {
+    config.search.fpu_floor = 0.0;
+    config.search.full_widening_visits = 20;
+  }
   Planner planner(config);
   lfmcts::DefaultRng rng(1);
   std::uint64_t decisions = 0;
@@ -103,15 +109,16 @@ void guided(benchmark::State& state) {
       ++decisions;
     }
     state.SetLabel("mcts-nudging");
-  } else if (variant <= 2) {
+  } else if (variant <= 2 || variant == 5) {
     NetworkPrior prior(network(), planner.domain(), PriorForm::memoized);
     planner.decide(scene, rng, prior);
     for (auto _ : state) {
       benchmark::DoNotOptimize(planner.decide(scene, rng, prior).action);
       ++decisions;
     }
-    state.SetLabel(variant == 1 ? "nn-mcts, unvisited first, rollout"
-                                : "nn-mcts, relative fpu 0.1, rollout");
+    state.SetLabel(variant == 1   ? "nn-mcts, unvisited first, rollout"
+                   : variant == 2 ? "nn-mcts, relative fpu 0.1, rollout"
+                                  : "nn-mcts, relative fpu 0.1, floor 0, widening 20, rollout");
   } else {
     if (!network().has_value_head()) {
       state.SkipWithError("the model has no value head");
@@ -140,7 +147,7 @@ BENCHMARK(decision)
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK(guided)
     ->ArgNames({"iterations", "variant"})
-    ->ArgsProduct({{30, 100, 200}, {0, 1, 2, 3, 4}})
+    ->ArgsProduct({{30, 100, 200}, {0, 1, 2, 3, 4, 5}})
     ->Unit(benchmark::kMicrosecond);
 
 BENCHMARK_MAIN();

@@ -274,12 +274,11 @@ TEST_CASE("reuse: advance into a legal child that was never expanded starts a fr
   CHECK(search.nodes()[0].mover == (game.player(expected) == 0 ? 1 : 0));
   // Out of range into an unexpanded node: refused when resume() steps it, naming the range.
   search.advance(r.action);
-  if (search.nodes()[0].child_count == 0) {
-    search.advance(9);
-    CHECK_THROWS_WITH(search.resume(game, rng),
-                      Catch::Matchers::Contains("advance(9) into an unexpanded node") &&
-                          Catch::Matchers::Contains("allowed 0 .. 6"));
-  }
+  REQUIRE(search.nodes()[0].child_count == 0);  // 7 iterations: one visit per column, no expansion
+  search.advance(9);
+  CHECK_THROWS_WITH(search.resume(game, rng),
+                    Catch::Matchers::Contains("advance(9) into an unexpanded node") &&
+                        Catch::Matchers::Contains("allowed 0 .. 6"));
   // An expanded root still refuses an action it has no child for.
   search.run(game, start, rng);
   CHECK_THROWS_WITH(search.advance(9), Catch::Matchers::Contains("no child under action 9"));

@@ -282,7 +282,9 @@ TEST_CASE("root parallel: an exception in one tree reaches the caller after the 
   };
   CHECK_THROWS_WITH(search.tree_result(0), Catch::Matchers::Contains("no run yet"));
   CHECK_THROWS_WITH(search.run(corridor, {}, 1, factory),
-                    Catch::Matchers::Contains("lfmcts prior: P(s, a = 0) = nan"));
+                    Catch::Matchers::StartsWith("lfmcts::RootParallelSearch: tree 2 of 3: ") &&
+                        Catch::Matchers::Contains("lfmcts prior: P(s, a = 0) = nan"));
+  CHECK_THROWS_AS(search.run(corridor, {}, 1, factory), std::invalid_argument);
   CHECK(search.tree_result(0).iterations == 67);  // 200 = 67 + 67 + 66
   CHECK_THROWS_WITH(search.tree_result(2),
                     Catch::Matchers::Contains("tree 2 has no result (no run yet, or its search "

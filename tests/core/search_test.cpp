@@ -274,3 +274,12 @@ TEST_CASE("invalid configuration is rejected with a message that names the field
   DefaultRng rng(1);
   CHECK_THROWS_WITH(tiny.run(toy::Corridor{}, {}, rng), Contains("max_nodes"));
 }
+
+TEST_CASE("check_domain as a value and assert_domain as a statement", "[search][domain]") {
+  // Under -Wall -Werror, a discarded check_domain<D>() statement would not build; the
+  // statement form compiles clean, and the value form says whether D is a domain.
+  lfmcts::assert_domain<toy::Corridor>();
+  lfmcts::assert_domain<toy::Bandit, lfmcts::DefaultRng>();
+  static_assert(lfmcts::check_domain<toy::Corridor>());
+  CHECK(lfmcts::check_domain<toy::Bandit>());
+}

@@ -166,6 +166,14 @@ consteval bool check_domain() {
   return RandomEngine<Rng> && Domain<D, Rng>;
 }
 
+/// check_domain<D, Rng>() as a statement: `lfmcts::assert_domain<MyDomain>();` checks the
+/// domain where it is written, with no value to discard (check_domain's bool is for
+/// `static_assert(lfmcts::check_domain<D>())` and `if constexpr`).
+template <class D, class Rng = DefaultRng>
+consteval void assert_domain() {
+  [[maybe_unused]] constexpr bool ok = check_domain<D, Rng>();
+}
+
 /// The action count of a domain, whichever way it is given.
 template <class D>
 requires HasActionCount<D>

@@ -183,7 +183,10 @@ class RootParallelSearch {
   /// (owned by this object, overwritten by the next run). `prior` and `evaluator` are a prior
   /// provider and a leaf evaluator copied per tree, or factories `f(std::size_t tree)` (see
   /// the file comment). An exception thrown in a tree is rethrown here, once all threads have
-  /// joined (the lowest tree's, if several threw).
+  /// joined (the lowest tree's, if several threw), its message prefixed with the tree
+  /// ("lfmcts::RootParallelSearch: tree 2 of 3: ..."); a std::invalid_argument, logic_error or
+  /// runtime_error (or a type derived from one) is rethrown as that standard type, any other
+  /// exception as it was.
   template <class Prior = UniformPrior, class Evaluator = DomainEvaluation>
   const SearchResult& run(const D& domain, const State& root, std::uint64_t seed,
                           Prior&& prior = {}, Evaluator&& evaluator = {}) {
@@ -212,6 +215,12 @@ class RootParallelSearch {
   const SearchResult& result() const noexcept { return result_; }
 
  private:
+  /// "lfmcts::RootParallelSearch: tree i of n: ", the prefix of an error thrown in tree i.
+  std::string tree_label(std::size_t i) const {
+    return "lfmcts::RootParallelSearch: tree " + std::to_string(i) + " of " +
+           std::to_string(trees_.size()) + ": ";
+  }
+
   /// run() (root given) or resume() (root null): every tree on the team, then the merge.
   template <class Prior, class Evaluator>
   const SearchResult& search(const D& domain, const State* root, std::uint64_t seed, Prior& prior,
@@ -240,6 +249,12 @@ class RootParallelSearch {
       try {
         results_[i] = root ? &trees_[i].run(domain, *root, engines[i], priors[i], evaluators[i])
                            : &trees_[i].resume(domain, engines[i], priors[i], evaluators[i]);
+      } catch (const std::invalid_argument& e) {
+        errors_[i] = std::make_exception_ptr(std::invalid_argument(tree_label(i) + e.what()));
+      } catch (const std::logic_error& e) {
+        errors_[i] = std::make_exception_ptr(std::logic_error(tree_label(i) + e.what()));
+      } catch (const std::runtime_error& e) {
+        errors_[i] = std::make_exception_ptr(std::runtime_error(tree_label(i) + e.what()));
       } catch (...) {
         errors_[i] = std::current_exception();
       }
