@@ -17,6 +17,11 @@
 #      (--bench-iterations, 9400 and 12000 veh/h, seeds 101-103, --bench-duration s, default
 #      300); g is kept only if it
 #      has no more gap collisions and overlaps and a mean speed no more than 0.1 m/s lower.
+# Scenes (issue 30): --scene FILE (repeatable) adds a highway configuration overlay (a scene of
+# scripts/grids/scenes/, say: a stopped car, a slow truck) to the self-play mixture, beside the
+# open road: every flow and seed then runs on the open road and in each scene. --gate-scene FILE
+# does the same for the gating benchmark, whose sums then cover the open road and every gate
+# scene. A scene's name in the shard ids is its file name without .json.
 # Every generation lives in OUT/gen-<g>/ and is done when its gen.json exists; a rerun skips done
 # generations and resumes the sweeps of an interrupted one (done shards are kept), so the
 # pipeline resumes after an interruption. OUT/generations.md is the per-generation table.
@@ -24,7 +29,8 @@
 # usage: scripts/make-model.sh [--generations G] [--duration S] [--seeds N] [--epochs E]
 #                              [--selfplay-iterations N] [--bench-iterations N]
 #                              [--bench-duration S] [--leaf-evaluation E] [--out DIR]
-#                              [--jobs J] [--install]
+#                              [--jobs J] [--scene FILE]... [--gate-scene FILE]...
+#                              [--install]
 # Defaults: G 0, 300 s, 7 seeds (about 1 M decisions per generation), 20 epochs, 200 and 100
 # iterations, leaf evaluation "rollout" (NN-MCTS of generations >= 1 and of the gate: rollout,
 # network or mixed, planner.leaf_evaluation), OUT build/selfplay, J the cores. --install copies the last kept model to
@@ -43,6 +49,8 @@ leaf_evaluation=rollout
 out=$root/build/selfplay
 jobs=$(nproc)
 install=0
+scenes='{}'       # self-play scenes: name -> absolute file (the sweep's "scenes" grid key)
+gate_scenes='{}'  # gating benchmark scenes
 die2() {
   echo "make-model.sh: $*" >&2
   exit 2
@@ -65,8 +73,21 @@ while [ $# -gt 0 ]; do
       shift 2 ;;
     --out) out=$2; [[ "$out" = /* ]] || out=$caller/$out; shift 2 ;;
     --jobs) int_arg "$1" "$2" 1; jobs=$2; shift 2 ;;
+    --scene | --gate-scene)
+      f=$2; [[ "$f" = /* ]] || f=$caller/$f
+      [ -f "$f" ] || die2 "$1 = $2: no such file; allowed a highway configuration file (scripts/grids/scenes/*.json)"
+      jq -e 'type == "object"' "$f" >/dev/null 2>&1 || die2 "$1 = $2: not a JSON object; allowed a highway configuration file"
+      name=$(basename "$f" .json)
+      [[ "$name" =~ ^[A-Za-z0-9.+-]+$ ]] && [ "$name" != open ] ||
+        die2 "$1 = $2: the file name $name.json: allowed names of letters, digits and . + - other than open.json"
+      if [ "$1" = --scene ]; then
+        scenes=$(jq -c --arg n "$name" --arg f "$f" '. + {($n): $f}' <<<"$scenes")
+      else
+        gate_scenes=$(jq -c --arg n "$name" --arg f "$f" '. + {($n): $f}' <<<"$gate_scenes")
+      fi
+      shift 2 ;;
     --install) install=1; shift ;;
-    *) die2 "unknown argument '$1' (allowed: --generations G, --duration S, --seeds N, --epochs E, --selfplay-iterations N, --bench-iterations N, --bench-duration S, --leaf-evaluation E, --out DIR, --jobs J, --install)" ;;
+    *) die2 "unknown argument '$1' (allowed: --generations G, --duration S, --seeds N, --epochs E, --selfplay-iterations N, --bench-iterations N, --bench-duration S, --leaf-evaluation E, --out DIR, --jobs J, --scene FILE, --gate-scene FILE, --install)" ;;
   esac
 done
 
@@ -86,12 +107,14 @@ selfplay() {
   local g=$1 planner=$2 iterations=$3 model=$4 dir=$out/gen-$1
   mkdir -p "$dir"
   jq -n --arg planner "$planner" --argjson it "$iterations" --argjson seeds "[$seed_list]" \
-    --argjson duration "$duration" --arg model "$model" --arg leaf "$leaf_evaluation" '
+    --argjson duration "$duration" --arg model "$model" --arg leaf "$leaf_evaluation" \
+    --argjson scenes "$scenes" '
     {description: "self-play of make-model.sh", planners: [$planner],
      flows: [5400, 9400, 12000], iterations: [$it], seeds: $seeds, duration_s: $duration,
      config: ({output: {dataset: true}} +
               (if $model == "" then {} else {planner: {leaf_evaluation: $leaf}} end))} +
-    (if $model == "" then {} else {model: $model} end)' \
+    (if $model == "" then {} else {model: $model} end) +
+    (if $scenes == {} then {} else {scenes: ({open: {}} + $scenes)} end)' \
     >"$dir/selfplay.grid.json"
   scripts/sweep plan "$dir/selfplay.grid.json" --out "$dir/selfplay" --highway "$bin/highway" >/dev/null
   scripts/sweep run "$dir/selfplay" -j "$jobs" >/dev/null
@@ -110,10 +133,11 @@ train() {
 bench() {
   local g=$1 model=$2 name=$3 dir=$out/gen-$1/bench-$3
   jq -n --argjson it "$bench_iterations" --arg model "$model" --argjson d "$bench_duration" \
-    --arg leaf "$leaf_evaluation" '
+    --arg leaf "$leaf_evaluation" --argjson scenes "$gate_scenes" '
     {description: "gating benchmark of make-model.sh", planners: ["nn-mcts"],
      flows: [9400, 12000], iterations: [$it], seeds: [101, 102, 103], duration_s: $d,
-     model: $model, config: {planner: {leaf_evaluation: $leaf}}}' >"$dir.grid.json"
+     model: $model, config: {planner: {leaf_evaluation: $leaf}}} +
+    (if $scenes == {} then {} else {scenes: ({open: {}} + $scenes)} end)' >"$dir.grid.json"
   scripts/sweep plan "$dir.grid.json" --out "$dir" --highway "$bin/highway" >/dev/null
   scripts/sweep run "$dir" -j "$jobs" >/dev/null
   find "$dir/shards" -name summary.json -print0 | xargs -0 jq -s '{

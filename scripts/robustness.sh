@@ -41,8 +41,26 @@ for grid in "${grids[@]}"; do
   csv=$root/results/robust/$name.csv
   "$sweep" plan "$grid" --out "$dir" --highway "$highway"
   if [ -f "$csv" ]; then "$sweep" import "$dir" "$csv"; fi
-  "$sweep" run "$dir" ${jobs:+-j "$jobs"} "${only[@]}"
-  "$sweep" merge "$dir" --no-figures
-  cp "$dir/results.csv" "$csv.tmp" && mv "$csv.tmp" "$csv"
+  # The --only patterns that match a shard of this grid (the sweep refuses one that matches
+  # none, and one study's pattern need not fit every grid); none left: nothing to run here.
+  these=()
+  if [ ${#only[@]} -gt 0 ]; then
+    mapfile -t ids < <(jq -r '.shards[].id' "$dir/plan.json")
+    for ((k = 1; k < ${#only[@]}; k += 2)); do
+      for id in "${ids[@]}"; do
+        # shellcheck disable=SC2053  # the pattern is meant to glob
+        if [[ $id == ${only[k]} ]]; then these+=(--only "${only[k]}"); break; fi
+      done
+    done
+  fi
+  if [ ${#only[@]} -eq 0 ] || [ ${#these[@]} -gt 0 ]; then
+    "$sweep" run "$dir" ${jobs:+-j "$jobs"} "${these[@]}"
+  else
+    echo "robustness.sh: $name: no shard matches ${only[*]}; nothing to run"
+  fi
+  if ls "$dir"/shards/*/summary.json >/dev/null 2>&1; then
+    "$sweep" merge "$dir" --no-figures
+    cp "$dir/results.csv" "$csv.tmp" && mv "$csv.tmp" "$csv"
+  fi
 done
 "$root/scripts/robust_tables.py" "$root/results/robust/tables.md" "$root"/results/robust/robust*.csv

@@ -37,10 +37,33 @@ ok
 LFMCTS_SKIP_BUILD=1 LFMCTS_BIN=$BIN bash "$MAKE" "${args[@]}" >third.out 2>&1 || fail "third run failed"
 grep -q "generation 1: done" third.out || fail "third run redid generation 1"
 ok
+# Scenes in the self-play mixture and in the gate: every flow and seed runs on the open road
+# and in the scene, and the gate sums both.
+cat >stopped.json <<'S'
+{"description": "a stopped car", "vehicles": [{"id": 1, "x_m": 60, "y_m": 5.1, "vx_mps": 0, "controller": "constant"}]}
+S
+LFMCTS_SKIP_BUILD=1 LFMCTS_BIN=$BIN bash "$MAKE" --generations 1 --duration 6 --seeds 1 --epochs 1 \
+  --selfplay-iterations 10 --bench-iterations 10 --bench-duration 4 --jobs 2 --out sc \
+  --scene stopped.json --gate-scene stopped.json >scenes.out 2>&1 || fail "scenes run: $(tail -5 scenes.out)"
+for g in 0 1; do
+  [ "$(find sc/gen-$g/selfplay/shards -name dataset.csv | wc -l)" -eq 6 ] || fail "gen $g: not 3 flows x 2 scenes of self-play"
+  [ -d sc/gen-$g/selfplay/shards/$([ $g = 0 ] && echo mcts-nudging || echo nn-mcts)_stopped_f5400_i$([ $g = 0 ] && echo 1000 || echo 10)_s1 ] ||
+    fail "gen $g: no stopped-car shard: $(ls sc/gen-$g/selfplay/shards)"
+done
+[ "$(jq -c '.vehicles[0].x_m' sc/gen-1/selfplay/shards/nn-mcts_stopped_f9400_i10_s1/config.json)" = 60 ] ||
+  fail "the scene is not in the self-play configuration"
+[ "$(ls sc/gen-1/bench-new/shards | grep -c _stopped_)" -eq 6 ] && [ "$(ls sc/gen-1/bench-new/shards | grep -c _open_)" -eq 6 ] ||
+  fail "the gate does not cover the open road and the scene: $(ls sc/gen-1/bench-new/shards)"
+ok
 # Bad arguments: exit 2 naming the option.
 set +e
 out=$(LFMCTS_SKIP_BUILD=1 bash "$MAKE" --generations x 2>&1); rc=$?
 set -e
 [ "$rc" = 2 ] && grep -q -- "--generations = x: allowed an integer >= 0" <<<"$out" || fail "bad --generations: $rc $out"
+ok
+set +e
+out=$(LFMCTS_SKIP_BUILD=1 bash "$MAKE" --scene nothere.json 2>&1); rc=$?
+set -e
+[ "$rc" = 2 ] && grep -q -- "--scene = nothere.json: no such file" <<<"$out" || fail "bad --scene: $rc $out"
 ok
 finish
