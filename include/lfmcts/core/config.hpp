@@ -8,6 +8,7 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace lfmcts {
 
@@ -35,16 +36,17 @@ enum class FpuMode : std::uint8_t {
   relative,
 };
 
-/// The name of an FpuMode, as in the enumeration ("unvisited_first", "fixed", "relative").
+/// The FpuMode names, as in the enumeration: the one table every reader and writer of a name
+/// uses (fpu_mode_name, the highway's configuration files).
+inline constexpr std::pair<const char*, FpuMode> fpu_mode_names[] = {
+    {"unvisited_first", FpuMode::unvisited_first},
+    {"fixed", FpuMode::fixed},
+    {"relative", FpuMode::relative}};
+
+/// The name of an FpuMode ("unvisited_first", "fixed", "relative"; "?" for a value outside).
 constexpr const char* fpu_mode_name(FpuMode m) noexcept {
-  switch (m) {
-    case FpuMode::unvisited_first:
-      return "unvisited_first";
-    case FpuMode::fixed:
-      return "fixed";
-    case FpuMode::relative:
-      return "relative";
-  }
+  for (const auto& [name, mode] : fpu_mode_names)
+    if (mode == m) return name;
   return "?";
 }
 

@@ -180,10 +180,7 @@ inline constexpr std::pair<const char*, lanefree::PolicyKind> policy_names[] = {
     {"uct", lanefree::PolicyKind::uct},
     {"puct_variant_4", lanefree::PolicyKind::puct_variant_4},
     {"puct_alphazero", lanefree::PolicyKind::puct_alphazero}};
-inline constexpr std::pair<const char*, FpuMode> fpu_mode_names[] = {
-    {"unvisited_first", FpuMode::unvisited_first},
-    {"fixed", FpuMode::fixed},
-    {"relative", FpuMode::relative}};
+using lfmcts::fpu_mode_names;  // the core's table (core/config.hpp)
 inline constexpr std::pair<const char*, lanefree::PriorForm> prior_form_names[] = {
     {"memoized", lanefree::PriorForm::memoized},
     {"batched", lanefree::PriorForm::batched},

@@ -607,10 +607,18 @@ inline ReplayBuilder read_replay_run(const std::filesystem::path& dir, std::size
       };
       Scripted s{num("x_m"),      num("y_m"),     num("vx_mps"),
                  num("length_m"), num("width_m"), Controller::planner};
-      if (v.contains("controller") && v["controller"] == "constant")
-        s.controller = Controller::constant;
-      if (v.contains("controller") && v["controller"] == "scripted")
-        s.controller = Controller::scripted;
+      if (v.contains("controller") && v["controller"].is_string()) {
+        const std::string name = v["controller"].get<std::string>();
+        bool known = false;
+        for (const auto& [n, c] : detail::controller_names)  // the configuration's own table
+          if (name == n) {
+            s.controller = c;
+            known = true;
+          }
+        if (!known)
+          throw ReplayInputError(cat(summary_path, ": ", key, ".controller = \"", name,
+                                     "\": allowed planner, constant or scripted"));
+      }
       if (v.contains("appear_s") && v["appear_s"].is_number() && v["appear_s"].get<double>() > 0)
         s.seen = true;  // no row at step 0 to compare
       scripted[static_cast<std::uint32_t>(num("id"))] = s;
