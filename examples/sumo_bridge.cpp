@@ -47,8 +47,9 @@ void print_summary(const ls::BridgeResult& r, const hw::HighwayConfig& c,
   std::printf("  collisions          %llu (SUMO), %llu (from positions)\n",
               static_cast<unsigned long long>(m.collisions),
               static_cast<unsigned long long>(s.collisions_from_positions));
-  std::printf("  gap collisions      %llu, TTC < %.1f s events %llu\n",
-              static_cast<unsigned long long>(s.gap_collisions), ls::ttc_threshold_s,
+  std::printf("  gap collisions      %llu (gap < %.1f m), TTC < %.1f s events %llu\n",
+              static_cast<unsigned long long>(s.gap_collisions),
+              c.simulation.metrics.collision_gap_m, c.simulation.metrics.ttc_threshold_s,
               static_cast<unsigned long long>(s.ttc_events));
   std::printf("  mean speed          %.3f m/s\n", m.mean_speed_mps());
   std::printf("  mean delay          %.3f s (over %llu exited vehicles)\n", m.mean_delay_s(),

@@ -4,7 +4,7 @@ the merged results.csv of their sweeps (scripts/sweep merge; committed as result
 
 usage: entrance_tables.py OUT.md [--rules RULES.csv --baseline BASELINE.csv]
                                  [--study STUDY.csv] [--front FRONT.csv]
-                                 [--capacity CAPACITY.csv]
+                                 [--capacity CAPACITY.csv] [--time TIME.csv]
 
 Counts are per hour of simulated time (a shard's count x 3600 / its simulated time), mean +- sd
 over the seeds; "served" is the smallest share of the arrivals that entered over the seeds.
@@ -95,8 +95,8 @@ def group(rows, keys):
 
 def num_key(v):
     try:
-        return (0, float(v))
-    except ValueError:
+        return (0, float(v.split()[0]) if isinstance(v, str) and v else float(v))
+    except (ValueError, IndexError):
         return (1, v)
 
 
@@ -222,6 +222,7 @@ def main():
     ap.add_argument("--study")
     ap.add_argument("--front")
     ap.add_argument("--capacity")
+    ap.add_argument("--time")
     a = ap.parse_args()
     out = ["# The fair entrance: tables (made by scripts/entrance_tables.py)", ""]
     if a.rules and a.baseline:
@@ -230,6 +231,9 @@ def main():
         study_tables(out, read(a.study), "The studies under the fair entrance (entrance-study.json)")
     if a.front:
         study_tables(out, read(a.front), "Front-only MCTS under the fair entrance (entrance-front.json)")
+    if a.time:
+        study_tables(out, read(a.time), "Equal wall time per decision (entrance-time.json; "
+                     "the iterations column is the time budget)")
     if a.capacity:
         capacity_tables(out, read(a.capacity))
     with open(a.out, "w") as f:

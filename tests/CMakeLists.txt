@@ -39,6 +39,15 @@ foreach(module core lanefree highway nn)
   endif()
 endforeach()
 
+# Checks that a build cannot make show as skipped in ctest, not as passed: the allocation count
+# of the network's forward pass needs glibc's malloc, which the sanitizers replace.
+if(LFMCTS_SANITIZE)
+  add_test(NAME "nn: mlp: no heap allocation per forward call once warm (needs a build without sanitizers)"
+           COMMAND ${CMAKE_COMMAND} -E echo "skipped: the sanitizers replace malloc")
+  set_tests_properties("nn: mlp: no heap allocation per forward call once warm (needs a build without sanitizers)"
+                       PROPERTIES SKIP_REGULAR_EXPRESSION "^skipped:")
+endif()
+
 # The prior contract again with libstdc++'s assertions, under which undefined behaviour in the
 # search (such as reading an unset optional) aborts.
 add_executable(test_core_assertions core/prior_contract_test.cpp)
@@ -63,6 +72,15 @@ target_compile_definitions(test_highway_threads PRIVATE LFMCTS_SOURCE_DIR="${PRO
 
 # ODR check: two translation units that include every public header, linked together.
 # With zlib, the two gzip headers (not in lfmcts.hpp) too.
+# A thread pool that cannot start its threads throws (its own process: it forks and limits
+# threads); skipped, not passed, where the limit has no effect.
+add_executable(test_thread_pool_limit thread_pool_limit.cpp)
+target_link_libraries(test_thread_pool_limit PRIVATE lfmcts::lfmcts lfmcts_dev_flags)
+add_test(NAME "highway: thread pool: a thread that cannot start is an error, not a deadlock"
+         COMMAND test_thread_pool_limit)
+set_tests_properties("highway: thread pool: a thread that cannot start is an error, not a deadlock"
+                     PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60)
+
 add_executable(test_odr odr_a.cpp odr_b.cpp)
 target_link_libraries(test_odr PRIVATE lfmcts::lfmcts lfmcts_dev_flags lfmcts_zlib)
 add_test(NAME "odr: every public header in two translation units" COMMAND test_odr)

@@ -82,12 +82,12 @@ TEST_CASE("PuctAlphaZero score is Q + C P sqrt(N(s)) / (1 + N(s,a))", "[policy]"
 
 TEST_CASE("policy constants that are not finite and >= 0 are refused, naming the field",
           "[policy]") {
+  using Catch::Matchers::Contains;
   using lfmcts::PuctAlphaZero;
   using lfmcts::RootParallelSearch;
   using lfmcts::Search;
   using lfmcts::SearchConfig;
   using lfmcts::TreeParallelSearch;
-  using Catch::Matchers::Contains;
   const double nan = std::nan("");
   const double inf = HUGE_VAL;
   for (const double bad : {nan, inf, -inf, -0.5}) {
@@ -95,22 +95,23 @@ TEST_CASE("policy constants that are not finite and >= 0 are refused, naming the
     CHECK_THROWS_WITH((Search<toy::Corridor, Uct>(SearchConfig{}, Uct{.c = bad})),
                       Contains("lfmcts::Uct.c = ") && Contains("allowed a finite number >= 0"));
     CHECK_THROWS_WITH((Search<toy::Corridor, PuctVariant4>(SearchConfig{},
-                                                            PuctVariant4{.c_b = 1.0, .c_pb = bad})),
+                                                           PuctVariant4{.c_b = 1.0, .c_pb = bad})),
                       Contains("PuctVariant4.c_pb = "));
     CHECK_THROWS_WITH((Search<toy::Corridor, PuctVariant4>(SearchConfig{},
-                                                            PuctVariant4{.c_b = bad, .c_pb = 1.0})),
+                                                           PuctVariant4{.c_b = bad, .c_pb = 1.0})),
                       Contains("PuctVariant4.c_b = "));
-    CHECK_THROWS_WITH((Search<toy::Corridor, PuctAlphaZero>(SearchConfig{}, PuctAlphaZero{.c = bad})),
-                      Contains("PuctAlphaZero.c = "));
+    CHECK_THROWS_WITH(
+        (Search<toy::Corridor, PuctAlphaZero>(SearchConfig{}, PuctAlphaZero{.c = bad})),
+        Contains("PuctAlphaZero.c = "));
     CHECK_THROWS_WITH((TreeParallelSearch<toy::Corridor, Uct>(SearchConfig{.iterations = 100}, 2,
-                                                               0.0, Uct{.c = bad})),
+                                                              0.0, Uct{.c = bad})),
                       Contains("lfmcts::Uct.c = "));
-    CHECK_THROWS_WITH((RootParallelSearch<toy::Corridor, Uct>(SearchConfig{.iterations = 100}, 2,
-                                                               Uct{.c = bad})),
-                      Contains("lfmcts::Uct.c = "));
+    CHECK_THROWS_WITH(
+        (RootParallelSearch<toy::Corridor, Uct>(SearchConfig{.iterations = 100}, 2, Uct{.c = bad})),
+        Contains("lfmcts::Uct.c = "));
   }
   // 0 and large finite constants are allowed (0: pure exploitation).
   CHECK_NOTHROW((Search<toy::Corridor, Uct>(SearchConfig{}, Uct{.c = 0.0})));
-  CHECK_NOTHROW((Search<toy::Corridor, PuctVariant4>(SearchConfig{}, PuctVariant4{.c_b = 0.0,
-                                                                                  .c_pb = 1e6})));
+  CHECK_NOTHROW(
+      (Search<toy::Corridor, PuctVariant4>(SearchConfig{}, PuctVariant4{.c_b = 0.0, .c_pb = 1e6})));
 }

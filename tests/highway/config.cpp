@@ -281,8 +281,8 @@ TEST_CASE("config: first-play urgency modes and AlphaZero's PUCT reach the searc
   CHECK(d.planner.config.search.full_widening_visits == 20u);
   CHECK_FALSE(resolved("{}").planner.config.search.fpu_floor.has_value());
   CHECK(resolved("{}").planner.config.search.full_widening_visits == 0u);
-  const hw::HighwayConfig before = resolved(
-      R"({"planner": {"kind": "nn-mcts", "fpu_floor": null, "full_widening_visits": 0}})");
+  const hw::HighwayConfig before =
+      resolved(R"({"planner": {"kind": "nn-mcts", "fpu_floor": null, "full_widening_visits": 0}})");
   CHECK_FALSE(before.planner.config.search.fpu_floor.has_value());
   CHECK(before.planner.config.search.full_widening_visits == 0u);
   CHECK(*resolved(R"({"planner": {"kind": "nn-mcts", "fpu_floor": -0.5}})")

@@ -45,8 +45,8 @@ bool unsafe(const lf::LaneFreeDomain& domain, const lf::NodeState& root, lfmcts:
 /// The ego at 25 m/s, 15 m (bumper to bumper) behind a car at 15 m/s in the same place across
 /// the road: accelerating hard closes the gap in under 1.2 s, braking hard keeps it above 5 m.
 lf::Scene closing_scene() {
-  const lf::Vehicle ego{.px_m = 100.0, .py_m = 5.1, .vx_mps = 25.0, .desired_speed_mps = 30.0,
-                        .id = 0};
+  const lf::Vehicle ego{
+      .px_m = 100.0, .py_m = 5.1, .vx_mps = 25.0, .desired_speed_mps = 30.0, .id = 0};
   static const std::vector<lf::Vehicle> slow{
       {.px_m = 118.5, .py_m = 5.1, .vx_mps = 15.0, .desired_speed_mps = 15.0, .id = 1}};
   return lf::Scene{ego, slow, lf::Road{}};

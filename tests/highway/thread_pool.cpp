@@ -39,35 +39,5 @@ TEST_CASE("thread pool: the first exception is rethrown, the pool stays usable",
   REQUIRE_THROWS(ThreadPool(0));
 }
 
-#include <sys/resource.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
-TEST_CASE("thread pool: a thread that cannot start is an error, not a deadlock",
-          "[highway][pool]") {
-  // In a child process limited to one thread (RLIMIT_NPROC; root ignores it, so the child
-  // drops to nobody first), ThreadPool(4) must throw and return; SIGALRM ends a deadlock.
-  const pid_t pid = fork();
-  REQUIRE(pid >= 0);
-  if (pid == 0) {
-    alarm(20);
-    if (geteuid() == 0 && (setgid(65534) != 0 || setuid(65534) != 0)) _exit(3);
-    const rlimit one{1, 1};
-    if (setrlimit(RLIMIT_NPROC, &one) != 0) _exit(4);
-    try {
-      ThreadPool pool(4);
-      _exit(5);  // every thread started: the limit did not apply
-    } catch (const std::runtime_error& e) {
-      _exit(std::string(e.what()).find("simulation.threads") != std::string::npos ? 0 : 6);
-    }
-  }
-  int status = 0;
-  REQUIRE(waitpid(pid, &status, 0) == pid);
-  INFO("child status " << status);
-  REQUIRE(WIFEXITED(status));
-  const int code = WEXITSTATUS(status);
-  if (code == 5)
-    WARN("RLIMIT_NPROC did not limit threads here; nothing checked");
-  else
-    REQUIRE(code == 0);
-}
+// "A thread that cannot start is an error, not a deadlock" is tests/thread_pool_limit.cpp: it
+// needs a process of its own, and shows as skipped where the thread limit has no effect.

@@ -181,8 +181,10 @@ extern "C" void* malloc(std::size_t size) noexcept {
 }
 #endif
 
-TEST_CASE("mlp: no heap allocation per forward call once warm", "[nn][mlp]") {
+// Registered only where allocations can be counted; a sanitizer build registers a skipped
+// ctest test in its place (tests/CMakeLists.txt), so the check never passes unchecked.
 #ifdef LFMCTS_NN_COUNT_MALLOC
+TEST_CASE("mlp: no heap allocation per forward call once warm", "[nn][mlp]") {
   const Mlp net = random_network({62, 512, 256, 128, 15}, 11);
   const simd::Path saved = simd::active();
   for (const simd::Path path : simd::available()) {  // every instruction-set path
@@ -217,7 +219,5 @@ TEST_CASE("mlp: no heap allocation per forward call once warm", "[nn][mlp]") {
   }
   CHECK(g_malloc_calls.load() - before == 0);
   simd::set_path(saved);
-#else
-  SUCCEED("allocation counting needs glibc and no AddressSanitizer");
-#endif
 }
+#endif

@@ -162,9 +162,11 @@ TEST_CASE("the bridge counts its safety surrogates with the user's metrics.* thr
   // this density many more.
   auto run = [](const std::string& extra, const std::string& tag) {
     const fs::path out = scratch("sumo_thresholds_" + tag);
-    const Result r = run_bridge("--flow 12000 --duration 30 --iterations 10 --threads 2 --quiet "
-                                "--no-fcd --no-trajectories " + extra + " --out " + out.string(),
-                                tag);
+    const Result r = run_bridge(
+        "--flow 12000 --duration 30 --iterations 10 --threads 2 --quiet "
+        "--no-fcd --no-trajectories " +
+            extra + " --out " + out.string(),
+        tag);
     INFO(r.err);
     REQUIRE(r.status == 0);
     return summary_of(out)["safety"];

@@ -111,10 +111,10 @@ struct SearchResult {
   /// Mean reward backed up through the root, 0 if none; two players: for the player to move at
   /// the root (the view of the children's q).
   double root_value = 0.0;
-  std::uint64_t iterations = 0;           ///< iterations completed
-  std::size_t nodes = 0;                  ///< nodes in the tree, root included
-  std::size_t max_depth = 0;              ///< deepest node created (root = 0)
-  double elapsed_s = 0.0;                 ///< wall time of the search
+  std::uint64_t iterations = 0;  ///< iterations completed
+  std::size_t nodes = 0;         ///< nodes in the tree, root included
+  std::size_t max_depth = 0;     ///< deepest node created (root = 0)
+  double elapsed_s = 0.0;        ///< wall time of the search
   StopReason stop_reason = StopReason::iterations;
 };
 
@@ -528,7 +528,8 @@ class Search {
   }
 
   void step_pending(const D& domain, std::size_t actions, Action a) {
-    const std::string who = "lfmcts::Search::advance(" + std::to_string(a) + ") into an unexpanded node: ";
+    const std::string who =
+        "lfmcts::Search::advance(" + std::to_string(a) + ") into an unexpanded node: ";
     if (a >= actions)
       throw std::invalid_argument(who + "the action is out of range; allowed 0 .. " +
                                   std::to_string(actions - 1));

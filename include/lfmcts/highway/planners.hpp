@@ -235,34 +235,32 @@ inline void register_builtin_planners(PlannerRegistry& registry) {
   auto default_model = [](PlannerSettings& s) {
     if (s.model_path.empty()) s.model_path = default_model_path();
   };
-  registry.add({.name = "nn-mcts",
-                .description =
-                    "NN-guided MCTS: isotropic state, PUCT variant 4 (or AlphaZero's PUCT with "
-                    "planner.policy = puct_alphazero) with the network prior (paper's NN-MCTS; "
-                    "--model, default the shipped model)",
-                .needs_model = true,
-                .prepare =
-                    [default_model](PlannerSettings& s) {
-                      s.config.mdp.nudging = true;
-                      // A prior needs a PUCT score: uct (the default) becomes variant 4.
-                      if (s.config.policy == lanefree::PolicyKind::uct)
-                        s.config.policy = lanefree::PolicyKind::puct_variant_4;
-                      // The prior decides what is tried first (the unvisited-first default
-                      // spends the first 15 visits on one try of each action).
-                      if (!s.fpu_mode_given) s.config.search.fpu_mode = FpuMode::relative;
-                      if (!s.fpu_reduction_given)
-                        s.config.search.fpu_reduction = nn_mcts_fpu_reduction;
-                      // A floor belongs to relative first-play urgency only.
-                      if (!s.fpu_floor_given &&
-                          s.config.search.effective_fpu_mode() == FpuMode::relative)
-                        s.config.search.fpu_floor = nn_mcts_fpu_floor;
-                      if (!s.full_widening_given)
-                        s.config.search.full_widening_visits = nn_mcts_full_widening_visits;
-                      default_model(s);
-                    },
-                .make = [](const PlannerSettings& s) -> std::unique_ptr<AgentPlanner> {
-                  return std::make_unique<NnMctsAgentPlanner>(s, shared_model(s.model_path));
-                }});
+  registry.add(
+      {.name = "nn-mcts",
+       .description = "NN-guided MCTS: isotropic state, PUCT variant 4 (or AlphaZero's PUCT with "
+                      "planner.policy = puct_alphazero) with the network prior (paper's NN-MCTS; "
+                      "--model, default the shipped model)",
+       .needs_model = true,
+       .prepare =
+           [default_model](PlannerSettings& s) {
+             s.config.mdp.nudging = true;
+             // A prior needs a PUCT score: uct (the default) becomes variant 4.
+             if (s.config.policy == lanefree::PolicyKind::uct)
+               s.config.policy = lanefree::PolicyKind::puct_variant_4;
+             // The prior decides what is tried first (the unvisited-first default
+             // spends the first 15 visits on one try of each action).
+             if (!s.fpu_mode_given) s.config.search.fpu_mode = FpuMode::relative;
+             if (!s.fpu_reduction_given) s.config.search.fpu_reduction = nn_mcts_fpu_reduction;
+             // A floor belongs to relative first-play urgency only.
+             if (!s.fpu_floor_given && s.config.search.effective_fpu_mode() == FpuMode::relative)
+               s.config.search.fpu_floor = nn_mcts_fpu_floor;
+             if (!s.full_widening_given)
+               s.config.search.full_widening_visits = nn_mcts_full_widening_visits;
+             default_model(s);
+           },
+       .make = [](const PlannerSettings& s) -> std::unique_ptr<AgentPlanner> {
+         return std::make_unique<NnMctsAgentPlanner>(s, shared_model(s.model_path));
+       }});
   registry.add({.name = "nn",
                 .description =
                     "the network alone: its most probable action, no search (paper's NN; "

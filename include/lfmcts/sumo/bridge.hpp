@@ -129,7 +129,6 @@ class PairOnsets {
   std::uint64_t total_ = 0;
 };
 
-
 /// What a bridge run measures besides the highway's RunMetrics.
 struct BridgeStats {
   std::uint64_t collisions_from_positions = 0;  ///< onsets of strict overlaps, ours
