@@ -231,7 +231,7 @@ class Bridge {
   /// refuses its input, cannot be started or reached, or ends mid-run; other exceptions for
   /// our own failures. A failed run leaves no output file behind.
   BridgeResult run() {
-    ignore_sigpipe();
+    const SigpipeBlock no_sigpipe;  // this thread's TraCI writes fail instead of killing us
     prepare_files();
     std::unique_ptr<highway::TrajectoryCsvWriter> csv;
     try {
@@ -500,14 +500,39 @@ class Bridge {
     remove_partials();
   }
 
-  static void ignore_sigpipe() {
-    // libtraci writes to a socket that a dying SUMO closes: the write must fail, not kill us.
-    struct sigaction sa {};
-    if (::sigaction(SIGPIPE, nullptr, &sa) == 0 && sa.sa_handler == SIG_DFL) {
-      sa.sa_handler = SIG_IGN;
-      ::sigaction(SIGPIPE, &sa, nullptr);
+  /// libtraci writes to a socket that a dying SUMO closes: the write must fail (EPIPE, then a
+  /// libtraci exception that run() reports), not kill the program. While it lives, this blocks
+  /// SIGPIPE in the calling thread only, the one that makes every TraCI call; on its end it
+  /// consumes a SIGPIPE raised meanwhile and restores the thread's mask. No process-wide state
+  /// (the signal's disposition) changes, so a program that embeds the bridge keeps its own.
+  class SigpipeBlock {
+   public:
+    SigpipeBlock() {
+      ::sigemptyset(&pipe_);
+      ::sigaddset(&pipe_, SIGPIPE);
+      sigset_t pending;
+      ::sigemptyset(&pending);
+      ::sigpending(&pending);
+      was_pending_ = ::sigismember(&pending, SIGPIPE) == 1;
+      blocked_ = ::pthread_sigmask(SIG_BLOCK, &pipe_, &old_) == 0;
     }
-  }
+    ~SigpipeBlock() {
+      if (!blocked_) return;
+      sigset_t pending;
+      ::sigemptyset(&pending);
+      if (!was_pending_ && ::sigpending(&pending) == 0 && ::sigismember(&pending, SIGPIPE) == 1) {
+        const timespec now{0, 0};
+        ::sigtimedwait(&pipe_, nullptr, &now);
+      }
+      ::pthread_sigmask(SIG_SETMASK, &old_, nullptr);
+    }
+    SigpipeBlock(const SigpipeBlock&) = delete;
+    SigpipeBlock& operator=(const SigpipeBlock&) = delete;
+
+   private:
+    sigset_t pipe_{}, old_{};
+    bool was_pending_ = false, blocked_ = false;
+  };
 
   // ---------------------------------------------------------------------------------------
   // The road: one straight lane.

@@ -31,8 +31,6 @@
 
 #include "scenario.hpp"
 
-extern char** environ;  // NOLINT: POSIX
-
 namespace lfmcts::sumo {
 
 using fs_path = std::filesystem::path;
@@ -107,6 +105,8 @@ class SumoProcess {
     // SUMO warns on every start without SUMO_HOME (and cannot validate XML): point it at the
     // data next to the binary (Debian: /usr/bin/sumo -> /usr/share/sumo) when it is unset.
     std::vector<std::string> env_storage;
+    // environ: declared by <unistd.h> (glibc with _GNU_SOURCE, which g++ and clang++ define
+    // for C++), so this header declares nothing of the process's itself.
     for (char** e = environ; *e; ++e) env_storage.emplace_back(*e);
     const fs_path home = fs_path(binary).parent_path().parent_path() / "share" / "sumo";
     std::error_code ec;
