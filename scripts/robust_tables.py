@@ -35,7 +35,7 @@ def label(grid, row):
     if p == "mcts":
         return "MCTS (front only)"
     if grid in ("robust-fpu", "robust-holdout-before"):
-        if row.get("fpu_mode", "relative") == "unvisited_first":
+        if row.get("planner.fpu_mode", "relative") == "unvisited_first":
             return "NN-MCTS, unvisited first"
         return "NN-MCTS, earlier default"
     if grid == "robust-alphazero":
@@ -109,6 +109,27 @@ def main(argv):
                     o for _, o, _, _ in lo) else "**no**"
             lines.append("| %s | %d | %s | %s | %s | %s | %s | %s |" % (
                 scene, flow, fmt(ref), fmt(new), fmt(old), verdict, worst, more))
+    lines.append("")
+    # Every planner, summed over the study scenes (not the hold-out ones), per flow and budget.
+    study = [sc for sc in SCENES if not sc.startswith("holdout")]
+    lines += ["## Every planner over the study scenes", "",
+              "Overlaps per run summed over the %d study scenes (each scene's mean over the "
+              "seeds), per flow; `-`: a scene not run yet at that budget." % len(study), "",
+              "| planner | iterations | 5400 veh/h | 9400 veh/h |", "|---|---:|---:|---:|"]
+    keys = set()
+    for (scene, _), c in cells.items():
+        if scene in study:
+            keys |= set(c)
+    for key in sorted(keys, key=lambda k: (ORDER.index(k[0]) if k[0] in ORDER else 99,
+                                           k[1] or 0)):
+        parts = []
+        for flow in (5400, 9400):
+            vals = []
+            for scene in study:
+                rows = cells.get((scene, flow), {}).get(key, [])
+                vals.append(statistics.fmean(o for _, o, _, _ in rows) if rows else None)
+            parts.append("-" if any(v is None for v in vals) else "%.1f" % sum(vals))
+        lines.append("| %s | %s | %s |" % (key[0], key[1] if key[1] else "-", " | ".join(parts)))
     lines.append("")
     # Every cell, scene by scene.
     for scene in SCENES:
