@@ -283,3 +283,25 @@ TEST_CASE("check_domain as a value and assert_domain as a statement", "[search][
   static_assert(lfmcts::check_domain<toy::Corridor>());
   CHECK(lfmcts::check_domain<toy::Bandit>());
 }
+
+TEST_CASE("run and resume take a seed as the parallel searches do", "[search]") {
+  // search.run(domain, root, seed) is search.run(domain, root, Rng(seed)): the same tree.
+  using lfmcts::DefaultRng;
+  using lfmcts::Search;
+  using lfmcts::SearchConfig;
+  const toy::Corridor corridor;
+  Search<toy::Corridor> a(SearchConfig{.iterations = 300});
+  Search<toy::Corridor> b(SearchConfig{.iterations = 300});
+  DefaultRng rng(42);
+  const auto ra = a.run(corridor, {}, 42);
+  const auto rb = b.run(corridor, {}, rng);
+  CHECK(ra.action == rb.action);
+  CHECK(ra.visit_distribution == rb.visit_distribution);
+  CHECK(ra.root_value == rb.root_value);
+  DefaultRng again(7);
+  const auto sa = a.resume(corridor, 7);
+  const auto sb = b.resume(corridor, again);
+  CHECK(sa.visit_distribution == sb.visit_distribution);
+  CHECK(a.nodes().size() == b.nodes().size());
+  CHECK(a.nodes()[0].visits == 600);
+}

@@ -56,6 +56,7 @@
 #include <bit>
 #include <chrono>
 #include <cmath>
+#include <concepts>
 #include <cstddef>
 #include <cstdint>
 #include <cstdio>
@@ -291,6 +292,26 @@ class Search {
   static constexpr std::size_t bytes_per_node = sizeof(State) + sizeof(NodeStats) +
                                                 (screened ? 3 : 2) * sizeof(double) +
                                                 sizeof(float) + sizeof(std::uint16_t);
+
+  /// run() and resume() with a seed in place of the engine, as the parallel searches take it:
+  /// the search's engine is then Rng(seed), made for this call (the same result as passing
+  /// `Rng rng(seed);` yourself). One call family across Search, RootParallelSearch and
+  /// TreeParallelSearch: `search.run(domain, root, seed, prior, evaluator)`.
+  template <class Prior = UniformPrior, class Evaluator = DomainEvaluation>
+  requires std::constructible_from<Rng, std::uint64_t>
+  const SearchResult& run(const D& domain, const State& root, std::uint64_t seed,
+                          Prior&& prior = {}, Evaluator&& evaluator = {}) {
+    Rng rng(seed);
+    return run(domain, root, rng, std::forward<Prior>(prior), std::forward<Evaluator>(evaluator));
+  }
+  /// See run(domain, root, seed, ...).
+  template <class Prior = UniformPrior, class Evaluator = DomainEvaluation>
+  requires std::constructible_from<Rng, std::uint64_t>
+  const SearchResult& resume(const D& domain, std::uint64_t seed, Prior&& prior = {},
+                             Evaluator&& evaluator = {}) {
+    Rng rng(seed);
+    return resume(domain, rng, std::forward<Prior>(prior), std::forward<Evaluator>(evaluator));
+  }
 
   /// Runs one search from `root`, in a new tree, and returns its result. The result is owned by
   /// this Search and overwritten by its next run() or resume(): copy what you keep.
