@@ -259,6 +259,27 @@ TEST_CASE("stochastic: advance(action, observed) keeps the subtree and takes the
   CHECK(r.action == SlipBridge::crawl);  // two planks left at slip 0.3: crawl (0.8 against 0.63)
 }
 
+TEST_CASE("stochastic: advance(action, observed) from an unexpanded root takes the observed root",
+          "[core][stochastic][reuse]") {
+  // 2 iterations: the root's two children are leaves. Advancing into one and then again (its
+  // never-expanded child) restarts the tree at each observed state, with no statistics.
+  SlipBridge bridge;
+  bridge.length = 5;
+  Search<SlipBridge> search(SearchConfig{.iterations = 2});
+  DefaultRng rng(3);
+  search.run(bridge, SlipBridge::State{}, rng);
+  search.advance(SlipBridge::crawl, SlipBridge::State{1, false, 0.1});
+  REQUIRE(search.nodes()[0].child_count == 0);
+  search.advance(SlipBridge::walk, SlipBridge::State{2, false, 0.1});
+  REQUIRE(search.nodes().size() == 1);
+  CHECK(search.nodes()[0].visits == 0);
+  CHECK(search.states()[0].position == 2);
+  const auto& r = search.resume(bridge, rng);
+  CHECK(r.iterations == 2);
+  CHECK(search.nodes()[0].visits == 2);
+  CHECK(search.states()[0].position == 2);
+}
+
 TEST_CASE("stochastic: root parallelism runs open-loop too, the same run after run",
           "[core][stochastic][root_parallel]") {
   SlipBridge bridge;

@@ -530,7 +530,8 @@ class Search {
         if constexpr (HasPlayer<D>)
           stats_[0].mover = detail::checked_player(*domain, *observed, 0) == 0 ? 1 : 0;
       }
-    } else {
+    } else if constexpr (!open_loop) {
+      // (An open-loop advance(action, observed) gives the state right after this returns.)
       pending_actions_.push_back(action);
     }
     rebuild_selection_cache();
@@ -549,18 +550,17 @@ class Search {
   }
 
   void step_pending(const D& domain, std::size_t actions, Action a) {
-    const std::string who =
-        "lfmcts::Search::advance(" + std::to_string(a) + ") into an unexpanded node: ";
+    auto fail = [a](const std::string& why) {
+      throw std::invalid_argument("lfmcts::Search::advance(" + std::to_string(a) +
+                                  ") into an unexpanded node: " + why);
+    };
     if (a >= actions)
-      throw std::invalid_argument(who + "the action is out of range; allowed 0 .. " +
-                                  std::to_string(actions - 1));
-    if (domain.is_terminal(states_[0]))
-      throw std::invalid_argument(who + "the node is terminal, so no action is legal there");
+      fail("the action is out of range; allowed 0 .. " + std::to_string(actions - 1));
+    if (domain.is_terminal(states_[0])) fail("the node is terminal, so no action is legal there");
     if constexpr (HasLegalActions<D>) {
       std::fill_n(legal_mask_.get(), actions, true);
       domain.legal_actions(states_[0], std::span<bool>(legal_mask_.get(), actions));
-      if (!legal_mask_[a])
-        throw std::invalid_argument(who + "the action is illegal there (legal_actions)");
+      if (!legal_mask_[a]) fail("the action is illegal there (legal_actions)");
     }
     State next = domain.step(states_[0], a);
     states_[0] = std::move(next);
