@@ -6,17 +6,6 @@
 
 using namespace hwtest;
 
-namespace {
-
-/// The configuration of a JSON text, parsed and resolved with the built-in planners.
-hw::HighwayConfig resolved(const std::string& text) {
-  hw::HighwayConfig c = hw::parse_config_text(text, "test.json");
-  hw::resolve(c, hw::planner_registry());
-  return c;
-}
-
-}  // namespace
-
 TEST_CASE("config: an empty file gives the library defaults", "[highway][config]") {
   hw::HighwayConfig c = hw::parse_config_text("{}", "test.json");
   hw::resolve(c, hw::planner_registry());

@@ -11,6 +11,13 @@ namespace hwtest {
 namespace hw = lfmcts::highway;
 namespace lf = lfmcts::lanefree;
 
+/// The configuration of a JSON text, parsed and resolved with the built-in planners.
+inline hw::HighwayConfig resolved(const std::string& text) {
+  hw::HighwayConfig c = hw::parse_config_text(text, "test.json");
+  hw::resolve(c, hw::planner_registry());
+  return c;
+}
+
 /// Parses and resolves a configuration text; returns the error message ("" when valid).
 inline std::string error_of(const std::string& text) {
   try {

@@ -12,12 +12,6 @@ using namespace hwtest;
 
 namespace {
 
-hw::HighwayConfig resolved(const std::string& text) {
-  hw::HighwayConfig c = hw::parse_config_text(text, "test.json");
-  hw::resolve(c, hw::planner_registry());
-  return c;
-}
-
 /// A prior provider that puts `mass` on one action and spreads the rest evenly.
 struct Favourite {
   lfmcts::Action action;
