@@ -48,9 +48,9 @@ void print_summary(const ls::BridgeResult& r, const hw::HighwayConfig& c,
               static_cast<unsigned long long>(m.collisions),
               static_cast<unsigned long long>(s.collisions_from_positions));
   std::printf("  gap collisions      %llu (gap < %.1f m), TTC < %.1f s events %llu\n",
-              static_cast<unsigned long long>(s.gap_collisions),
+              static_cast<unsigned long long>(m.safety.gap_collisions),
               c.simulation.metrics.collision_gap_m, c.simulation.metrics.ttc_threshold_s,
-              static_cast<unsigned long long>(s.ttc_events));
+              static_cast<unsigned long long>(m.safety.ttc_events));
   std::printf("  mean speed          %.3f m/s\n", m.mean_speed_mps());
   std::printf("  mean delay          %.3f s (over %llu exited vehicles)\n", m.mean_delay_s(),
               static_cast<unsigned long long>(m.vehicles_exited));

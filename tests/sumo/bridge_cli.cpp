@@ -18,10 +18,24 @@
 #include <vector>
 
 #include "../e2e/e2e_support.hpp"
+#include "lfmcts/highway/writers.hpp"
 
 namespace {
 
 const std::string bridge = LFMCTS_SUMO_BRIDGE_BINARY;
+
+/// The header line of the simulator's trips.csv (highway::write_trips_csv, no trips).
+std::string simulator_trips_header() {
+  struct Sink final : lfmcts::OutputSink {
+    std::string text;
+    std::filesystem::path none;
+    void write(std::string_view s) override { text += s; }
+    void commit() override {}
+    const std::filesystem::path& path() const noexcept override { return none; }
+  } sink;
+  lfmcts::highway::write_trips_csv(sink, {}, 500.0);
+  return sink.text.substr(0, sink.text.find('\n'));
+}
 
 Result run_bridge(const std::string& args, const std::string& tag) {
   return run_program(bridge, args, tag);
@@ -150,7 +164,11 @@ TEST_CASE(
         std::string::npos);
   CHECK(fs::exists(out / "collisions.xml"));
   CHECK(fs::exists(out / "scenario" / "highway.sumocfg"));
-  CHECK(slurp(out / "trips.csv").rfind("id,sumo_id,driver,", 0) == 0);
+  // trips.csv is the simulator's file, by the same writer; SUMO's names are in sumo_ids.csv.
+  const std::string trips_csv = slurp(out / "trips.csv");
+  CHECK(trips_csv.substr(0, trips_csv.find('\n')) == simulator_trips_header());
+  CHECK(lines(trips_csv) == lines(slurp(out / "sumo_ids.csv")));
+  CHECK(slurp(out / "sumo_ids.csv").rfind("id,sumo_id\n", 0) == 0);
   for (const auto& f : files_below(out))
     CHECK(f.filename().string().find(".partial") == std::string::npos);
 }
@@ -180,6 +198,18 @@ TEST_CASE("the bridge counts its safety surrogates with the user's metrics.* thr
   CHECK(wide["gap_collisions"].get<int>() > narrow["gap_collisions"].get<int>());
   CHECK(wide["ttc_events"].get<int>() > narrow["ttc_events"].get<int>());
   CHECK(wide["collisions"] == narrow["collisions"]);  // overlaps do not depend on them
+  // The simulator's measures, from the same monitor: TET, TIT and the zones, which add up.
+  for (const auto* s : {&narrow, &wide}) {
+    const auto& z = (*s)["zones"];
+    CHECK((*s)["tet_s"].get<double>() > 0.0);
+    CHECK((*s)["gap_samples"].get<int>() > 0);
+    CHECK(z["entrance"]["gap_collisions"].get<int>() + z["road"]["gap_collisions"].get<int>() ==
+          (*s)["gap_collisions"].get<int>());
+    CHECK(z["entrance"]["ttc_events"].get<int>() + z["road"]["ttc_events"].get<int>() ==
+          (*s)["ttc_events"].get<int>());
+    CHECK((*s)["conflicts_at_birth"].is_null());  // SUMO inserts: not measured
+  }
+  CHECK(wide["tet_s"].get<double>() > narrow["tet_s"].get<double>());  // below 4 s, not 1.5 s
 }
 
 TEST_CASE(
@@ -206,7 +236,11 @@ TEST_CASE(
   CHECK(s1["collisions_from_positions"] == 1);
   CHECK(s1["controlled_vehicles"] == 0);
   CHECK(slurp(crash / "collisions.xml").find("collider=\"1\" victim=\"2\"") != std::string::npos);
-  CHECK(slurp(crash / "trips.csv").find(",constant,0.0000,100.0000,,30.0000,30.0000,,,1\n") !=
+  // Both trips took part in the one collision (our rectangles' count, as in the simulator's
+  // trips.csv): the follower's row, then the leader's.
+  CHECK(slurp(crash / "trips.csv").find("\n1,constant,0.0000,100.0000,,30.0000,30.0000,,,1,") !=
+        std::string::npos);
+  CHECK(slurp(crash / "trips.csv").find("\n2,constant,0.0000,130.0000,,20.0000,20.0000,,,1,") !=
         std::string::npos);
 
   const fs::path avoid = scratch("sumo_avoid");

@@ -9,6 +9,7 @@
 #include "recorder.hpp"
 #include "ring_buffer.hpp"
 #include "runner.hpp"
+#include "safety.hpp"
 #include "simulator.hpp"
 #include "thread_pool.hpp"
 #include "writers.hpp"

@@ -49,6 +49,7 @@
 #include "config.hpp"
 #include "metrics.hpp"
 #include "replay_viewer.hpp"
+#include "safety.hpp"
 #include "simulator.hpp"
 #include "writers.hpp"
 
@@ -170,11 +171,6 @@ inline nlohmann::ordered_json quantised_channel(std::span<const double> values) 
   return {{"min", lo}, {"scale", scale}, {"u16", base64_le<2>(std::span<const std::uint16_t>(q))}};
 }
 
-inline std::uint64_t pair_key(std::uint32_t a, std::uint32_t b) noexcept {
-  if (a > b) std::swap(a, b);
-  return (std::uint64_t{a} << 32) | b;
-}
-
 }  // namespace detail
 
 /// One run's replay, built step by step: finds the events at every step, keeps the frames.
@@ -289,7 +285,8 @@ class ReplayBuilder {
     return it->second;
   }
 
-  // Pairs closer than the longest vehicle plus the gap threshold, by a sweep over x.
+  // Pairs closer than the longest vehicle plus the gap threshold, by a sweep over x, judged by
+  // the safety monitor's pair rule (safety.hpp).
   void detect(std::uint64_t step, double time_s, std::span<const ReplayVehicle> vs) {
     order_.resize(vs.size());
     double longest = 0.0;
@@ -300,8 +297,7 @@ class ReplayBuilder {
     std::sort(order_.begin(), order_.end(), [&](std::uint32_t a, std::uint32_t b) {
       return vs[a].x_m < vs[b].x_m || (vs[a].x_m == vs[b].x_m && vs[a].id < vs[b].id);
     });
-    overlap_now_.clear();
-    gap_now_.clear();
+    const MetricsConfig rule{.collision_gap_m = options_.gap_threshold_m};
     const double reach = longest + options_.gap_threshold_m;
     for (std::size_t oi = 0; oi < order_.size(); ++oi) {
       const ReplayVehicle& a = vs[order_[oi]];
@@ -309,14 +305,12 @@ class ReplayBuilder {
         const ReplayVehicle& b = vs[order_[oj]];
         const double dx = b.x_m - a.x_m;
         if (!(dx < reach)) break;
-        const double dy = b.y_m - a.y_m;
-        const double half_widths = 0.5 * (a.width_m + b.width_m);
-        if (!(std::abs(dy) < half_widths)) continue;
-        const double half_lengths = 0.5 * (a.length_m + b.length_m);
-        const double gap = dx - half_lengths;
-        const bool overlap = lanefree::rectangles_overlap(dx, dy, half_lengths, half_widths);
-        if (!overlap && !(gap < options_.gap_threshold_m)) continue;
-        const std::uint64_t key = detail::pair_key(a.id, b.id);
+        if (!safety::lateral_overlap(b.y_m - a.y_m, a.width_m, b.width_m)) continue;
+        const double gap = safety::bumper_gap(dx, a.length_m, b.length_m);
+        const bool overlap = gap < 0.0;
+        const bool gap_collision = safety::gap_collision(gap, rule);
+        if (!gap_collision) continue;  // an overlap is a gap collision too
+        const PairKey key{safety::pair_key(a.id, b.id)};
         const std::uint8_t flag = overlap ? replay_flag_overlap : replay_flag_gap;
         flags_[order_[oi]] |= flag;
         flags_[order_[oj]] |= flag;
@@ -330,25 +324,24 @@ class ReplayBuilder {
             .y_m = 0.5 * (a.y_m + b.y_m),
             .gap_m = gap,
             .zone = a.x_m < options_.entrance_zone_m ? Zone::entrance : Zone::road};
-        if (gap < options_.gap_threshold_m) {
-          gap_now_.push_back(key);
-          if (!std::binary_search(gap_before_.begin(), gap_before_.end(), key))
-            events_.push_back(event);
-        }
+        gaps_.add(key);
+        if (!gaps_.held_before(key.key)) events_.push_back(event);
         if (overlap) {
-          overlap_now_.push_back(key);
-          if (!std::binary_search(overlap_before_.begin(), overlap_before_.end(), key)) {
+          overlaps_.add(key);
+          if (!overlaps_.held_before(key.key)) {
             events_.push_back(event);
             events_.back().kind = ReplayEvent::Kind::collision;
           }
         }
       }
     }
-    std::sort(overlap_now_.begin(), overlap_now_.end());
-    std::sort(gap_now_.begin(), gap_now_.end());
-    overlap_before_.swap(overlap_now_);
-    gap_before_.swap(gap_now_);
+    overlaps_.end_state();
+    gaps_.end_state();
   }
+
+  struct PairKey {
+    std::uint64_t key;
+  };
 
   ReplayOptions options_;
   bool have_step_ = false;
@@ -357,7 +350,7 @@ class ReplayBuilder {
   // Scratch of one step.
   std::vector<std::uint32_t> order_;
   std::vector<std::uint8_t> flags_;
-  std::vector<std::uint64_t> overlap_now_, gap_now_, overlap_before_, gap_before_;
+  OnsetTracker<PairKey> overlaps_, gaps_;
   // Frames.
   std::vector<std::uint64_t> frame_steps_;
   std::vector<double> frame_times_;

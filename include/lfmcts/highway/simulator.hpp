@@ -50,6 +50,7 @@
 #include "insertion.hpp"
 #include "metrics.hpp"
 #include "ring_buffer.hpp"
+#include "safety.hpp"
 #include "thread_pool.hpp"
 
 namespace lfmcts::highway {
@@ -120,18 +121,6 @@ inline std::pair<double, double> scripted_accelerations(const Schedule& schedule
   const auto vy = schedule.value(at, &ProfilePoint::vy_mps);
   return {vx ? (*vx - v.vx_mps) / dt : 0.0, vy ? (*vy - v.vy_mps) / dt : 0.0};
 }
-
-/// The surrogate safety measures (JSON section "metrics"; definitions in metrics.hpp).
-struct MetricsConfig {
-  /// Compute the safety measures (off: collisions only, as before they existed).
-  bool safety = true;
-  /// A pair in lateral overlap with a bumper gap below this is a gap collision (SUMO's minGap).
-  double collision_gap_m = 2.5;
-  /// A time to collision below this is a TTC event, and TET / TIT integrate below it (SSAM).
-  double ttc_threshold_s = 1.5;
-  /// The safety measures are split between x < this (the entrance zone) and the rest (m).
-  double entrance_zone_m = 50.0;
-};
 
 /// Sanity limits of every simulation input (docs/highway.md, "Sanity limits"): far beyond any
 /// real scenario, they keep a typo from asking for an endless or unbounded run.
@@ -437,6 +426,7 @@ class Simulator {
         pool_(config_.threads),
         agents_(config_.capacity),
         schedule_(config_.demand, derive_seed(config_.seed, detail::arrival_stream)),
+        monitor_(config_.metrics, config_.view_range_m, config_.time_step_s),
         total_steps_(
             static_cast<std::uint64_t>(std::llround(config_.duration_s / config_.time_step_s))) {
     bool needs_planner = config_.demand.flow_veh_per_h > 0.0;
@@ -456,10 +446,7 @@ class Simulator {
     leaders_.reserve(config_.capacity);
     placement_.reserve(config_.capacity);
     removed_.reserve(config_.capacity);
-    for (PairSet* set : {&overlap_set_, &gap_set_, &ttc_set_}) {
-      set->now.reserve(4 * config_.capacity);
-      set->before.reserve(4 * config_.capacity);
-    }
+    monitor_.reserve(config_.capacity);
     const double expected = config_.demand.flow_veh_per_h * config_.duration_s / 3600.0;
     // Reserved for the expected trips, up to 2^20 of them (then amortised doubling), so that a
     // long run does not reserve gigabytes up front.
@@ -489,9 +476,6 @@ class Simulator {
     metrics_.vehicles_pending = pending_.size();
     for (const ScriptedVehicle& s : config_.vehicles)
       has_leave_times_ = has_leave_times_ || std::isfinite(s.schedule.leave_s);
-    follower_ttc_.resize(config_.capacity);
-    leader_gap_.resize(config_.capacity);
-    nearest_gap_.resize(config_.capacity);
     metrics_.safety.measured = config_.metrics.safety;
     metrics_.safety.entrance_zone_m = config_.metrics.entrance_zone_m;
     measure_pairs(0.0);  // the state at t = 0 (no overlaps: validate() rejects them)
@@ -717,18 +701,13 @@ class Simulator {
   /// Whether a vehicle about to enter at x = 0 breaks the gap or TTC threshold as a follower of
   /// a vehicle on the road in lateral overlap (metrics.hpp, conflicts_at_birth).
   bool conflict_at_birth(const lanefree::Vehicle& v) const noexcept {
-    const double gap_limit = config_.metrics.collision_gap_m;
-    const double ttc_limit = config_.metrics.ttc_threshold_s;
-    const double reach_m = std::max(gap_limit, ttc_limit * v.vx_mps);
+    const double reach_m =
+        std::max(config_.metrics.collision_gap_m, config_.metrics.ttc_threshold_s * v.vx_mps);
     for (std::size_t k = agents_.size(); k-- > 0;) {
       const lanefree::Vehicle& o = agents_[k].vehicle;
-      const double dx = o.px_m - v.px_m;
       // Past both thresholds for any vehicle further ahead: nothing further matters.
-      if (dx - 0.5 * (max_length_m_ + v.length_m) >= reach_m) break;
-      const double gap = dx - 0.5 * (o.length_m + v.length_m);
-      if (!(std::abs(o.py_m - v.py_m) < 0.5 * (o.width_m + v.width_m))) continue;
-      if (gap < gap_limit) return true;
-      if (gap >= 0.0 && v.vx_mps > o.vx_mps && gap / (v.vx_mps - o.vx_mps) < ttc_limit) return true;
+      if (o.px_m - v.px_m - 0.5 * (max_length_m_ + v.length_m) >= reach_m) break;
+      if (safety::conflict(o, v, config_.metrics)) return true;
     }
     return false;
   }
@@ -845,161 +824,20 @@ class Simulator {
     }
   }
 
-  struct Pair {
-    std::uint64_t key;  // (smaller id << 32) | larger id
-    std::uint32_t trip_a;
-    std::uint32_t trip_b;
-    std::uint32_t index_a;  // agents_ indices, for removal
-    std::uint32_t index_b;
-  };
-
-  /// The pairs in one relation now, and the keys of those in it at the previous measured state.
-  struct PairSet {
-    std::vector<Pair> now;
-    std::vector<std::uint64_t> before;
-
-    /// Sorts `now`, calls on_onset(pair) for each pair not in `before`, then keeps the keys of
-    /// `now` as the new `before` (a sorted merge; no allocation once warm).
-    template <class OnOnset>
-    void advance(OnOnset&& on_onset) {
-      std::sort(now.begin(), now.end(), [](const Pair& p, const Pair& q) { return p.key < q.key; });
-      std::size_t k = 0;
-      for (const Pair& p : now) {
-        while (k < before.size() && before[k] < p.key) ++k;
-        if (k < before.size() && before[k] == p.key) continue;
-        on_onset(p);
-      }
-      before.clear();
-      for (const Pair& p : now) before.push_back(p.key);
-      now.clear();
-    }
-  };
-
-  /// Collisions and the safety measures of the current state (formulas in metrics.hpp); the
-  /// buffer is ordered by x, front first, so each vehicle looks back only as far as needed.
+  /// Collisions and the safety measures of the current state (the safety monitor,
+  /// safety.hpp); the buffer is ordered by x, front first.
   void measure_pairs(double t) {
-    const std::size_t n = agents_.size();
-    const bool safety = config_.metrics.safety;
-    const double gap_limit = config_.metrics.collision_gap_m;
-    const double ttc_limit = config_.metrics.ttc_threshold_s;
-    // How far behind a vehicle a pair can matter: overlap only, or the safety measures (gap
-    // samples reach the view range; gap collisions and TTC events need a much shorter gap).
-    double v_min = std::numeric_limits<double>::infinity(), v_max = 0.0;
-    for (std::size_t i = 0; i < n; ++i) {
-      v_min = std::min(v_min, agents_[i].vehicle.vx_mps);
-      v_max = std::max(v_max, agents_[i].vehicle.vx_mps);
-    }
-    const double safety_gap_m =
-        std::max({config_.view_range_m, gap_limit, ttc_limit * std::max(0.0, v_max - v_min)});
-    constexpr double inf = std::numeric_limits<double>::infinity();
-    if (safety)
-      for (std::size_t i = 0; i < n; ++i) {
-        follower_ttc_[i] = inf;
-        leader_gap_[i] = inf;
-        nearest_gap_[i] = inf;
-      }
-    for (std::size_t i = 0; i < n; ++i) {
-      const AgentState& ai = agents_[i];
-      const lanefree::Vehicle& a = ai.vehicle;
-      const double reach_m = 0.5 * (a.length_m + max_length_m_) + (safety ? safety_gap_m : 0.0);
-      for (std::size_t j = i + 1; j < n; ++j) {
-        const AgentState& aj = agents_[j];
-        const lanefree::Vehicle& b = aj.vehicle;
-        const double dx = a.px_m - b.px_m;  // >= 0: a is ahead
-        if (dx >= reach_m) break;
-        if (!(std::abs(a.py_m - b.py_m) < 0.5 * (a.width_m + b.width_m))) continue;
-        const double gap = dx - 0.5 * (a.length_m + b.length_m);
-        const std::uint64_t lo = std::min(a.id, b.id);
-        const std::uint64_t hi = std::max(a.id, b.id);
-        const Pair pair{(lo << 32) | hi, ai.trip, aj.trip, static_cast<std::uint32_t>(i),
-                        static_cast<std::uint32_t>(j)};
-        if (gap < 0.0) overlap_set_.now.push_back(pair);
-        if (!safety) continue;
-        if (gap < gap_limit) gap_set_.now.push_back(pair);
-        nearest_gap_[i] = std::min(nearest_gap_[i], gap);
-        nearest_gap_[j] = std::min(nearest_gap_[j], gap);
-        // i runs front to back, so the last leader written for j is its nearest one ahead.
-        if (dx <= config_.view_range_m) leader_gap_[j] = gap;
-        if (gap >= 0.0 && b.vx_mps > a.vx_mps) {
-          const double ttc = gap / (b.vx_mps - a.vx_mps);
-          follower_ttc_[j] = std::min(follower_ttc_[j], ttc);
-          if (ttc < ttc_limit) ttc_set_.now.push_back(pair);
-        }
-      }
-    }
-    SafetyMetrics& sm = metrics_.safety;
-    const double zone_m = config_.metrics.entrance_zone_m;
-    // The zone of a pair: its rear vehicle's (index_b, the one listed second) centre.
-    auto pair_zone = [&](const Pair& p) -> ZoneSafety& {
-      return sm.zones[agents_[p.index_b].vehicle.px_m < zone_m ? 0 : 1];
-    };
-    sm.collision_pair_steps += overlap_set_.now.size();
-    for (const Pair& p : overlap_set_.now) ++pair_zone(p).collision_pair_steps;
-    if (safety) {
-      const double dt = config_.time_step_s;
-      for (std::size_t j = 0; j < n; ++j) {
-        const double ttc = follower_ttc_[j];
-        ZoneSafety& zs = sm.zones[agents_[j].vehicle.px_m < zone_m ? 0 : 1];
-        if (ttc < ttc_limit) {
-          sm.tet_s += dt;
-          sm.tit_s2 += (ttc_limit - ttc) * dt;
-          zs.tet_s += dt;
-          zs.tit_s2 += (ttc_limit - ttc) * dt;
-        }
-        if (ttc < sm.min_ttc_s) sm.min_ttc_s = ttc;
-        if (ttc < zs.min_ttc_s) zs.min_ttc_s = ttc;
-        if (leader_gap_[j] < inf) {
-          sm.gaps.add(leader_gap_[j]);
-          sm.min_gap_m = std::min(sm.min_gap_m, leader_gap_[j]);
-          zs.gaps.add(leader_gap_[j]);
-          zs.min_gap_m = std::min(zs.min_gap_m, leader_gap_[j]);
-        }
-        if (ttc < inf || nearest_gap_[j] < inf) {
-          Trip& tj = trips_[agents_[j].trip];
-          tj.min_ttc_s = std::min(tj.min_ttc_s, ttc);
-          tj.min_gap_m = std::min(tj.min_gap_m, nearest_gap_[j]);
-        }
-      }
-      gap_set_.advance([&](const Pair& p) {
-        ++sm.gap_collisions;
-        ++trips_[p.trip_a].gap_collisions;
-        ++trips_[p.trip_b].gap_collisions;
-        ZoneSafety& zs = pair_zone(p);
-        ++zs.gap_collisions;
-        if (&zs == &sm.zones[0]) {
-          ++trips_[p.trip_a].entrance_gap_collisions;
-          ++trips_[p.trip_b].entrance_gap_collisions;
-        }
-      });
-      ttc_set_.advance([&](const Pair& p) {
-        ++sm.ttc_events;
-        ++trips_[p.trip_a].ttc_events;
-        ++trips_[p.trip_b].ttc_events;
-        ZoneSafety& zs = pair_zone(p);
-        ++zs.ttc_events;
-        if (&zs == &sm.zones[0]) {
-          ++trips_[p.trip_a].entrance_ttc_events;
-          ++trips_[p.trip_b].entrance_ttc_events;
-        }
-      });
-    }
     const bool remove = config_.on_collision == CollisionAction::remove;
     if (remove) removed_.clear();
-    overlap_set_.advance([&](const Pair& p) {
-      ++metrics_.collisions;
-      ++trips_[p.trip_a].collisions;
-      ++trips_[p.trip_b].collisions;
-      ZoneSafety& zs = pair_zone(p);
-      ++zs.collisions;
-      if (&zs == &sm.zones[0]) {
-        ++trips_[p.trip_a].entrance_collisions;
-        ++trips_[p.trip_b].entrance_collisions;
-      }
-      if (remove) {
-        removed_.push_back(p.index_a);
-        removed_.push_back(p.index_b);
-      }
-    });
+    metrics_.collisions += monitor_.measure(
+        agents_.size(), [this](std::size_t i) -> const AgentState& { return agents_[i]; },
+        max_length_m_, metrics_.safety, std::span<Trip>(trips_),
+        [&](const SafetyPair& p) {
+          if (remove) {
+            removed_.push_back(p.index_a);
+            removed_.push_back(p.index_b);
+          }
+        });
     if (remove && !removed_.empty()) remove_agents(t);
   }
 
@@ -1047,13 +885,7 @@ class Simulator {
   std::vector<EntryLeader> leaders_;  // the "safe" rule's candidates to follow
   PlacementScratch placement_;
   std::vector<std::uint32_t> order_;  // planning order (indices into agents_)
-  PairSet overlap_set_;               // strict overlaps (collisions)
-  PairSet gap_set_;                   // lateral overlap with gap < collision_gap_m
-  PairSet ttc_set_;                   // closing with TTC < ttc_threshold_s
-  // Per agents_ index, in the current measured state (contiguous, so the sweep touches no trip):
-  std::vector<double> follower_ttc_;  // smallest TTC as a follower
-  std::vector<double> leader_gap_;    // gap to the nearest leader in lateral overlap
-  std::vector<double> nearest_gap_;   // smallest gap to any vehicle in lateral overlap
+  SafetyMonitor monitor_;             // every pair measure (safety.hpp)
   std::vector<std::uint32_t> removed_;
   std::vector<StepObserver*> observers_;
   DecisionObserver* decision_observer_ = nullptr;

@@ -283,18 +283,27 @@ class FcdWriter final : public StepObserver {
 /// removed_time_s empty unless the vehicle was taken off after a collision; the entrance_
 /// counts are the part of the vehicle's events in the entrance zone; conflict_at_birth 0 or 1;
 /// left_time_s set only for a scripted vehicle taken off at its schedule's leave time).
-inline void write_trips_csv(OutputSink& file, std::span<const Trip> trips, double road_length_m) {
+/// The one writer of the file: the SUMO bridge writes it too, with `controllers` naming each
+/// trip's driver (row i gets controllers[i]; empty: each Trip's own controller).
+inline void write_trips_csv(OutputSink& file, std::span<const Trip> trips, double road_length_m,
+                            std::span<const char* const> controllers = {}) {
+  if (!controllers.empty() && controllers.size() != trips.size())
+    throw std::invalid_argument("write_trips_csv: " + std::to_string(controllers.size()) +
+                                " controller names for " + std::to_string(trips.size()) +
+                                " trips; allowed none or one per trip");
   file.write(
       "id,controller,entry_time_s,entry_x_m,exit_time_s,desired_speed_mps,mean_speed_mps,"
       "travel_time_s,delay_s,collisions,boundary_events,gap_collisions,ttc_events,min_ttc_s,"
       "min_gap_m,removed_time_s,entry_speed_mps,entrance_collisions,entrance_gap_collisions,"
       "entrance_ttc_events,conflict_at_birth,left_time_s\n");
   detail::LineBuilder line;
-  for (const Trip& t : trips) {
+  for (std::size_t i = 0; i < trips.size(); ++i) {
+    const Trip& t = trips[i];
     line.clear();
     line.integer(t.id);
     line.text(",");
-    line.text(detail::enum_name(t.controller, detail::controller_names));
+    line.text(controllers.empty() ? detail::enum_name(t.controller, detail::controller_names)
+                                  : controllers[i]);
     line.text(",");
     line.fixed(t.entry_time_s, 4);
     line.text(",");

@@ -49,6 +49,7 @@
 #include "../highway/config.hpp"
 #include "../highway/metrics.hpp"
 #include "../highway/planners.hpp"
+#include "../highway/safety.hpp"
 #include "../highway/thread_pool.hpp"
 #include "../highway/writers.hpp"
 #include "../lanefree/geometry.hpp"
@@ -102,40 +103,11 @@ struct BridgeOptions {
   std::FILE* progress = nullptr;  ///< progress line ("\r"-updated) here every ~0.5 s wall
 };
 
-/// Onsets of a pair relation over steps: a pair counts when it holds now and did not after
-/// the previous step (the highway's collision rule).
-class PairOnsets {
- public:
-  static std::uint64_t key(std::uint32_t a, std::uint32_t b) noexcept {
-    return (std::uint64_t{std::min(a, b)} << 32) | std::max(a, b);
-  }
-  void add(std::uint32_t a, std::uint32_t b) { now_.push_back(key(a, b)); }
-  /// Ends a step: sorts the pairs added since the last call; returns the onsets among them.
-  std::vector<std::uint64_t> end_step() {
-    std::sort(now_.begin(), now_.end());
-    now_.erase(std::unique(now_.begin(), now_.end()), now_.end());
-    std::vector<std::uint64_t> onsets;
-    for (std::uint64_t k : now_)
-      if (!std::binary_search(previous_.begin(), previous_.end(), k)) onsets.push_back(k);
-    previous_.swap(now_);
-    now_.clear();
-    total_ += onsets.size();
-    return onsets;
-  }
-  std::uint64_t total() const noexcept { return total_; }
-
- private:
-  std::vector<std::uint64_t> now_, previous_;
-  std::uint64_t total_ = 0;
-};
-
 /// What a bridge run measures besides the highway's RunMetrics.
 struct BridgeStats {
-  std::uint64_t collisions_from_positions = 0;  ///< onsets of strict overlaps, ours
-  /// onsets: lateral overlap, bumper gap < metrics.collision_gap_m (2.5 m by default)
-  std::uint64_t gap_collisions = 0;
-  /// onsets: lateral overlap, TTC < metrics.ttc_threshold_s (1.5 s by default)
-  std::uint64_t ttc_events = 0;
+  /// Onsets of strict overlaps of our own rectangles (the safety monitor's collisions; SUMO's
+  /// are RunMetrics::collisions). The other safety measures are RunMetrics::safety.
+  std::uint64_t collisions_from_positions = 0;
   std::uint64_t controlled_vehicles = 0;
   std::uint64_t sumo_vehicles = 0;  ///< SUMO-driven vehicles seen on the road (and constant)
   // Deviation of SUMO's position after a step from our integrator's prediction.
@@ -201,8 +173,12 @@ class Bridge {
         pool_(c_.simulation.threads),
         view_(c_.simulation.capacity),
         T_(c_.simulation.time_step_s),
-        steps_(total_steps(c_.simulation)) {
+        steps_(total_steps(c_.simulation)),
+        monitor_(c_.simulation.metrics, c_.simulation.view_range_m, T_) {
     if (o_.actuation == Actuation::accel) o_.scenario.ballistic = true;
+    monitor_.reserve(c_.simulation.capacity);
+    metrics_.safety.measured = c_.simulation.metrics.safety;
+    metrics_.safety.entrance_zone_m = c_.simulation.metrics.entrance_zone_m;
     validate_for_sumo(c_, o_.scenario);
     if (o_.sumocfg && !c_.simulation.vehicles.empty())
       throw BadInput(
@@ -350,45 +326,33 @@ class Bridge {
     fs::copy_file(scratch_dir_ / "sumo.log", *o_.out_dir / "sumo.log",
                   fs::copy_options::overwrite_existing);
     highway::AtomicFile trips(*o_.out_dir, "trips.csv");
-    write_trips(trips, r);
+    highway::AtomicFile ids(*o_.out_dir, "sumo_ids.csv");
+    write_trips(trips, ids, r);
     trips.commit();
+    ids.commit();
     highway::AtomicFile summary(*o_.out_dir, "summary.json");
     summary.write(r.summary.dump(2));
     summary.write("\n");
     summary.commit();
   }
 
-  void write_trips(highway::AtomicFile& file, const BridgeResult& r) const {
-    file.write(
-        "id,sumo_id,driver,entry_time_s,entry_x_m,exit_time_s,desired_speed_mps,mean_speed_mps,"
-        "travel_time_s,delay_s,collisions\n");
+  /// trips.csv in the simulator's columns (highway::write_trips_csv; the controller column
+  /// is the driver: planner, constant or sumo), and sumo_ids.csv: id,sumo_id.
+  void write_trips(highway::AtomicFile& file, highway::AtomicFile& ids,
+                   const BridgeResult& r) const {
+    std::vector<const char*> drivers;
+    drivers.reserve(r.trips.size());
+    for (const Driver d : r.trip_drivers) drivers.push_back(driver_name(d));
+    highway::write_trips_csv(file, r.trips, road_.length_m, drivers);
+    ids.write("id,sumo_id\n");
     highway::detail::LineBuilder line;
     for (std::size_t i = 0; i < r.trips.size(); ++i) {
-      const highway::Trip& t = r.trips[i];
       line.clear();
-      line.integer(t.id);
+      line.integer(r.trips[i].id);
       line.text(",");
       line.text(r.trip_sumo_ids[i]);
-      line.text(",");
-      line.text(driver_name(r.trip_drivers[i]));
-      line.text(",");
-      line.fixed(t.entry_time_s, 4);
-      line.text(",");
-      line.fixed(t.entry_x_m, 4);
-      line.text(",");
-      if (t.exited()) line.fixed(t.exit_time_s, 4);
-      line.text(",");
-      line.fixed(t.desired_speed_mps, 4);
-      line.text(",");
-      line.fixed(t.mean_speed_mps(), 4);
-      line.text(",");
-      if (t.exited()) line.fixed(t.exit_time_s - t.entry_time_s, 4);
-      line.text(",");
-      if (t.exited()) line.fixed(t.delay_s(road_.length_m), 4);
-      line.text(",");
-      line.integer(t.collisions);
       line.text("\n");
-      file.write(line.view());
+      ids.write(line.view());
     }
   }
 
@@ -976,6 +940,7 @@ class Bridge {
         tv.driver == Driver::planner ? highway::Controller::planner : highway::Controller::constant;
     trip.entry_time_s = t;
     trip.entry_x_m = tv.state.vehicle.px_m;
+    trip.entry_speed_mps = tv.state.vehicle.vx_mps;
     trip.desired_speed_mps = tv.state.vehicle.desired_speed_mps;
     tv.state.trip = static_cast<std::uint32_t>(trips_.size());
     tv.state.controller = trip.controller;
@@ -1013,31 +978,17 @@ class Bridge {
               });
   }
 
-  /// Our collision onsets, gap collisions and TTC events after a step (SUMO's collisions are
-  /// read from its collision output at the end: sumo_collisions()).
+  /// Every safety measure of the state after a step, by the safety monitor (safety.hpp), as
+  /// the simulator counts them, with the user's metrics.* thresholds. SUMO's own collisions
+  /// are read from its collision output at the end: sumo_collisions().
   void count_pairs() {
-    // The user's thresholds, as the simulator reads them (metrics.*; docs/highway.md).
-    const double gap_threshold_m = c_.simulation.metrics.collision_gap_m;
-    const double ttc_threshold_s = c_.simulation.metrics.ttc_threshold_s;
-    const std::size_t n = road_order_.size();
-    for (std::size_t i = 0; i < n; ++i) {
-      const lanefree::Vehicle& a = road_order_[i]->state.vehicle;  // ahead of b
-      for (std::size_t j = i + 1; j < n; ++j) {
-        const lanefree::Vehicle& b = road_order_[j]->state.vehicle;
-        const double dx = a.px_m - b.px_m;
-        const double gap = dx - 0.5 * (a.length_m + b.length_m);
-        if (gap >= gap_threshold_m + 100.0) break;
-        if (!(std::abs(a.py_m - b.py_m) < 0.5 * (a.width_m + b.width_m))) continue;
-        if (lanefree::vehicles_overlap(a, b)) own_pairs_.add(a.id, b.id);
-        if (gap < gap_threshold_m) gap_pairs_.add(a.id, b.id);
-        const double closing = b.vx_mps - a.vx_mps;
-        if (gap >= 0.0 && closing > 0.0 && gap / closing < ttc_threshold_s)
-          ttc_pairs_.add(a.id, b.id);
-      }
-    }
-    own_pairs_.end_step();
-    gap_pairs_.end_step();
-    ttc_pairs_.end_step();
+    double max_length_m = 0.0;
+    for (const TrackedVehicle* tv : road_order_)
+      max_length_m = std::max(max_length_m, tv->state.vehicle.length_m);
+    stats_.collisions_from_positions += monitor_.measure(
+        road_order_.size(),
+        [this](std::size_t i) -> const highway::AgentState& { return road_order_[i]->state; },
+        max_length_m, metrics_.safety, std::span<highway::Trip>(trips_));
   }
 
   /// SUMO's collisions, from its collision output: libtraci 1.15 does not implement
@@ -1070,10 +1021,9 @@ class Bridge {
       const auto a = all_ids_.find(*collider);
       const auto b = all_ids_.find(*victim);
       if (a == all_ids_.end() || b == all_ids_.end()) continue;  // e.g. a person
-      by_step[std::llround(std::stod(*time) / T_)].push_back(PairOnsets::key(a->second, b->second));
+      by_step[std::llround(std::stod(*time) / T_)].push_back(
+          highway::safety::pair_key(a->second, b->second));
     }
-    std::unordered_map<std::uint32_t, std::size_t> trip_of;
-    for (std::size_t i = 0; i < trips_.size(); ++i) trip_of[trips_[i].id] = i;
     std::vector<std::uint64_t> previous;
     std::int64_t previous_step = -2;
     for (auto& [step, keys] : by_step) {
@@ -1082,11 +1032,7 @@ class Bridge {
       for (std::uint64_t k : keys) {
         if (step == previous_step + 1 && std::binary_search(previous.begin(), previous.end(), k))
           continue;
-        ++metrics_.collisions;
-        for (const std::uint64_t id : {k >> 32, k & 0xffffffffu}) {
-          const auto t = trip_of.find(static_cast<std::uint32_t>(id));
-          if (t != trip_of.end()) ++trips_[t->second].collisions;
-        }
+        ++metrics_.collisions;  // the trips' counts are our own (count_pairs)
       }
       previous = keys;
       previous_step = step;
@@ -1106,7 +1052,7 @@ class Bridge {
     std::fprintf(o_.progress,
                  "\rt = %7.1f / %.0f s  vehicles %4zu  collisions %5llu  RTF %6.2fx  ETA %5.0f s ",
                  time_s(), static_cast<double>(steps_) * T_, road_order_.size(),
-                 static_cast<unsigned long long>(own_pairs_.total()), rtf, eta);
+                 static_cast<unsigned long long>(stats_.collisions_from_positions), rtf, eta);
     if (done) std::fputc('\n', o_.progress);
     std::fflush(o_.progress);
   }
@@ -1119,9 +1065,6 @@ class Bridge {
     r.metrics.simulated_time_s = time_s();
     r.metrics.vehicles_on_road = road_order_.size();
     r.metrics.wall_time_s = wall_time_s_;
-    stats_.collisions_from_positions = own_pairs_.total();
-    stats_.gap_collisions = gap_pairs_.total();
-    stats_.ttc_events = ttc_pairs_.total();
     r.stats = stats_;
     r.trips = trips_;
     r.trip_drivers = trip_drivers_;
@@ -1143,11 +1086,12 @@ class Bridge {
     const BridgeStats& s = r.stats;
     json j = highway::metrics_json(r.metrics);
     j["collisions_from_positions"] = s.collisions_from_positions;
-    j["safety"] = {{"collisions", r.metrics.collisions},
-                   {"gap_collisions", s.gap_collisions},
-                   {"gap_threshold_m", c_.simulation.metrics.collision_gap_m},
-                   {"ttc_events", s.ttc_events},
-                   {"ttc_threshold_s", c_.simulation.metrics.ttc_threshold_s}};
+    // The safety measures are the simulator's (metrics_json), SUMO's collisions their
+    // "collisions" and ours every other count; SUMO inserts, so conflicts at birth are not
+    // measured (null).
+    j["safety"]["gap_threshold_m"] = c_.simulation.metrics.collision_gap_m;
+    j["safety"]["ttc_threshold_s"] = c_.simulation.metrics.ttc_threshold_s;
+    j["safety"]["conflicts_at_birth"] = nullptr;
     j["mean_speed_controlled_mps"] = number(mean(s.vx_sum_controlled, s.vehicle_steps_controlled));
     j["mean_speed_sumo_mps"] = number(mean(s.vx_sum_sumo, s.vehicle_steps_sumo));
     j["controlled_vehicles"] = s.controlled_vehicles;
@@ -1226,7 +1170,7 @@ class Bridge {
   std::vector<std::string> trip_sumo_ids_;
   highway::RunMetrics metrics_{};
   BridgeStats stats_{};
-  PairOnsets own_pairs_, gap_pairs_, ttc_pairs_;
+  highway::SafetyMonitor monitor_;
   double last_sumo_step_us_ = 0.0, bridge_us_ = 0.0, wall_time_s_ = 0.0;
   std::chrono::steady_clock::time_point last_report_{};
 };
