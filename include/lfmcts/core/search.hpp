@@ -74,10 +74,12 @@
 #endif
 
 #include "config.hpp"
+#include "detail/tree_ops.hpp"
 #include "domain.hpp"
 #include "policy.hpp"
 #include "prior.hpp"
 #include "random.hpp"
+#include "result.hpp"
 
 namespace lfmcts {
 
@@ -91,146 +93,6 @@ template <class E, class State, class Rng>
 concept LeafEvaluator = requires(E& e, const State& s, std::uint32_t node, Rng& rng) {
   { e.evaluate(s, node, rng) } -> std::convertible_to<double>;
 };
-
-/// Why a search stopped.
-enum class StopReason : std::uint8_t { iterations, time_budget, node_cap };
-
-/// Statistics of one child of the root.
-struct ChildStatistics {
-  Action action = 0;
-  std::uint32_t visits = 0;  ///< N(root, a)
-  double q = 0.0;      ///< mean reward, 0 when unvisited (two players: for the player to move)
-  float prior = 0.0f;  ///< P(root, a) (renormalised over the legal actions, 0 if illegal)
-  bool legal = true;   ///< false for an action the domain's legal_actions ruled out at the root
-};
-
-/// What a search returns. Owned by the Search object and overwritten by its next run or resume.
-struct SearchResult {
-  Action action = 0;                      ///< the chosen root action
-  std::vector<ChildStatistics> children;  ///< one per action, in action order (illegal too)
-  std::vector<float> visit_distribution;  ///< N(root, a) / sum_a N(root, a), in action order
-  /// Mean reward backed up through the root, 0 if none; two players: for the player to move at
-  /// the root (the view of the children's q).
-  double root_value = 0.0;
-  std::uint64_t iterations = 0;  ///< iterations completed
-  std::size_t nodes = 0;         ///< nodes in the tree, root included
-  std::size_t max_depth = 0;     ///< deepest node created (root = 0)
-  double elapsed_s = 0.0;        ///< wall time of the search
-  StopReason stop_reason = StopReason::iterations;
-};
-
-/// The root action rule (SearchConfig::root_action) applied to a root's statistics, one per
-/// action in action order, whose visits sum to `total_visits`: with no visits, the legal action
-/// of highest prior; otherwise the most visited (ties: higher Q, then lower index) or the
-/// visited action of highest Q (ties: more visits, then lower index). Used by Search and by
-/// RootParallelSearch on its merged statistics.
-inline Action choose_root_action(std::span<const ChildStatistics> ch, std::uint64_t total_visits,
-                                 RootActionRule rule) {
-  // The first legal action (action 0 unless the domain rules it out at the root).
-  std::size_t best = 0;
-  while (!ch[best].legal) ++best;
-  if (total_visits == 0) {  // no iteration ran: highest prior
-    for (std::size_t a = best + 1; a < ch.size(); ++a)
-      if (ch[a].legal && ch[a].prior > ch[best].prior) best = a;
-    return static_cast<Action>(best);
-  }
-  if (rule == RootActionRule::most_visits) {
-    for (std::size_t a = best + 1; a < ch.size(); ++a)
-      if (ch[a].legal && (ch[a].visits > ch[best].visits ||
-                          (ch[a].visits == ch[best].visits && ch[a].q > ch[best].q)))
-        best = a;
-  } else {
-    bool found = false;
-    for (std::size_t a = 0; a < ch.size(); ++a) {
-      if (ch[a].visits == 0) continue;  // an illegal action has no visits
-      if (!found || ch[a].q > ch[best].q ||
-          (ch[a].q == ch[best].q && ch[a].visits > ch[best].visits)) {
-        best = a;
-        found = true;
-      }
-    }
-  }
-  return static_cast<Action>(best);
-}
-
-/// Per-node statistics; a node's state lives at the same index in the state array.
-struct NodeStats {
-  double value_sum = 0.0;         ///< sum of backed-up rewards
-  std::uint32_t visits = 0;       ///< N(s)
-  std::uint32_t first_child = 0;  ///< id of child 0 (meaningful when child_count > 0)
-  std::uint32_t parent = 0;       ///< parent id (the root is its own parent)
-  float prior = 0.0f;             ///< P(parent, action)
-  Action action = 0;              ///< action from the parent
-  std::uint16_t child_count = 0;  ///< 0 while a leaf
-  std::uint16_t depth = 0;        ///< root = 0
-  std::uint8_t terminal = 0;      ///< domain.is_terminal(state)
-  /// Two-player domains: the player who moved into this node (player(parent state)); the
-  /// node's value_sum is from that player's view. The root counts as moved into by the
-  /// opponent of the player to move there. 0 in single-agent domains.
-  std::uint8_t mover = 0;
-};
-static_assert(sizeof(NodeStats) == 32, "NodeStats is laid out to be 32 bytes");
-
-namespace detail {
-
-/// domain.player(state), checked to be 0 or 1 (Search and TreeParallelSearch).
-template <class D, class State>
-std::uint8_t checked_player(const D& domain, const State& state, std::uint32_t node) {
-  const int p = static_cast<int>(domain.player(state));
-  if (p != 0 && p != 1)
-    throw std::logic_error("lfmcts domain: player() returned " + std::to_string(p) + " at node " +
-                           std::to_string(node) + "; allowed 0 or 1");
-  return static_cast<std::uint8_t>(p);
-}
-
-/// f(visits) for a visit count: looked up in a table of f(1 .. 1023) made once by calling f (so
-/// the same values), f called for larger counts; 0 for no visits.
-template <double (*F)(std::uint32_t)>
-inline double tabled_visits(std::uint32_t visits) noexcept {
-  constexpr std::uint32_t table_size = 1024;
-  static const auto table = [] {
-    std::array<double, table_size> t{};
-    for (std::uint32_t i = 1; i < table_size; ++i) t[i] = F(i);
-    return t;
-  }();
-  return visits < table_size ? table[visits] : F(visits);  // table[0] is 0
-}
-
-inline double ln_of(std::uint32_t n) noexcept {
-  return std::log(static_cast<double>(n));
-}
-inline double inverse_sqrt_of(std::uint32_t n) noexcept {
-  return 1.0 / std::sqrt(static_cast<double>(n));
-}
-inline double sqrt_ln_of(std::uint32_t n) noexcept {
-  return std::sqrt(ln_of(n));
-}
-
-/// ln(N), 0 for no visits (tabled).
-inline double log_visits(std::uint32_t visits) noexcept {
-  return tabled_visits<ln_of>(visits);
-}
-/// 1 / sqrt(N), 0 for no visits (tabled).
-inline double inverse_sqrt_visits(std::uint32_t visits) noexcept {
-  return tabled_visits<inverse_sqrt_of>(visits);
-}
-/// sqrt(ln N), 0 for no visits (tabled).
-inline double sqrt_log_visits(std::uint32_t visits) noexcept {
-  return tabled_visits<sqrt_ln_of>(visits);
-}
-
-/// The error for a negative or non-finite prior (Search and TreeParallelSearch).
-[[noreturn, gnu::cold, gnu::noinline]] inline void bad_prior(std::uint32_t node, std::size_t depth,
-                                                             Action a, float value) {
-  char text[48];
-  std::snprintf(text, sizeof text, "%g", static_cast<double>(value));
-  throw std::invalid_argument("lfmcts prior: P(s, a = " + std::to_string(a) + ") = " + text +
-                              " at node " + std::to_string(node) + " (depth " +
-                              std::to_string(depth) +
-                              "); priors must be finite and >= 0 (they need not sum to 1)");
-}
-
-}  // namespace detail
 
 /// The search engine for domain D with selection policy P and random engine Rng.
 template <class D, class P = Uct, class Rng = DefaultRng>
@@ -736,20 +598,10 @@ class Search {
   void expand(const D& domain, std::uint32_t node, std::size_t actions, Prior& prior, Rng& rng) {
     const auto first = static_cast<std::uint32_t>(states_.size());
     const std::uint16_t depth = static_cast<std::uint16_t>(stats_[node].depth + 1);
-    std::size_t count = actions;  // children: every action, or the legal ones
-    if constexpr (HasLegalActions<D>) {
-      std::fill_n(legal_mask_.get(), actions, true);
-      domain.legal_actions(states_[node], std::span<bool>(legal_mask_.get(), actions));
-      legal_actions_.clear();
-      for (std::size_t a = 0; a < actions; ++a)
-        if (legal_mask_[a]) legal_actions_.push_back(static_cast<Action>(a));
-      count = legal_actions_.size();
-      if (count == 0)
-        throw std::logic_error("lfmcts domain: legal_actions marks no action legal at node " +
-                               std::to_string(node) + " (depth " +
-                               std::to_string(stats_[node].depth) +
-                               "), which is not terminal (or is the root)");
-    }
+    // Children: every action, or the legal ones.
+    const std::size_t count =
+        detail::legal_children(domain, states_[node], actions, legal_mask_.get(), legal_actions_,
+                               node, stats_[node].depth);
     std::uint8_t mover = 0;
     if constexpr (HasPlayer<D>) mover = detail::checked_player(domain, states_[node], node);
     for (std::size_t i = 0; i < count; ++i) {
@@ -802,22 +654,11 @@ class Search {
                                           legal};
     std::span<float> out(scratch_priors_);
     prior.priors(request, out);
-    // The prior contract: finite and >= 0 (not necessarily summing to 1). Anything else is
-    // rejected here, before selection could act on it.
-    for (std::size_t a = 0; a < actions; ++a)
-      if (!(out[a] >= 0.0f && out[a] <= std::numeric_limits<float>::max()))
-        detail::bad_prior(node, stats_[node].depth, static_cast<Action>(a), out[a]);
-    if constexpr (HasLegalActions<D>) {
-      // Renormalised over the legal actions (uniform over them if they have no mass at all).
-      double mass = 0.0;
-      for (const Action a : legal_actions_) mass += static_cast<double>(out[a]);
-      for (std::size_t i = 0; i < count; ++i)
-        stats_[first + i].prior =
-            mass > 0.0 ? static_cast<float>(static_cast<double>(out[legal_actions_[i]]) / mass)
-                       : 1.0f / static_cast<float>(count);
-    } else {
-      for (std::size_t a = 0; a < actions; ++a) stats_[first + a].prior = out[a];
-    }
+    // The prior contract (finite and >= 0), checked before selection could act on it, and the
+    // renormalisation over the legal actions.
+    detail::set_child_priors<HasLegalActions<D>>(
+        out, legal, node, stats_[node].depth,
+        [&](std::size_t i, float p) { stats_[first + i].prior = p; });
     for (std::size_t i = 0; i < count; ++i) p_[first + i] = stats_[first + i].prior;
     if (sparse_) sort_by_prior(first, count);
   }
@@ -850,44 +691,42 @@ class Search {
     return visited_prior;
   }
 
-  /// The first-play urgency of node's unvisited children, fixed or relative (see FpuMode).
-  double first_play_value(std::uint32_t node, double scale, double offset) const {
-    if (fpu_mode_ == FpuMode::fixed) return *config_.first_play_urgency;
-    const NodeStats& parent = stats_[node];
-    const std::uint32_t first = parent.first_child;
-    const double visited_prior = visited_prior_[node];
-    double parent_q = 0.0;
-    if (parent.visits > 0) {
+  /// Selection's view of node's children (tree_ops.hpp): the compact per-node arrays (n_, p_,
+  /// q_), not the children's NodeStats, so that a scan reads a few cache lines.
+  struct ChildView {
+    const Search& search;
+    std::uint32_t node;
+    std::uint32_t first;
+    std::uint32_t n;
+    std::uint32_t count() const noexcept { return n; }
+    std::uint32_t visits(std::uint32_t i) const noexcept {
+      return static_cast<std::uint32_t>(search.n_[first + i]);  // exact: n_ holds the count
+    }
+    float prior(std::uint32_t i) const noexcept { return search.p_[first + i]; }
+    double mean(std::uint32_t i, std::uint32_t) const noexcept { return search.q_[first + i]; }
+    std::uint32_t parent_visits() const noexcept { return search.stats_[node].visits; }
+    double parent_mean() const noexcept {
+      const NodeStats& parent = search.stats_[node];
       double raw = parent.value_sum / static_cast<double>(parent.visits);
       // Two players: the parent's value is kept for the player who moved into it; the
-      // children's (and this FPU) are for the player to move at the parent.
+      // children's (and the FPU) are for the player to move at the parent.
       if constexpr (HasPlayer<D>)
-        if (parent.mover != stats_[first].mover) raw = -raw;
-      parent_q = raw * scale + offset;
+        if (parent.mover != search.stats_[first].mover) raw = -raw;
+      return raw;
     }
-    const double v = parent_q - config_.fpu_reduction * std::sqrt(visited_prior);
-    return config_.fpu_floor ? std::max(v, *config_.fpu_floor * scale + offset) : v;
-  }
+    double visited_prior() const noexcept { return search.visited_prior_[node]; }
+  };
 
   std::uint32_t select_child(std::uint32_t node) const {
     const NodeStats& parent = stats_[node];
     const std::uint32_t first = parent.first_child;
-    const std::uint32_t end = first + parent.child_count;
-    if (unvisited_[node] != 0 &&
-        (fpu_mode_ == FpuMode::unvisited_first ||
-         (config_.full_widening_visits != 0 && parent.visits >= config_.full_widening_visits))) {
-      // Unvisited children first, highest prior first, lowest index among equals (with
-      // full_widening_visits: once the node has that many visits). Priors are
-      // finite and >= 0 (expand() checks), so any unvisited child beats the initial -1.
-      // unvisited_ counts them, so once all are visited the scan is skipped.
-      std::uint32_t best = end;
-      float best_prior = -1.0f;
-      for (std::uint32_t c = first; c < end; ++c)
-        if (stats_[c].visits == 0 && stats_[c].prior > best_prior) {
-          best = c;
-          best_prior = stats_[c].prior;
-        }
-      if (best != end) return best;
+    const ChildView view{*this, node, first, parent.child_count};
+    // Unvisited children first (highest prior first, lowest index among equals) under the
+    // unvisited-first rule or full widening; unvisited_ counts them, so once all are visited
+    // the scan is skipped.
+    if (unvisited_[node] != 0 && detail::unvisited_first_at(fpu_mode_, config_, parent.visits)) {
+      const std::uint32_t i = detail::unvisited_by_prior(view);
+      if (i != view.count()) return first + i;
     }
     // Normalised Q (config_.normalize_q): q' = (q - q_min) * scale + offset maps onto [0, 1].
     double scale = 1.0, offset = 0.0;
@@ -898,8 +737,6 @@ class Search {
     SelectionStats s;
     s.parent_visits = parent.visits;
     s.log_parent_visits = detail::log_visits(parent.visits);
-    std::uint32_t best = first;
-    double best_score = -std::numeric_limits<double>::infinity();
 #if defined(__SSE2__)
     if constexpr (screened) {
       if (unvisited_[node] == 0) {
@@ -910,6 +747,7 @@ class Search {
     }
     if constexpr (std::is_same_v<P, Uct> || std::is_same_v<P, PuctVariant4>) {
       if (unvisited_[node] == 0) {
+        double best_score = -std::numeric_limits<double>::infinity();
         // Every child visited, a built-in policy: its formula two children at a time, with the
         // same operations in the same order (IEEE division and square root are exact in
         // either form), so the scores and the choice are those of policy_.score.
@@ -972,37 +810,19 @@ class Search {
             best_index = i;
           }
         }
-        best = first + static_cast<std::uint32_t>(best_index);
-        return best;
+        return first + static_cast<std::uint32_t>(best_index);
       }
     }
 #endif
     // The value that stands in for an unvisited child's Q (unused with unvisited_first: every
     // child has visits by now).
-    const double fpu =
-        fpu_mode_ == FpuMode::unvisited_first ? 0.0 : first_play_value(node, scale, offset);
+    const double fpu = fpu_mode_ == FpuMode::unvisited_first
+                           ? 0.0
+                           : detail::first_play_value(view, fpu_mode_, config_, scale, offset);
     if constexpr (std::is_same_v<P, PuctVariant4>)
       if (sparse_ && parent.child_count <= sparse_max_children && std::isfinite(fpu))
         return select_sparse(node, fpu, scale, offset, s);
-    // The children's visits, priors and means from the compact per-node arrays (n_, p_, q_),
-    // not from their NodeStats: a scan then reads a few cache lines, not one per two children.
-    for (std::uint32_t c = first; c < end; ++c) {
-      s.child_visits = static_cast<std::uint32_t>(n_[c]);  // exact: n_ holds the visit count
-      s.prior = p_[c];
-      double score;
-      if (s.child_visits == 0) {
-        s.q = 0.0;
-        score = static_cast<double>(policy_.unvisited_score(fpu, s));
-      } else {
-        s.q = q_[c] * scale + offset;  // q_[c] = value_sum / visits, kept by backpropagation
-        score = static_cast<double>(policy_.score(s));
-      }
-      if (score > best_score) {
-        best_score = score;
-        best = c;
-      }
-    }
-    return best;
+    return first + detail::argmax_score(view, policy_, fpu, scale, offset, s);
   }
 
   /// PUCT variant 4's choice with first-play urgency (fixed or relative), scoring only the
@@ -1192,47 +1012,12 @@ class Search {
 
   void fill_result(std::size_t actions, std::uint64_t done, StopReason reason,
                    std::chrono::steady_clock::time_point started) {
-    SearchResult& r = result_;
-    r.children.resize(actions);
-    r.visit_distribution.resize(actions);
-    const std::uint32_t first = stats_[0].first_child;
-    std::uint64_t total = 0;
-    if constexpr (HasLegalActions<D>) {
-      for (std::size_t a = 0; a < actions; ++a)
-        r.children[a] = ChildStatistics{static_cast<Action>(a), 0, 0.0, 0.0f, false};
-      for (std::uint32_t i = 0; i < stats_[0].child_count; ++i) {
-        const NodeStats& c = stats_[first + i];
-        r.children[c.action] =
-            ChildStatistics{c.action, c.visits, c.visits ? c.value_sum / c.visits : 0.0, c.prior};
-        total += c.visits;
-      }
-    } else {
-      for (std::size_t a = 0; a < actions; ++a) {
-        const NodeStats& c = stats_[first + a];
-        r.children[a] = ChildStatistics{static_cast<Action>(a), c.visits,
-                                        c.visits ? c.value_sum / c.visits : 0.0, c.prior};
-        total += c.visits;
-      }
-    }
-    for (std::size_t a = 0; a < actions; ++a)
-      r.visit_distribution[a] = total
-                                    ? static_cast<float>(static_cast<double>(r.children[a].visits) /
-                                                         static_cast<double>(total))
-                                    : 0.0f;
-    r.root_value = stats_[0].visits ? stats_[0].value_sum / stats_[0].visits : 0.0;
-    // Two players: the root's sum is kept for the player who moved into it; the result is for
-    // the player to move there, as the children's q are.
-    if constexpr (HasPlayer<D>) r.root_value = -r.root_value;
-    r.action = choose_root_action(total);
-    r.iterations = done;
-    r.nodes = states_.size();
-    r.max_depth = max_depth_;
-    r.stop_reason = reason;
-    r.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
-  }
-
-  Action choose_root_action(std::uint64_t total_visits) const {
-    return lfmcts::choose_root_action(result_.children, total_visits, config_.root_action);
+    const NodeStats& root = stats_[0];
+    const std::uint64_t total = detail::fill_root_children<HasLegalActions<D>>(
+        result_, actions, root.child_count,
+        [&](std::uint32_t i) -> const NodeStats& { return stats_[root.first_child + i]; });
+    detail::finish_result<HasPlayer<D>>(result_, root, total, config_.root_action, done,
+                                        states_.size(), max_depth_, reason, started);
   }
 
   SearchConfig config_;

@@ -364,19 +364,8 @@ class TreeParallelSearch {
     Node& parent = nodes_[node];
     const State& state = states_data_[node];
     const auto depth = static_cast<std::uint16_t>(parent.depth + 1);
-    std::size_t count = actions;
-    if constexpr (HasLegalActions<D>) {
-      std::fill_n(legal_mask_.get(), actions, true);
-      domain.legal_actions(state, std::span<bool>(legal_mask_.get(), actions));
-      legal_actions_.clear();
-      for (std::size_t a = 0; a < actions; ++a)
-        if (legal_mask_[a]) legal_actions_.push_back(static_cast<Action>(a));
-      count = legal_actions_.size();
-      if (count == 0)
-        throw std::logic_error("lfmcts domain: legal_actions marks no action legal at node " +
-                               std::to_string(node) + " (depth " + std::to_string(parent.depth) +
-                               "), which is not terminal (or is the root)");
-    }
+    const std::size_t count = detail::legal_children(domain, state, actions, legal_mask_.get(),
+                                                     legal_actions_, node, parent.depth);
     std::uint8_t mover = 0;
     if constexpr (HasPlayer<D>) mover = detail::checked_player(domain, state, node);
     for (std::size_t i = 0; i < count; ++i) {
@@ -404,113 +393,74 @@ class TreeParallelSearch {
                                           legal};
     std::span<float> out(scratch_priors_);
     prior.priors(request, out);
-    for (std::size_t a = 0; a < actions; ++a)
-      if (!(out[a] >= 0.0f && out[a] <= std::numeric_limits<float>::max()))
-        detail::bad_prior(node, parent.depth, static_cast<Action>(a), out[a]);
-    if constexpr (HasLegalActions<D>) {
-      double mass = 0.0;
-      for (const Action a : legal_actions_) mass += static_cast<double>(out[a]);
-      for (std::size_t i = 0; i < count; ++i)
-        nodes_[first + i].prior =
-            mass > 0.0 ? static_cast<float>(static_cast<double>(out[legal_actions_[i]]) / mass)
-                       : 1.0f / static_cast<float>(count);
-    } else {
-      for (std::size_t a = 0; a < actions; ++a) nodes_[first + a].prior = out[a];
-    }
+    detail::set_child_priors<HasLegalActions<D>>(
+        out, legal, node, parent.depth,
+        [&](std::size_t i, float p) { nodes_[first + i].prior = p; });
     parent.first_child = first;
     parent.child_count.store(static_cast<std::uint16_t>(count), std::memory_order_release);
   }
 
-  /// As Search's select_child, on the atomics (relaxed loads); no normalize_q.
+  /// Selection's view of a node's children (tree_ops.hpp), on the atomics (relaxed loads).
+  struct ChildView {
+    const TreeParallelSearch& search;
+    const Node& parent;
+    std::uint32_t first;
+    std::uint32_t n;
+    std::uint32_t parent_n;  // the parent's visits, read once
+    std::uint32_t count() const noexcept { return n; }
+    std::uint32_t visits(std::uint32_t i) const noexcept {
+      return search.nodes_[first + i].visits.load(std::memory_order_relaxed);
+    }
+    float prior(std::uint32_t i) const noexcept { return search.nodes_[first + i].prior; }
+    double mean(std::uint32_t i, std::uint32_t visits) const noexcept {
+      return search.nodes_[first + i].value_sum.load(std::memory_order_relaxed) /
+             static_cast<double>(visits);
+    }
+    std::uint32_t parent_visits() const noexcept { return parent_n; }
+    double parent_mean() const noexcept {
+      double q = parent.value_sum.load(std::memory_order_relaxed) / static_cast<double>(parent_n);
+      if constexpr (HasPlayer<D>)
+        if (parent.mover != search.nodes_[first].mover) q = -q;
+      return q;
+    }
+    double visited_prior() const noexcept {
+      double mass = 0.0;
+      for (std::uint32_t i = 0; i < n; ++i)
+        if (visits(i) != 0) mass += static_cast<double>(prior(i));
+      return mass;
+    }
+  };
+
+  /// Search's selection (tree_ops.hpp) on the shared tree; no normalize_q.
   std::uint32_t select_child(std::uint32_t node) const {
     const Node& parent = nodes_[node];
     const std::uint32_t first = parent.first_child;
-    const std::uint32_t end = first + parent.child_count.load(std::memory_order_relaxed);
-    const std::uint32_t visits_now = parent.visits.load(std::memory_order_relaxed);
-    if (fpu_mode_ == FpuMode::unvisited_first ||
-        (config_.full_widening_visits != 0 && visits_now >= config_.full_widening_visits)) {
-      std::uint32_t best = end;
-      float best_prior = -1.0f;
-      for (std::uint32_t c = first; c < end; ++c)
-        if (nodes_[c].visits.load(std::memory_order_relaxed) == 0 && nodes_[c].prior > best_prior) {
-          best = c;
-          best_prior = nodes_[c].prior;
-        }
-      if (best != end) return best;
+    const std::uint32_t count = parent.child_count.load(std::memory_order_relaxed);
+    if (detail::unvisited_first_at(fpu_mode_, config_,
+                                   parent.visits.load(std::memory_order_relaxed))) {
+      const ChildView view{*this, parent, first, count, 0};
+      const std::uint32_t i = detail::unvisited_by_prior(view);
+      if (i != count) return first + i;
     }
-    const std::uint32_t parent_visits = parent.visits.load(std::memory_order_relaxed);
-    double fpu = 0.0;
-    if (fpu_mode_ == FpuMode::fixed) {
-      fpu = *config_.first_play_urgency;
-    } else if (fpu_mode_ == FpuMode::relative) {
-      double visited_prior = 0.0;
-      for (std::uint32_t c = first; c < end; ++c)
-        if (nodes_[c].visits.load(std::memory_order_relaxed) != 0)
-          visited_prior += static_cast<double>(nodes_[c].prior);
-      double parent_q = 0.0;
-      if (parent_visits > 0) {
-        parent_q =
-            parent.value_sum.load(std::memory_order_relaxed) / static_cast<double>(parent_visits);
-        if constexpr (HasPlayer<D>)
-          if (parent.mover != nodes_[first].mover) parent_q = -parent_q;
-      }
-      fpu = parent_q - config_.fpu_reduction * std::sqrt(visited_prior);
-      if (config_.fpu_floor) fpu = std::max(fpu, *config_.fpu_floor);
-    }
+    const ChildView view{*this, parent, first, count,
+                         parent.visits.load(std::memory_order_relaxed)};
+    const double fpu = fpu_mode_ == FpuMode::unvisited_first
+                           ? 0.0
+                           : detail::first_play_value(view, fpu_mode_, config_, 1.0, 0.0);
     SelectionStats s;
-    s.parent_visits = parent_visits;
-    s.log_parent_visits = detail::log_visits(parent_visits);
-    std::uint32_t best = first;
-    double best_score = -std::numeric_limits<double>::infinity();
-    for (std::uint32_t c = first; c < end; ++c) {
-      const Node& child = nodes_[c];
-      const std::uint32_t visits = child.visits.load(std::memory_order_relaxed);
-      s.child_visits = visits;
-      s.prior = child.prior;
-      double score;
-      if (visits == 0) {
-        s.q = 0.0;
-        score = static_cast<double>(policy_.unvisited_score(fpu, s));
-      } else {
-        s.q = child.value_sum.load(std::memory_order_relaxed) / static_cast<double>(visits);
-        score = static_cast<double>(policy_.score(s));
-      }
-      if (score > best_score) {
-        best_score = score;
-        best = c;
-      }
-    }
-    return best;
+    s.parent_visits = view.parent_n;
+    s.log_parent_visits = detail::log_visits(view.parent_n);
+    return first + detail::argmax_score(view, policy_, fpu, 1.0, 0.0, s);
   }
 
   void fill_result(std::size_t actions, std::uint64_t done, StopReason reason,
                    std::chrono::steady_clock::time_point started) {
-    SearchResult& r = result_;
-    r.children.resize(actions);
-    r.visit_distribution.resize(actions);
-    for (std::size_t a = 0; a < actions; ++a)
-      r.children[a] = ChildStatistics{static_cast<Action>(a), 0, 0.0, 0.0f, !HasLegalActions<D>};
     const NodeStats root = snapshot(0);
-    std::uint64_t total = 0;
-    for (std::uint32_t c = root.first_child; c < root.first_child + root.child_count; ++c) {
-      const NodeStats s = snapshot(c);
-      r.children[s.action] =
-          ChildStatistics{s.action, s.visits, s.visits ? s.value_sum / s.visits : 0.0, s.prior};
-      total += s.visits;
-    }
-    for (std::size_t a = 0; a < actions; ++a)
-      r.visit_distribution[a] = total
-                                    ? static_cast<float>(static_cast<double>(r.children[a].visits) /
-                                                         static_cast<double>(total))
-                                    : 0.0f;
-    r.root_value = root.visits ? root.value_sum / root.visits : 0.0;
-    if constexpr (HasPlayer<D>) r.root_value = -r.root_value;  // for the player to move (Search)
-    r.action = choose_root_action(r.children, total, config_.root_action);
-    r.iterations = done;
-    r.nodes = size_;
-    r.max_depth = max_depth_;
-    r.stop_reason = reason;
-    r.elapsed_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+    const std::uint64_t total = detail::fill_root_children<HasLegalActions<D>>(
+        result_, actions, root.child_count,
+        [&](std::uint32_t i) { return snapshot(root.first_child + i); });
+    detail::finish_result<HasPlayer<D>>(result_, root, total, config_.root_action, done, size_,
+                                        max_depth_, reason, started);
   }
 
   static constexpr int stop_time = 1, stop_node_cap = 2, stop_error = 3;
