@@ -120,6 +120,26 @@ else()
 endif()
 
 # ---------------------------------------------------------------------------------------------
+# The replay viewer: its page (assets/replay/) embedded into a header at build time
+# (cmake/EmbedReplayViewer.cmake). The header is committed (include/lfmcts/replay/viewer.hpp), so
+# header-only users need no build step; the test "replay: the committed viewer header is current"
+# compares it with a fresh one, and `--target update_replay_viewer_header` refreshes it.
+set(_viewer_assets ${CMAKE_CURRENT_SOURCE_DIR}/assets/replay)
+set(_viewer_header ${CMAKE_CURRENT_BINARY_DIR}/generated/lfmcts/replay/viewer.hpp)
+add_custom_command(OUTPUT ${_viewer_header}
+  COMMAND ${CMAKE_COMMAND} -DASSETS=${_viewer_assets} -DOUT=${_viewer_header}
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/EmbedReplayViewer.cmake
+  DEPENDS ${_viewer_assets}/viewer.html ${_viewer_assets}/viewer.css ${_viewer_assets}/viewer.js
+          ${CMAKE_CURRENT_SOURCE_DIR}/cmake/EmbedReplayViewer.cmake
+  COMMENT "Embedding the replay viewer (assets/replay) into a header")
+add_custom_target(replay_viewer_header ALL DEPENDS ${_viewer_header})
+add_custom_target(update_replay_viewer_header
+  COMMAND ${CMAKE_COMMAND} -E copy ${_viewer_header}
+          ${CMAKE_CURRENT_SOURCE_DIR}/include/lfmcts/replay/viewer.hpp
+  DEPENDS replay_viewer_header
+  COMMENT "Copying the generated viewer header into include/lfmcts/replay/viewer.hpp")
+
+# ---------------------------------------------------------------------------------------------
 # Install and export.
 install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY models/ DESTINATION ${CMAKE_INSTALL_DATADIR}/lfmcts/models OPTIONAL)

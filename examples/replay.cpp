@@ -10,7 +10,7 @@
 #include <cstdio>
 #include <exception>
 #include <filesystem>
-#include <lfmcts/highway/replay.hpp>
+#include <lfmcts/replay/replay.hpp>
 #include <string>
 #include <vector>
 

@@ -81,6 +81,12 @@ add_test(NAME "highway: thread pool: a thread that cannot start is an error, not
 set_tests_properties("highway: thread pool: a thread that cannot start is an error, not a deadlock"
                      PROPERTIES SKIP_RETURN_CODE 77 TIMEOUT 60)
 
+# The committed replay viewer header is the one the assets make (CMakeLists.txt).
+add_test(NAME "replay: the committed viewer header is current"
+         COMMAND ${CMAKE_COMMAND} -DASSETS=${PROJECT_SOURCE_DIR}/assets/replay
+                 -DCHECK=${PROJECT_SOURCE_DIR}/include/lfmcts/replay/viewer.hpp
+                 -P ${PROJECT_SOURCE_DIR}/cmake/EmbedReplayViewer.cmake)
+
 add_executable(test_odr odr_a.cpp odr_b.cpp)
 target_link_libraries(test_odr PRIVATE lfmcts::lfmcts lfmcts_dev_flags lfmcts_zlib)
 add_test(NAME "odr: every public header in two translation units" COMMAND test_odr)

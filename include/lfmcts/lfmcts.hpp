@@ -8,4 +8,5 @@
 #include "lanefree/lanefree.hpp"
 #include "lanefree/nn_prior.hpp"
 #include "nn/nn.hpp"
+#include "replay/replay.hpp"
 #include "version.hpp"

@@ -5,7 +5,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
-#include <lfmcts/highway/replay.hpp>
+#include <lfmcts/replay/replay.hpp>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>

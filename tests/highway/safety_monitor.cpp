@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "helpers.hpp"
-#include "lfmcts/highway/replay.hpp"
+#include "lfmcts/replay/replay.hpp"
 
 using namespace hwtest;
 

@@ -15,11 +15,11 @@
 #include <system_error>
 #include <vector>
 
+#include "../replay/replay.hpp"
 #include "../version.hpp"
 #include "config.hpp"
 #include "planners.hpp"
 #include "recorder.hpp"
-#include "replay.hpp"
 #include "simulator.hpp"
 #include "writers.hpp"
 
