@@ -694,33 +694,39 @@ class Search {
   /// Selection's view of node's children (tree_ops.hpp): the compact per-node arrays (n_, p_,
   /// q_), not the children's NodeStats, so that a scan reads a few cache lines.
   struct ChildView {
-    const Search& search;
-    std::uint32_t node;
-    std::uint32_t first;
-    std::uint32_t n;
-    std::uint32_t count() const noexcept { return n; }
+    const double* n;  // the children's visits as doubles (n_ + first)
+    const float* p;   // their priors (p_ + first)
+    const double* q;  // their means (q_ + first)
+    const NodeStats& parent;
+    std::uint8_t child_mover;  // the mover of the children (two players)
+    double visited_mass;       // visited_prior_[node], with FpuMode::relative
+    std::uint32_t children;
+    std::uint32_t count() const noexcept { return children; }
     std::uint32_t visits(std::uint32_t i) const noexcept {
-      return static_cast<std::uint32_t>(search.n_[first + i]);  // exact: n_ holds the count
+      return static_cast<std::uint32_t>(n[i]);  // exact: n_ holds the visit count
     }
-    float prior(std::uint32_t i) const noexcept { return search.p_[first + i]; }
-    double mean(std::uint32_t i, std::uint32_t) const noexcept { return search.q_[first + i]; }
-    std::uint32_t parent_visits() const noexcept { return search.stats_[node].visits; }
+    float prior(std::uint32_t i) const noexcept { return p[i]; }
+    double mean(std::uint32_t i, std::uint32_t) const noexcept { return q[i]; }
+    std::uint32_t parent_visits() const noexcept { return parent.visits; }
     double parent_mean() const noexcept {
-      const NodeStats& parent = search.stats_[node];
       double raw = parent.value_sum / static_cast<double>(parent.visits);
       // Two players: the parent's value is kept for the player who moved into it; the
       // children's (and the FPU) are for the player to move at the parent.
       if constexpr (HasPlayer<D>)
-        if (parent.mover != search.stats_[first].mover) raw = -raw;
+        if (parent.mover != child_mover) raw = -raw;
       return raw;
     }
-    double visited_prior() const noexcept { return search.visited_prior_[node]; }
+    double visited_prior() const noexcept { return visited_mass; }
   };
 
   std::uint32_t select_child(std::uint32_t node) const {
     const NodeStats& parent = stats_[node];
     const std::uint32_t first = parent.first_child;
-    const ChildView view{*this, node, first, parent.child_count};
+    const ChildView view{
+        n_.data() + first,   p_.data() + first,
+        q_.data() + first,   parent,
+        stats_[first].mover, fpu_mode_ == FpuMode::relative ? visited_prior_[node] : 0.0,
+        parent.child_count};
     // Unvisited children first (highest prior first, lowest index among equals) under the
     // unvisited-first rule or full widening; unvisited_ counts them, so once all are visited
     // the scan is skipped.
@@ -816,13 +822,14 @@ class Search {
 #endif
     // The value that stands in for an unvisited child's Q (unused with unvisited_first: every
     // child has visits by now).
-    const double fpu = fpu_mode_ == FpuMode::unvisited_first
-                           ? 0.0
-                           : detail::first_play_value(view, fpu_mode_, config_, scale, offset);
+    const double fpu =
+        fpu_mode_ == FpuMode::unvisited_first
+            ? 0.0
+            : detail::first_play_value(view, fpu_mode_, config_, detail::ScaledQ{scale, offset});
     if constexpr (std::is_same_v<P, PuctVariant4>)
       if (sparse_ && parent.child_count <= sparse_max_children && std::isfinite(fpu))
         return select_sparse(node, fpu, scale, offset, s);
-    return first + detail::argmax_score(view, policy_, fpu, scale, offset, s);
+    return first + detail::argmax_score(view, policy_, fpu, detail::ScaledQ{scale, offset}, s);
   }
 
   /// PUCT variant 4's choice with first-play urgency (fixed or relative), scoring only the

@@ -402,25 +402,23 @@ class TreeParallelSearch {
 
   /// Selection's view of a node's children (tree_ops.hpp), on the atomics (relaxed loads).
   struct ChildView {
-    const TreeParallelSearch& search;
+    const Node* children;  // the first child
     const Node& parent;
-    std::uint32_t first;
     std::uint32_t n;
     std::uint32_t parent_n;  // the parent's visits, read once
     std::uint32_t count() const noexcept { return n; }
     std::uint32_t visits(std::uint32_t i) const noexcept {
-      return search.nodes_[first + i].visits.load(std::memory_order_relaxed);
+      return children[i].visits.load(std::memory_order_relaxed);
     }
-    float prior(std::uint32_t i) const noexcept { return search.nodes_[first + i].prior; }
+    float prior(std::uint32_t i) const noexcept { return children[i].prior; }
     double mean(std::uint32_t i, std::uint32_t visits) const noexcept {
-      return search.nodes_[first + i].value_sum.load(std::memory_order_relaxed) /
-             static_cast<double>(visits);
+      return children[i].value_sum.load(std::memory_order_relaxed) / static_cast<double>(visits);
     }
     std::uint32_t parent_visits() const noexcept { return parent_n; }
     double parent_mean() const noexcept {
       double q = parent.value_sum.load(std::memory_order_relaxed) / static_cast<double>(parent_n);
       if constexpr (HasPlayer<D>)
-        if (parent.mover != search.nodes_[first].mover) q = -q;
+        if (parent.mover != children[0].mover) q = -q;
       return q;
     }
     double visited_prior() const noexcept {
@@ -436,21 +434,20 @@ class TreeParallelSearch {
     const Node& parent = nodes_[node];
     const std::uint32_t first = parent.first_child;
     const std::uint32_t count = parent.child_count.load(std::memory_order_relaxed);
-    if (detail::unvisited_first_at(fpu_mode_, config_,
-                                   parent.visits.load(std::memory_order_relaxed))) {
-      const ChildView view{*this, parent, first, count, 0};
+    // The parent's visits, read once for the widening rule and the scores.
+    const ChildView view{nodes_.get() + first, parent, count,
+                         parent.visits.load(std::memory_order_relaxed)};
+    if (detail::unvisited_first_at(fpu_mode_, config_, view.parent_n)) {
       const std::uint32_t i = detail::unvisited_by_prior(view);
       if (i != count) return first + i;
     }
-    const ChildView view{*this, parent, first, count,
-                         parent.visits.load(std::memory_order_relaxed)};
     const double fpu = fpu_mode_ == FpuMode::unvisited_first
                            ? 0.0
-                           : detail::first_play_value(view, fpu_mode_, config_, 1.0, 0.0);
+                           : detail::first_play_value(view, fpu_mode_, config_, detail::SameQ{});
     SelectionStats s;
     s.parent_visits = view.parent_n;
     s.log_parent_visits = detail::log_visits(view.parent_n);
-    return first + detail::argmax_score(view, policy_, fpu, 1.0, 0.0, s);
+    return first + detail::argmax_score(view, policy_, fpu, detail::SameQ{}, s);
   }
 
   void fill_result(std::size_t actions, std::uint64_t done, StopReason reason,

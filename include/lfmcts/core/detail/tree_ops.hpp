@@ -167,26 +167,35 @@ inline bool unvisited_first_at(FpuMode mode, const SearchConfig& config,
          (config.full_widening_visits != 0 && parent_visits >= config.full_widening_visits);
 }
 
-/// The value that stands in for an unvisited child's Q (FpuMode fixed or relative; Q mapped by
-/// q * scale + offset, as selection sees it): fixed, the configured urgency; relative, the
-/// parent's mean minus fpu_reduction * sqrt(visited prior mass), at least fpu_floor.
-template <class View>
-double first_play_value(const View& v, FpuMode mode, const SearchConfig& config, double scale,
-                        double offset) {
+/// How selection sees a mean: as it is (a search without normalize_q) ...
+struct SameQ {
+  double operator()(double q) const noexcept { return q; }
+};
+/// ... or mapped onto [0, 1] by the tree's value range, q * scale + offset (normalize_q).
+struct ScaledQ {
+  double scale = 1.0;
+  double offset = 0.0;
+  double operator()(double q) const noexcept { return q * scale + offset; }
+};
+
+/// The value that stands in for an unvisited child's Q (FpuMode fixed or relative; Q as `map`
+/// shows it to selection): fixed, the configured urgency; relative, the parent's mean minus
+/// fpu_reduction * sqrt(visited prior mass), at least fpu_floor.
+template <class View, class QMap>
+double first_play_value(const View& v, FpuMode mode, const SearchConfig& config, QMap map) {
   if (mode == FpuMode::fixed) return *config.first_play_urgency;
   const double visited_prior = v.visited_prior();
   double parent_q = 0.0;
-  if (v.parent_visits() > 0) parent_q = v.parent_mean() * scale + offset;
+  if (v.parent_visits() > 0) parent_q = map(v.parent_mean());
   const double value = parent_q - config.fpu_reduction * std::sqrt(visited_prior);
-  return config.fpu_floor ? std::max(value, *config.fpu_floor * scale + offset) : value;
+  return config.fpu_floor ? std::max(value, map(*config.fpu_floor)) : value;
 }
 
 /// The child of highest score under `policy` (the first among equals): visited children score
-/// policy.score with Q = mean * scale + offset, unvisited ones policy.unvisited_score(fpu).
-/// `s` carries the parent's visits and their logarithm.
-template <class View, class P>
-std::uint32_t argmax_score(const View& v, const P& policy, double fpu, double scale, double offset,
-                           SelectionStats s) {
+/// policy.score with Q = map(mean), unvisited ones policy.unvisited_score(fpu). `s` carries the
+/// parent's visits and their logarithm.
+template <class View, class P, class QMap>
+std::uint32_t argmax_score(const View& v, const P& policy, double fpu, QMap map, SelectionStats s) {
   const std::uint32_t count = v.count();
   std::uint32_t best = 0;
   double best_score = -std::numeric_limits<double>::infinity();
@@ -199,7 +208,7 @@ std::uint32_t argmax_score(const View& v, const P& policy, double fpu, double sc
       s.q = 0.0;
       score = static_cast<double>(policy.unvisited_score(fpu, s));
     } else {
-      s.q = v.mean(i, visits) * scale + offset;
+      s.q = map(v.mean(i, visits));
       score = static_cast<double>(policy.score(s));
     }
     if (score > best_score) {
