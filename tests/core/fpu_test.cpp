@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <lfmcts/core/core.hpp>
+#include <lfmcts/core/tree_parallel.hpp>
 #include <limits>
 #include <optional>
 #include <vector>
@@ -301,4 +302,37 @@ TEST_CASE("the FPU floor and full widening are validated", "[config][fpu][robust
       Contains("fpu_floor"));
   CHECK_NOTHROW((SearchConfig{.fpu_mode = FpuMode::relative, .fpu_floor = -1.0}.validate()));
   CHECK_NOTHROW((SearchConfig{.full_widening_visits = 30}.validate()));
+}
+
+TEST_CASE("prior_mix gives each child (1 - eps) P + eps / n, in both searches", "[fpu][prior]") {
+  // Arms' prior (0.2, 0.5, 0.3) with eps = 0.3 over n = 3 children:
+  // 0.7 * 0.2 + 0.1 = 0.24, 0.7 * 0.5 + 0.1 = 0.45, 0.7 * 0.3 + 0.1 = 0.31.
+  const SearchConfig config{.iterations = 10, .prior_mix = 0.3};
+  Search<Arms> search(config);
+  DefaultRng rng(1);
+  const auto& r = search.run(Arms{}, Arms::State{}, rng, arms_prior());
+  CHECK(r.children[0].prior == Approx(0.24).epsilon(1e-6));
+  CHECK(r.children[1].prior == Approx(0.45).epsilon(1e-6));
+  CHECK(r.children[2].prior == Approx(0.31).epsilon(1e-6));
+  lfmcts::TreeParallelSearch<Arms> tree(config, 2);
+  const auto& t = tree.run(Arms{}, Arms::State{}, 1, arms_prior());
+  for (std::size_t a = 0; a < 3; ++a) CHECK(t.children[a].prior == r.children[a].prior);
+  // A prior of all its mass on one action: the others keep eps / n = 0.1 each.
+  auto sure = lfmcts::CallablePrior([](const Arms::State&) {
+    return std::array<float, 3>{0.0f, 1.0f, 0.0f};
+  });
+  const auto& s = search.run(Arms{}, Arms::State{}, rng, sure);
+  CHECK(s.children[0].prior == Approx(0.1).epsilon(1e-6));
+  CHECK(s.children[1].prior == Approx(0.8).epsilon(1e-6));
+  // 0 leaves the provider's values untouched, bit for bit.
+  Search<Arms> plain(SearchConfig{.iterations = 10});
+  CHECK(plain.run(Arms{}, Arms::State{}, rng, arms_prior()).children[1].prior == 0.5f);
+}
+
+TEST_CASE("prior_mix below 0, above 1 or NaN is refused naming the field", "[fpu][prior]") {
+  using Catch::Matchers::Contains;
+  for (const double bad : {-0.1, 1.5, std::numeric_limits<double>::quiet_NaN()})
+    CHECK_THROWS_WITH((SearchConfig{.prior_mix = bad}.validate()),
+                      Contains("SearchConfig.prior_mix") && Contains("allowed a number in [0, 1]"));
+  CHECK_NOTHROW((SearchConfig{.prior_mix = 1.0}.validate()));
 }

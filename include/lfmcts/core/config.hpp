@@ -88,6 +88,11 @@ struct SearchConfig {
   /// FPU mode; so every legal action is visited once a node has this many visits plus one per
   /// action. 0 (the default) turns it off; with fpu_mode = unvisited_first it changes nothing.
   std::uint32_t full_widening_visits = 0;
+  /// Prior mixing, an epsilon-uniform floor: an expanded node with n children gives child a
+  /// the prior (1 - prior_mix) P(s, a) + prior_mix / n (P renormalised over the legal actions
+  /// first), so that no action's prior is below prior_mix / n however confident the provider.
+  /// 0 (the default) leaves the prior as the provider gives it. In [0, 1].
+  double prior_mix = 0.0;
   /// Normalised Q (as MuZero does): selection sees (Q - Q_min) / (Q_max - Q_min), with Q_min and
   /// Q_max the smallest and largest mean value of any non-root node of the current tree, so
   /// that the exploration constant is relative to the spread of values, whatever the reward's
@@ -120,6 +125,8 @@ struct SearchConfig {
       fail("fpu_reduction", std::to_string(fpu_reduction), "a finite number >= 0");
     if (fpu_floor && !std::isfinite(*fpu_floor))
       fail("fpu_floor", std::to_string(*fpu_floor), "a finite number or unset");
+    if (!(prior_mix >= 0.0 && prior_mix <= 1.0))
+      fail("prior_mix", std::to_string(prior_mix), "a number in [0, 1]");
     if (fpu_floor && fpu_mode != FpuMode::relative)
       fail("fpu_floor", std::to_string(*fpu_floor),
            "unset unless fpu_mode = relative (the floor of the relative first-play value)");

@@ -657,7 +657,7 @@ class Search {
     // The prior contract (finite and >= 0), checked before selection could act on it, and the
     // renormalisation over the legal actions.
     detail::set_child_priors<HasLegalActions<D>>(
-        out, legal, node, stats_[node].depth,
+        out, legal, node, stats_[node].depth, config_.prior_mix,
         [&](std::size_t i, float p) { stats_[first + i].prior = p; });
     for (std::size_t i = 0; i < count; ++i) p_[first + i] = stats_[first + i].prior;
     if (sparse_) sort_by_prior(first, count);

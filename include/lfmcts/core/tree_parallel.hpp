@@ -394,7 +394,7 @@ class TreeParallelSearch {
     std::span<float> out(scratch_priors_);
     prior.priors(request, out);
     detail::set_child_priors<HasLegalActions<D>>(
-        out, legal, node, parent.depth,
+        out, legal, node, parent.depth, config_.prior_mix,
         [&](std::size_t i, float p) { nodes_[first + i].prior = p; });
     parent.first_child = first;
     parent.child_count.store(static_cast<std::uint16_t>(count), std::memory_order_release);

@@ -297,6 +297,7 @@ inline HighwayConfig parse_config(const nlohmann::ordered_json& root) {
                   "fpu_reduction",
                   "fpu_floor",
                   "full_widening_visits",
+                  "prior_mix",
                   "policy",
                   "uct_c",
                   "puct_c_b",
@@ -329,6 +330,7 @@ inline HighwayConfig parse_config(const nlohmann::ordered_json& root) {
     read(*p, "planner", "fpu_reduction", pc.search.fpu_reduction);
     read_unsigned(*p, "planner", "full_widening_visits", pc.search.full_widening_visits);
     c.planner.full_widening_given = member(*p, "full_widening_visits") != nullptr;
+    read(*p, "planner", "prior_mix", pc.search.prior_mix);
     c.planner.fpu_floor_given = read_optional(*p, "planner", "fpu_floor", pc.search.fpu_floor);
     read_enum(*p, "planner", "policy", pc.policy, policy_names);
     read(*p, "planner", "uct_c", pc.uct_c);
@@ -638,6 +640,7 @@ inline nlohmann::ordered_json to_json(const HighwayConfig& c) {
       {"fpu_reduction", p.search.fpu_reduction},
       {"fpu_floor", nullptr},
       {"full_widening_visits", p.search.full_widening_visits},
+      {"prior_mix", p.search.prior_mix},
       {"policy", enum_name(p.policy, detail::policy_names)},
       {"uct_c", p.uct_c},
       {"puct_c_b", p.puct_c_b},

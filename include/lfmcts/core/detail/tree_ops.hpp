@@ -118,22 +118,29 @@ std::size_t legal_children(const D& domain, const State& state, std::size_t acti
 /// Checks the prior provider's output `out` (one value per action; finite and >= 0, not
 /// necessarily summing to 1: anything else is bad_prior) and gives child i its prior through
 /// set(i, p): out[a] for every action, or, with legal actions `legal`, out renormalised over
-/// them (uniform over them when they have no mass at all).
+/// them (uniform over them when they have no mass at all). With `mix` > 0
+/// (SearchConfig::prior_mix) each of the n children then gets (1 - mix) p + mix / n.
 template <bool Legal, class Set>
 void set_child_priors(std::span<const float> out, std::span<const Action> legal, std::uint32_t node,
-                      std::uint16_t depth, Set&& set) {
+                      std::uint16_t depth, double mix, Set&& set) {
   for (std::size_t a = 0; a < out.size(); ++a)
     if (!(out[a] >= 0.0f && out[a] <= std::numeric_limits<float>::max()))
       bad_prior(node, depth, static_cast<Action>(a), out[a]);
+  const std::size_t count = Legal ? legal.size() : out.size();
+  auto give = [&](std::size_t i, float p) {
+    if (mix > 0.0)
+      p = static_cast<float>((1.0 - mix) * static_cast<double>(p) +
+                             mix / static_cast<double>(count));
+    set(i, p);
+  };
   if constexpr (Legal) {
     double mass = 0.0;
     for (const Action a : legal) mass += static_cast<double>(out[a]);
-    const std::size_t count = legal.size();
     for (std::size_t i = 0; i < count; ++i)
-      set(i, mass > 0.0 ? static_cast<float>(static_cast<double>(out[legal[i]]) / mass)
-                        : 1.0f / static_cast<float>(count));
+      give(i, mass > 0.0 ? static_cast<float>(static_cast<double>(out[legal[i]]) / mass)
+                         : 1.0f / static_cast<float>(count));
   } else {
-    for (std::size_t a = 0; a < out.size(); ++a) set(a, out[a]);
+    for (std::size_t a = 0; a < count; ++a) give(a, out[a]);
   }
 }
 
