@@ -49,8 +49,8 @@ done
 case "$part" in runs|ceiling|tables|all) ;; *)
   echo "evaluation.sh: --part = '$part': allowed runs, ceiling, tables, all" >&2; exit 2 ;;
 esac
-bin=${HIGHWAY_BIN:-$root/build/release/examples/highway}
-agreement=${AGREEMENT_BIN:-$root/build/release/examples/agreement}
+bin=${HIGHWAY_BIN:-$root/build/release/apps/highway}
+agreement=${AGREEMENT_BIN:-$root/build/release/apps/agreement}
 if [ ! -x "$bin" ] || [ ! -x "$agreement" ]; then
   "$root/scripts/install-deps.sh"
   "$root/scripts/build.sh" "$root/build/release" -DCMAKE_BUILD_TYPE=Release >/dev/null

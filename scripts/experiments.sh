@@ -31,7 +31,7 @@ while [ $# -gt 0 ]; do
          "--seeds, --duration, --threads, --out)" >&2; exit 2 ;;
   esac
 done
-bin=${HIGHWAY_BIN:-$root/build/release/examples/highway}
+bin=${HIGHWAY_BIN:-$root/build/release/apps/highway}
 if [ ! -x "$bin" ]; then
   "$root/scripts/install-deps.sh"
   "$root/scripts/build.sh" "$root/build/release" -DCMAKE_BUILD_TYPE=Release >/dev/null

@@ -19,7 +19,7 @@ if [ -z "$cxx" ]; then
   exit 1
 fi
 cmake -S . -B build/fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER="$cxx" \
-  -DCMAKE_C_COMPILER="$cc" -DLFMCTS_FUZZ=ON -DLFMCTS_BUILD_TESTS=OFF -DLFMCTS_BUILD_EXAMPLES=OFF \
+  -DCMAKE_C_COMPILER="$cc" -DLFMCTS_FUZZ=ON -DLFMCTS_BUILD_TESTS=OFF -DLFMCTS_BUILD_EXAMPLES=OFF -DLFMCTS_BUILD_APPS=OFF \
   -DLFMCTS_BUILD_BENCHMARKS=OFF >/dev/null
 cmake --build build/fuzz -j "$(nproc)" --target "${targets[@]/#/fuzz_}"
 mkdir -p build/fuzz/findings

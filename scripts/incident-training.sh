@@ -15,7 +15,7 @@
 # usage: scripts/incident-training.sh [--out DIR] [--jobs J] [--results DIR]
 #   DIR (default build/incident-training) holds the runs; --results DIR copies the merged CSVs
 #   and tables there (results/robust/incident-training in the repository).
-# Environment: LFMCTS_BIN (the highway and nn_train binaries; default build/release/examples).
+# Environment: LFMCTS_BIN (the highway and nn_train binaries; default build/release/apps).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
 out=$root/build/incident-training
@@ -33,7 +33,7 @@ while [ $# -gt 0 ]; do
 done
 mkdir -p "$out"
 out=$(cd "$out" && pwd)
-bin=${LFMCTS_BIN:-$root/build/release/examples}
+bin=${LFMCTS_BIN:-$root/build/release/apps}
 scenes=$root/scripts/grids/scenes
 train=()
 for s in stopped-mid stopped-left slow5 truck hard-brake cut-across; do train+=(--scene "$scenes/$s.json"); done

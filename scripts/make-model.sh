@@ -97,7 +97,7 @@ if [ -z "${LFMCTS_SKIP_BUILD:-}" ]; then
   cmake -S . -B build/release -G Ninja -DCMAKE_BUILD_TYPE=Release >/dev/null
   cmake --build build/release -j "$(nproc)" --target highway nn_train
 fi
-bin=${LFMCTS_BIN:-$root/build/release/examples}
+bin=${LFMCTS_BIN:-$root/build/release/apps}
 mkdir -p "$out"
 out=$(cd "$out" && pwd)
 seed_list=$(seq -s, 1 "$seeds")

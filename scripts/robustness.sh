@@ -15,7 +15,7 @@
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 runs=$root/runs/robust
-highway=$root/build/release/examples/highway
+highway=$root/build/release/apps/highway
 jobs=""
 only=()
 grids=()

@@ -11,7 +11,7 @@ scripts/install-deps.sh
 scripts/build.sh build/release -DCMAKE_BUILD_TYPE=Release >/dev/null
 out=${HIGHWAY_OUT:-out/highway}
 mkdir -p "$out"
-build/release/examples/highway --flow 9400 --duration 120 --planner mcts-nudging \
+build/release/apps/highway --flow 9400 --duration 120 --planner mcts-nudging \
   --threads "$(nproc)" --out "$out" --replay "$out/replay.html" "$@"
 echo "watch: open file://$(cd "$out" && pwd)/replay.html in a browser (Chromium, Firefox)"
 echo "plot: /usr/bin/python3 scripts/plot_trajectories.py $out/trajectories.csv --ids 40 42 43" \

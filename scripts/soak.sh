@@ -11,7 +11,7 @@ root=$(cd "$(dirname "$0")/.." && pwd)
 out=${1:-out/soak}
 interval=${2:-10}
 shift 2 || shift $#
-bin="$root/build/release/examples/highway"
+bin="$root/build/release/apps/highway"
 [ -x "$bin" ] || "$root/scripts/build.sh" "$root/build/release" -DCMAKE_BUILD_TYPE=Release
 mkdir -p "$out"
 "$bin" --duration 3600 --flow 12000 --quiet --set output.trajectories=false \

@@ -37,7 +37,7 @@ build/tsan/tests/test_core_threads "[root_parallel],[tree_parallel]"
 tsan_out=$(mktemp -d)
 trap 'rm -rf "$tsan_out"' EXIT
 for planner in mcts-nudging nn-mcts; do
-  build/tsan/examples/highway --planner "$planner" --threads 2 --duration 8 --flow 9400 \
+  build/tsan/apps/highway --planner "$planner" --threads 2 --duration 8 --flow 9400 \
     --iterations 30 --quiet --record "$tsan_out/$planner.csv" --out "$tsan_out/$planner" >/dev/null
 done
 echo "thread sanitizer: no report"

@@ -122,11 +122,17 @@ set_tests_properties("package: find_package(lfmcts) from an installed tree" PROP
 # The SUMO bridge (its real-SUMO tests report themselves skipped without SUMO).
 add_subdirectory(sumo)
 # Tests of scripts/sweep, which drives the highway binary.
-if(LFMCTS_BUILD_EXAMPLES)
+if(LFMCTS_BUILD_APPS)
   add_subdirectory(sweep)
 endif()
 
-# End-to-end tests of the binaries, registered by the examples' own list.
-if(LFMCTS_BUILD_EXAMPLES AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/e2e/CMakeLists.txt)
+# End-to-end tests of the programs (apps/).
+if(LFMCTS_BUILD_APPS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/e2e/CMakeLists.txt)
   add_subdirectory(e2e)
+endif()
+# The programs moved from examples/ to apps/; their old paths, which sweep plans pin, stay for
+# one release (apps/CMakeLists.txt): a plan pinned to <build>/examples/highway resumes.
+if(LFMCTS_BUILD_APPS)
+  add_test(NAME "apps: the old path <build>/examples/highway of pinned sweep plans still runs it"
+           COMMAND ${PROJECT_BINARY_DIR}/examples/highway --planner mcts --print-config)
 endif()

@@ -1,4 +1,4 @@
-// End-to-end tests of the agreement tool (examples/agreement.cpp).
+// End-to-end tests of the agreement tool (apps/agreement.cpp).
 #include <catch2/catch.hpp>
 #include <nlohmann/json.hpp>
 

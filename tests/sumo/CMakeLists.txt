@@ -4,7 +4,7 @@ target_link_libraries(test_sumo_scenario PRIVATE lfmcts_catch_main lfmcts::lfmct
 catch_discover_tests(test_sumo_scenario TEST_PREFIX "sumo: ")
 
 # The bridge against real SUMO: needs the bridge (LFMCTS_WITH_SUMO) and SUMO on PATH.
-if(LFMCTS_WITH_SUMO AND LFMCTS_BUILD_EXAMPLES)
+if(LFMCTS_WITH_SUMO AND LFMCTS_BUILD_APPS)
   add_executable(test_sumo_bridge bridge_cli.cpp)
   target_link_libraries(test_sumo_bridge PRIVATE lfmcts_catch_main lfmcts::lfmcts lfmcts_dev_flags)
   target_compile_definitions(test_sumo_bridge PRIVATE
