@@ -76,7 +76,7 @@ void BM_RootParallel(benchmark::State& state) {
   const auto threads = static_cast<std::size_t>(state.range(0));
   const auto iterations = static_cast<std::uint64_t>(state.range(1));
   lfmcts::RootParallelSearch<Domain, lfmcts::Uct> search(
-      lfmcts::SearchConfig{.iterations = iterations}, threads);
+      lfmcts::SearchConfig{.iterations = iterations}, {.threads = threads});
   const Domain domain;
   std::uint64_t seed = 1;
   for (auto _ : state) {
@@ -124,7 +124,7 @@ void BM_TreeParallel(benchmark::State& state) {
   const auto threads = static_cast<std::size_t>(state.range(0));
   const auto iterations = static_cast<std::uint64_t>(state.range(1));
   lfmcts::TreeParallelSearch<Domain, lfmcts::Uct> search(
-      lfmcts::SearchConfig{.iterations = iterations}, threads);
+      lfmcts::SearchConfig{.iterations = iterations}, {.threads = threads});
   const Domain domain;
   std::uint64_t seed = 1;
   for (auto _ : state) {

@@ -160,6 +160,7 @@ std::unique_ptr<hw::AgentPlanner> make_planner(const std::string& kind, std::uin
   s.model_path = model;
   s.config.search.iterations = iterations;
   if (entry.prepare) entry.prepare(s);
+  s.apply_fpu();
   s.config.validate();
   return entry.make(s);
 }

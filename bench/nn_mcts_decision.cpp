@@ -91,12 +91,9 @@ void guided(benchmark::State& state) {
   PlannerConfig config{.mdp = {.nudging = true},
                        .search = {.iterations = iterations},
                        .policy = variant == 0 ? PolicyKind::uct : PolicyKind::puct_variant_4};
-  if (variant >= 2) {
-    config.search.fpu_mode = lfmcts::FpuMode::relative;
-    config.search.fpu_reduction = 0.1;
-  }
+  if (variant >= 2) config.search.fpu = lfmcts::Fpu::relative(0.1);
   if (variant == 5) {
-    config.search.fpu_floor = 0.0;
+    config.search.fpu = lfmcts::Fpu::relative(0.1, 0.0);
     config.search.full_widening_visits = 20;
   }
   Planner planner(config);

@@ -63,7 +63,7 @@ int fpu_table(int seeds, double reduction) {
        }},
       {"PUCT v4, fixed FPU 0",
        [](const Game::State& st, std::uint64_t n, std::uint64_t seed) {
-         return decide(st, SearchConfig{.iterations = n, .first_play_urgency = 0.0},
+         return decide(st, SearchConfig{.iterations = n, .fpu = lfmcts::Fpu::fixed(0.0)},
                        lfmcts::PuctVariant4{}, seed);
        }},
       {"PUCT v4, relative FPU " + r,
@@ -71,7 +71,7 @@ int fpu_table(int seeds, double reduction) {
          return decide(
              st,
              SearchConfig{
-                 .iterations = n, .fpu_mode = FpuMode::relative, .fpu_reduction = reduction},
+                 .iterations = n, .fpu = lfmcts::Fpu::relative(reduction)},
              lfmcts::PuctVariant4{}, seed);
        }},
       {"AlphaZero PUCT, c = 1.25, unvisited first",
@@ -80,7 +80,7 @@ int fpu_table(int seeds, double reduction) {
        }},
       {"AlphaZero PUCT, fixed FPU 0",
        [](const Game::State& st, std::uint64_t n, std::uint64_t seed) {
-         return decide(st, SearchConfig{.iterations = n, .first_play_urgency = 0.0},
+         return decide(st, SearchConfig{.iterations = n, .fpu = lfmcts::Fpu::fixed(0.0)},
                        lfmcts::PuctAlphaZero{}, seed);
        }},
       {"AlphaZero PUCT, relative FPU " + r,
@@ -88,7 +88,7 @@ int fpu_table(int seeds, double reduction) {
          return decide(
              st,
              SearchConfig{
-                 .iterations = n, .fpu_mode = FpuMode::relative, .fpu_reduction = reduction},
+                 .iterations = n, .fpu = lfmcts::Fpu::relative(reduction)},
              lfmcts::PuctAlphaZero{}, seed);
        }},
   };

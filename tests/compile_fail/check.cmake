@@ -1,14 +1,23 @@
 # Compiles SOURCE and expects the compilation to fail with the message that the first line of
 # SOURCE names after "// EXPECT: " (a regular expression); "// EXPECT: COMPILES" marks a
 # control that must compile. An optional second line "// ERRORS: N" also requires exactly N
-# compiler errors (one mistake, one message).
+# compiler errors (one mistake, one message), or "// FLAGS: ..." adds compiler flags (such as
+# -Werror=deprecated-declarations, to expect a deprecation warning).
 file(STRINGS ${SOURCE} _lines LIMIT_COUNT 2)
+set(_flags "")
+list(LENGTH _lines _line_count)
+if(_line_count GREATER 1)
+  list(GET _lines 1 _second)
+  if(_second MATCHES "^// FLAGS: (.+)$")
+    separate_arguments(_flags UNIX_COMMAND "${CMAKE_MATCH_1}")
+  endif()
+endif()
 list(GET _lines 0 _first)
 string(REGEX REPLACE "^// EXPECT: " "" _expect "${_first}")
 if(_expect STREQUAL _first)
   message(FATAL_ERROR "${SOURCE}: first line must be '// EXPECT: <regex>'")
 endif()
-execute_process(COMMAND ${COMPILER} -std=c++20 -fsyntax-only -I${INCLUDE_DIR} ${SOURCE}
+execute_process(COMMAND ${COMPILER} -std=c++20 -fsyntax-only ${_flags} -I${INCLUDE_DIR} ${SOURCE}
                 RESULT_VARIABLE _rc OUTPUT_VARIABLE _out ERROR_VARIABLE _err)
 if(_expect STREQUAL "COMPILES")
   if(NOT _rc EQUAL 0)
@@ -23,9 +32,7 @@ endif()
 if(NOT "${_out}${_err}" MATCHES "${_expect}")
   message(FATAL_ERROR "${SOURCE} failed to compile, but without the expected message '${_expect}':\n${_err}")
 endif()
-list(LENGTH _lines _line_count)
 if(_line_count GREATER 1)
-  list(GET _lines 1 _second)
   if(_second MATCHES "^// ERRORS: ([0-9]+)$")
     set(_want ${CMAKE_MATCH_1})
     string(REGEX MATCHALL "error: " _errors "${_out}${_err}")

@@ -15,7 +15,7 @@ struct Coin {
   double evaluate(const State&, lfmcts::DefaultRng&) const { return 0.0; }
 };
 int main() {
-  lfmcts::TreeParallelSearch<Coin> search(lfmcts::SearchConfig{}, 2);
+  lfmcts::TreeParallelSearch<Coin> search(lfmcts::SearchConfig{}, {.threads = 2});
   (void)search;
   return 0;
 }

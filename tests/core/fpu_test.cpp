@@ -1,4 +1,4 @@
-// First-play urgency modes (SearchConfig::fpu_mode) and the prior contract.
+// First-play urgency (SearchConfig::fpu, an Fpu) and the prior contract.
 #include <array>
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -103,9 +103,9 @@ TEST_CASE("relative FPU: the hand-computed search with AlphaZero PUCT", "[search
       {{0, 1, 0}, {0, 2, 0}, {0, 2, 1}, {0, 3, 1}}};
   for (std::uint64_t n = 1; n <= 4; ++n) {
     INFO("iterations " << n);
-    const auto v = root_visits(
-        Arms{}, SearchConfig{.iterations = n, .fpu_mode = FpuMode::relative, .fpu_reduction = 0.2},
-        PuctAlphaZero{.c = 1.0}, 1, arms_prior());
+    const auto v =
+        root_visits(Arms{}, SearchConfig{.iterations = n, .fpu = lfmcts::Fpu::relative(0.2)},
+                    PuctAlphaZero{.c = 1.0}, 1, arms_prior());
     CHECK(v == std::vector<std::uint32_t>(expected[n - 1].begin(), expected[n - 1].end()));
   }
   // Unvisited first (the default) tries all three before any second visit.
@@ -131,11 +131,9 @@ TEST_CASE("relative FPU after tree reuse: the kept root's own visited prior mass
   //    With the old root's visited mass (0.8: arms 1 and 2) child 2 would score 1.151287 and
   //    lose. (With no mass, fpu 0.9, child 2 would win as well: the second search below.)
   // One iteration a call: run, then resume three times, is the 4-iteration search.
-  Search<NestedArms, PuctAlphaZero> search(SearchConfig{.iterations = 1,
-                                                        .expansion_threshold = 1,
-                                                        .fpu_mode = FpuMode::relative,
-                                                        .fpu_reduction = 0.3},
-                                           PuctAlphaZero{.c = 1.0});
+  Search<NestedArms, PuctAlphaZero> search(
+      SearchConfig{.iterations = 1, .expansion_threshold = 1, .fpu = lfmcts::Fpu::relative(0.3)},
+      PuctAlphaZero{.c = 1.0});
   DefaultRng rng(1);
   auto prior = lfmcts::CallablePrior([](const NestedArms::State&) {
     return std::array<float, 3>{0.2f, 0.5f, 0.3f};
@@ -159,11 +157,9 @@ TEST_CASE("relative FPU after tree reuse: the kept root's own visited prior mass
   // is 0.5 as well. advance(1), one iteration from arm 1 (N = 3, mass 0.5): child 1 1.188675,
   // child 2 0.546447 + 0.519615 = 1.066062: child 1. With no mass (fpu 0.9) child 2 would win
   // (0.9 + 0.519615 = 1.419615).
-  Search<NestedArms, PuctAlphaZero> deeper(SearchConfig{.iterations = 1,
-                                                        .expansion_threshold = 1,
-                                                        .fpu_mode = FpuMode::relative,
-                                                        .fpu_reduction = 0.5},
-                                           PuctAlphaZero{.c = 1.0});
+  Search<NestedArms, PuctAlphaZero> deeper(
+      SearchConfig{.iterations = 1, .expansion_threshold = 1, .fpu = lfmcts::Fpu::relative(0.5)},
+      PuctAlphaZero{.c = 1.0});
   CHECK(visits(deeper.run(NestedArms{}, {}, rng, prior)) == std::vector<std::uint32_t>{0, 1, 0});
   CHECK(visits(deeper.resume(NestedArms{}, rng, prior)) == std::vector<std::uint32_t>{0, 2, 0});
   CHECK(visits(deeper.resume(NestedArms{}, rng, prior)) == std::vector<std::uint32_t>{0, 3, 0});
@@ -182,57 +178,80 @@ TEST_CASE("relative FPU: the parent's Q is normalised like the children's", "[se
     INFO("seed " << seed);
     const SearchConfig config{.iterations = 400,
                               .expansion_threshold = 1,
-                              .fpu_mode = FpuMode::relative,
-                              .fpu_reduction = 0.25,
+                              .fpu = lfmcts::Fpu::relative(0.25),
                               .normalize_q = true};
     const auto a = root_visits(unit, config, lfmcts::Uct{}, seed);
     CHECK(a == root_visits(scaled, config, lfmcts::Uct{}, seed));
     // And relative FPU is not unvisited-first: the trees differ.
     SearchConfig plain = config;
-    plain.fpu_mode = FpuMode::unvisited_first;
-    plain.fpu_reduction = 0.0;
+    plain.fpu = lfmcts::Fpu::unvisited_first();
     CHECK(a != root_visits(unit, plain, lfmcts::Uct{}, seed));
   }
 }
 
-TEST_CASE("fpu_mode fixed is what first_play_urgency alone always meant", "[search][fpu]") {
-  const toy::Corridor corridor;
-  for (double fpu : {0.0, 0.4, 1e9}) {
-    INFO("fpu " << fpu);
-    Search<toy::Corridor, lfmcts::PuctVariant4> legacy(
-        SearchConfig{.iterations = 600, .first_play_urgency = fpu});
-    Search<toy::Corridor, lfmcts::PuctVariant4> fixed(
-        SearchConfig{.iterations = 600, .first_play_urgency = fpu, .fpu_mode = FpuMode::fixed});
-    CHECK(legacy.config().effective_fpu_mode() == FpuMode::fixed);
-    DefaultRng ra(7), rb(7);
-    legacy.run(corridor, {}, ra);
-    fixed.run(corridor, {}, rb);
-    REQUIRE(legacy.nodes().size() == fixed.nodes().size());
-    for (std::size_t i = 0; i < legacy.nodes().size(); ++i) {
-      CHECK(legacy.nodes()[i].visits == fixed.nodes()[i].visits);
-      CHECK(legacy.nodes()[i].value_sum == fixed.nodes()[i].value_sum);
-    }
-  }
-  CHECK(SearchConfig{}.effective_fpu_mode() == FpuMode::unvisited_first);
+TEST_CASE("Fpu: one value, made by its factories, checked by validate()", "[config][fpu]") {
+  using Catch::Matchers::Contains;
+  using lfmcts::Fpu;
+  // The factories and what they hold (the other fields read 0 or unset).
+  CHECK(Fpu{} == Fpu::unvisited_first());
+  CHECK(SearchConfig{}.fpu == Fpu::unvisited_first());
+  CHECK(Fpu::fixed(0.4).mode() == FpuMode::fixed);
+  CHECK(Fpu::fixed(0.4).value() == 0.4);
+  CHECK(Fpu::fixed(0.4).reduction() == 0.0);
+  CHECK_FALSE(Fpu::fixed(0.4).floor().has_value());
+  CHECK(Fpu::relative(0.3).mode() == FpuMode::relative);
+  CHECK(Fpu::relative(0.3).reduction() == 0.3);
+  CHECK(Fpu::relative(0.3).value() == 0.0);
+  CHECK_FALSE(Fpu::relative(0.3).floor().has_value());
+  CHECK(Fpu::relative(0.3, -1.0).floor() == -1.0);
+  CHECK(Fpu::relative(0.3, 0.0) != Fpu::relative(0.3));
+  CHECK(Fpu::fixed(0.0) != Fpu::unvisited_first());
+  CHECK(Fpu::relative(0.1, 0.0).to_string() == "relative(0.1, floor 0)");
+  CHECK(Fpu::fixed(-2.5).to_string() == "fixed(-2.5)");
+  CHECK(SearchConfig{.fpu = Fpu::fixed(0.4)}.effective_fpu() == Fpu::fixed(0.4));
+  // validate() refuses the numbers that are not finite, and a negative reduction.
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  CHECK_THROWS_WITH((SearchConfig{.fpu = Fpu::fixed(nan)}.validate()),
+                    Contains("SearchConfig.fpu = fixed(nan)") && Contains("a finite value"));
+  CHECK_THROWS_WITH((SearchConfig{.fpu = Fpu::relative(-0.1)}.validate()),
+                    Contains("SearchConfig.fpu = relative(-0.1)") && Contains("reduction >= 0"));
+  CHECK_THROWS_WITH((SearchConfig{.fpu = Fpu::relative(nan)}.validate()),
+                    Contains("SearchConfig.fpu = relative(nan)"));
+  CHECK_THROWS_WITH(
+      (SearchConfig{.fpu = Fpu::relative(0.1, std::numeric_limits<double>::infinity())}.validate()),
+      Contains("relative(0.1, floor inf)") && Contains("a finite floor or none"));
+  CHECK_NOTHROW((SearchConfig{.fpu = Fpu::relative(0.3, -1.0)}.validate()));
+  CHECK_NOTHROW((SearchConfig{.fpu = Fpu::fixed(1.0)}.validate()));
+  CHECK_NOTHROW((SearchConfig{.full_widening_visits = 30}.validate()));
+  CHECK(std::string(lfmcts::fpu_mode_name(FpuMode::relative)) == "relative");
 }
 
-TEST_CASE("FPU settings are validated by name", "[config][fpu]") {
+TEST_CASE("SearchConfig::fpu_from_fields: the flat fields' rules, by name", "[config][fpu]") {
   using Catch::Matchers::Contains;
-  CHECK_THROWS_WITH((SearchConfig{.fpu_mode = FpuMode::fixed}.validate()),
+  using lfmcts::Fpu;
+  const auto from = [](FpuMode mode, std::optional<double> urgency, double reduction,
+                       std::optional<double> floor) {
+    return SearchConfig::fpu_from_fields(mode, urgency, reduction, floor);
+  };
+  // An urgency alone always meant the fixed value; a reduction is ignored unless relative.
+  CHECK(from(FpuMode::unvisited_first, 0.5, 0.0, {}) == Fpu::fixed(0.5));
+  CHECK(from(FpuMode::fixed, 0.5, 0.0, {}) == Fpu::fixed(0.5));
+  CHECK(from(FpuMode::unvisited_first, {}, 0.3, {}) == Fpu::unvisited_first());
+  CHECK(from(FpuMode::relative, {}, 0.3, -1.0) == Fpu::relative(0.3, -1.0));
+  CHECK_THROWS_WITH(from(FpuMode::fixed, {}, 0.0, {}),
                     Contains("first_play_urgency") && Contains("fpu_mode = fixed"));
+  CHECK_THROWS_WITH(from(FpuMode::relative, 0.0, 0.0, {}),
+                    Contains("first_play_urgency") && Contains("relative"));
+  CHECK_THROWS_WITH(from(FpuMode::relative, {}, -0.1, {}), Contains("fpu_reduction"));
   CHECK_THROWS_WITH(
-      (SearchConfig{.first_play_urgency = 0.0, .fpu_mode = FpuMode::relative}.validate()),
-      Contains("first_play_urgency") && Contains("relative"));
-  CHECK_THROWS_WITH((SearchConfig{.fpu_mode = FpuMode::relative, .fpu_reduction = -0.1}.validate()),
-                    Contains("fpu_reduction"));
-  CHECK_THROWS_WITH(
-      (SearchConfig{.fpu_reduction = std::numeric_limits<double>::quiet_NaN()}.validate()),
+      from(FpuMode::unvisited_first, {}, std::numeric_limits<double>::quiet_NaN(), {}),
       Contains("fpu_reduction"));
-  CHECK_THROWS_WITH((SearchConfig{.fpu_mode = static_cast<FpuMode>(7)}.validate()),
-                    Contains("fpu_mode = 7"));
-  CHECK_NOTHROW((SearchConfig{.fpu_mode = FpuMode::relative, .fpu_reduction = 0.3}.validate()));
-  CHECK_NOTHROW((SearchConfig{.first_play_urgency = 1.0, .fpu_mode = FpuMode::fixed}.validate()));
-  CHECK(std::string(lfmcts::fpu_mode_name(FpuMode::relative)) == "relative");
+  CHECK_THROWS_WITH(from(static_cast<FpuMode>(7), {}, 0.0, {}), Contains("fpu_mode = 7"));
+  CHECK_THROWS_WITH(from(FpuMode::relative, {}, 0.0, std::numeric_limits<double>::quiet_NaN()),
+                    Contains("fpu_floor = nan") && Contains("a finite number or unset"));
+  CHECK_THROWS_WITH(from(FpuMode::unvisited_first, {}, 0.0, 0.0),
+                    Contains("fpu_floor = 0") && Contains("unless fpu_mode = relative"));
+  CHECK_THROWS_WITH(from(FpuMode::fixed, 1.0, 0.0, -1.0), Contains("fpu_floor"));
 }
 
 TEST_CASE("an FPU floor lets the search leave a prior's favourite that collides",
@@ -243,7 +262,7 @@ TEST_CASE("an FPU floor lets the search leave a prior's favourite that collides"
   // 2: Q(parent) = -10, visited mass 0.99: fpu = -10 - 0.1 sqrt(0.99) = -10.0995. Arm 0:
   //    -10 + sqrt2 sqrt(ln 1 / 1) + 0.99 / 2 = -9.505; arms 1, 2: -10.0995 + 0.005. Arm 0,
   //    and so on: its score stays above -10, the others' below. Every visit goes to arm 0.
-  // With fpu_floor = 0: 2: fpu = max(-10.0995, 0) = 0; arms 1, 2 score 0.005 > -9.505: arm 1
+  // With the floor 0: 2: fpu = max(-10.0995, 0) = 0; arms 1, 2 score 0.005 > -9.505: arm 1
   //    (the lower index of equal scores): 0.5. 3: Q(parent) = -4.75, fpu 0 again; arm 1:
   //    0.5 + sqrt2 sqrt(ln 2) + 0.005 / 2 = 1.680, arm 0: -10 + 1.177 + 0.495 = -8.33, arm 2:
   //    0.005: arm 1. From then on arm 1's score stays above 0.5 and arm 2's at 0.005.
@@ -251,12 +270,10 @@ TEST_CASE("an FPU floor lets the search leave a prior's favourite that collides"
   auto sure = lfmcts::CallablePrior([](const Arms::State&) {
     return std::array<float, 3>{0.99f, 0.005f, 0.005f};
   });
-  const SearchConfig relative{.fpu_mode = FpuMode::relative, .fpu_reduction = 0.1};
   auto with = [&](std::uint64_t iterations, std::optional<double> floor,
                   std::uint32_t widening = 0) {
-    SearchConfig c = relative;
+    SearchConfig c{.fpu = lfmcts::Fpu::relative(0.1, floor)};
     c.iterations = iterations;
-    c.fpu_floor = floor;
     c.full_widening_visits = widening;
     return root_visits(collide, c, lfmcts::PuctVariant4{}, 1, sure);
   };
@@ -288,22 +305,6 @@ TEST_CASE("an FPU floor lets the search leave a prior's favourite that collides"
   }
 }
 
-TEST_CASE("the FPU floor and full widening are validated", "[config][fpu][robust]") {
-  using Catch::Matchers::Contains;
-  CHECK_THROWS_WITH((SearchConfig{.fpu_mode = FpuMode::relative,
-                                  .fpu_floor = std::numeric_limits<double>::quiet_NaN()}
-                         .validate()),
-                    Contains("fpu_floor = nan") && Contains("a finite number or unset"));
-  CHECK_THROWS_WITH((SearchConfig{.fpu_floor = 0.0}.validate()),
-                    Contains("fpu_floor = 0") && Contains("unless fpu_mode = relative"));
-  CHECK_THROWS_WITH(
-      (SearchConfig{.first_play_urgency = 1.0, .fpu_mode = FpuMode::fixed, .fpu_floor = -1.0}
-           .validate()),
-      Contains("fpu_floor"));
-  CHECK_NOTHROW((SearchConfig{.fpu_mode = FpuMode::relative, .fpu_floor = -1.0}.validate()));
-  CHECK_NOTHROW((SearchConfig{.full_widening_visits = 30}.validate()));
-}
-
 TEST_CASE("prior_mix gives each child (1 - eps) P + eps / n, in both searches", "[fpu][prior]") {
   // Arms' prior (0.2, 0.5, 0.3) with eps = 0.3 over n = 3 children:
   // 0.7 * 0.2 + 0.1 = 0.24, 0.7 * 0.5 + 0.1 = 0.45, 0.7 * 0.3 + 0.1 = 0.31.
@@ -314,7 +315,7 @@ TEST_CASE("prior_mix gives each child (1 - eps) P + eps / n, in both searches", 
   CHECK(r.children[0].prior == Approx(0.24).epsilon(1e-6));
   CHECK(r.children[1].prior == Approx(0.45).epsilon(1e-6));
   CHECK(r.children[2].prior == Approx(0.31).epsilon(1e-6));
-  lfmcts::TreeParallelSearch<Arms> tree(config, 2);
+  lfmcts::TreeParallelSearch<Arms> tree(config, {.threads = 2});
   const auto& t = tree.run(Arms{}, Arms::State{}, 1, arms_prior());
   for (std::size_t a = 0; a < 3; ++a) CHECK(t.children[a].prior == r.children[a].prior);
   // A prior of all its mass on one action: the others keep eps / n = 0.1 each.

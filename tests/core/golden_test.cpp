@@ -91,7 +91,7 @@ TEST_CASE("golden trees: default searches are bit-identical to the pre-issue-14 
                golden(corridor,
                       SearchConfig{.iterations = 1000,
                                    .expansion_threshold = 2,
-                                   .first_play_urgency = 0.3,
+                                   .fpu = lfmcts::Fpu::fixed(0.3),
                                    .normalize_q = true},
                       PuctVariant4{}, 8, corridor_prior),
                0x47e9cabc78c4e731ULL);
@@ -108,7 +108,7 @@ TEST_CASE("golden trees: default searches are bit-identical to the pre-issue-14 
   check_golden("bandit_uct", golden(bandit, SearchConfig{.iterations = 500}, Uct{}, 2),
                0xcb92765a02236019ULL);
   check_golden("bandit_fpu_puct",
-               golden(bandit, SearchConfig{.iterations = 300, .first_play_urgency = 0.5},
+               golden(bandit, SearchConfig{.iterations = 300, .fpu = lfmcts::Fpu::fixed(0.5)},
                       PuctVariant4{.c_b = 1.0, .c_pb = 2.0}, 4),
                0xb372cb63c83f311bULL);
 }

@@ -88,14 +88,13 @@ TEMPLATE_TEST_CASE("legal actions: an illegal best arm is never created, selecte
                    "[search][legal]", lfmcts::Uct, lfmcts::PuctVariant4, lfmcts::PuctAlphaZero) {
   std::vector<SearchConfig> configs{
       SearchConfig{.iterations = 2000},
-      SearchConfig{.iterations = 2000, .expansion_threshold = 0, .first_play_urgency = 0.5}};
+      SearchConfig{.iterations = 2000, .expansion_threshold = 0, .fpu = lfmcts::Fpu::fixed(0.5)}};
   // Relative FPU needs a prior term to try a second child (with Uct's score, a node's one
   // visited child always beats the parent's Q minus a reduction): PUCT policies only.
   if constexpr (!std::is_same_v<TestType, lfmcts::Uct>)
     configs.push_back(SearchConfig{.iterations = 2000,
                                    .root_action = lfmcts::RootActionRule::max_q,
-                                   .fpu_mode = lfmcts::FpuMode::relative,
-                                   .fpu_reduction = 0.2});
+                                   .fpu = lfmcts::Fpu::relative(0.2)});
   for (const SearchConfig& config : configs) {
     for (std::uint64_t seed = 1; seed <= 10; ++seed) {
       Search<MaskedBandit, TestType> search(config);
@@ -249,9 +248,11 @@ TEST_CASE("two players: root_value is for the player to move at the root, as the
   CHECK(r.children[r.action].q == 1.0);
   CHECK(r.root_value > 0.5);
   CHECK(r.root_value == -search.nodes()[0].value_sum / search.nodes()[0].visits);
-  lfmcts::TreeParallelSearch<connect_four::Game> tree(SearchConfig{.iterations = 2000}, 2);
+  lfmcts::TreeParallelSearch<connect_four::Game> tree(SearchConfig{.iterations = 2000},
+                                                      {.threads = 2});
   CHECK(tree.run(connect_four::Game{}, start, 5).root_value > 0.5);
-  lfmcts::RootParallelSearch<connect_four::Game> roots(SearchConfig{.iterations = 2000}, 2);
+  lfmcts::RootParallelSearch<connect_four::Game> roots(SearchConfig{.iterations = 2000},
+                                                       {.threads = 2});
   CHECK(roots.run(connect_four::Game{}, start, 5).root_value > 0.5);
 }
 

@@ -103,12 +103,12 @@ TEST_CASE("policy constants that are not finite and >= 0 are refused, naming the
     CHECK_THROWS_WITH(
         (Search<toy::Corridor, PuctAlphaZero>(SearchConfig{}, PuctAlphaZero{.c = bad})),
         Contains("PuctAlphaZero.c = "));
-    CHECK_THROWS_WITH((TreeParallelSearch<toy::Corridor, Uct>(SearchConfig{.iterations = 100}, 2,
-                                                              0.0, Uct{.c = bad})),
+    CHECK_THROWS_WITH((TreeParallelSearch<toy::Corridor, Uct>(SearchConfig{.iterations = 100},
+                                                              {.threads = 2}, Uct{.c = bad})),
                       Contains("lfmcts::Uct.c = "));
-    CHECK_THROWS_WITH(
-        (RootParallelSearch<toy::Corridor, Uct>(SearchConfig{.iterations = 100}, 2, Uct{.c = bad})),
-        Contains("lfmcts::Uct.c = "));
+    CHECK_THROWS_WITH((RootParallelSearch<toy::Corridor, Uct>(SearchConfig{.iterations = 100},
+                                                              {.threads = 2}, Uct{.c = bad})),
+                      Contains("lfmcts::Uct.c = "));
   }
   // 0 and large finite constants are allowed (0: pure exploitation).
   CHECK_NOTHROW((Search<toy::Corridor, Uct>(SearchConfig{}, Uct{.c = 0.0})));

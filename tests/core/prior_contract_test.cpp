@@ -32,8 +32,8 @@ TEMPLATE_TEST_CASE("non-finite and negative priors are rejected, naming the acti
   const float inf = std::numeric_limits<float>::infinity();
   for (const lfmcts::SearchConfig& config :
        {lfmcts::SearchConfig{.iterations = 200},
-        lfmcts::SearchConfig{.iterations = 200, .first_play_urgency = 0.0},
-        lfmcts::SearchConfig{.iterations = 200, .fpu_mode = lfmcts::FpuMode::relative}}) {
+        lfmcts::SearchConfig{.iterations = 200, .fpu = lfmcts::Fpu::fixed(0.0)},
+        lfmcts::SearchConfig{.iterations = 200, .fpu = lfmcts::Fpu::relative(0.0)}}) {
     for (std::size_t depth : {0u, 1u}) {
       INFO("depth " << depth);
       CHECK_THROWS_WITH(run_with<TestType>(nan, depth, config),

@@ -1,5 +1,6 @@
 // Root parallelism (root_parallel.hpp): T independent trees on T threads, merged at the root.
 // Also built alone as test_core_threads, which scripts/test.sh runs under ThreadSanitizer.
+#include <atomic>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <lfmcts/core/core.hpp>
@@ -59,18 +60,22 @@ struct CountingEvaluator {
 TEST_CASE("root parallel: bad arguments name what is wrong and what is allowed",
           "[root_parallel]") {
   using RP = RootParallelSearch<toy::Corridor>;
-  CHECK_THROWS_WITH(RP(SearchConfig{.iterations = 100}, 0),
-                    "lfmcts::RootParallelSearch: threads = 0: allowed 1 .. 4096");
-  CHECK_THROWS_WITH(RP(SearchConfig{.iterations = 10000}, 5000),
-                    "lfmcts::RootParallelSearch: threads = 5000: allowed 1 .. 4096");
-  CHECK_THROWS_WITH(RP(SearchConfig{.iterations = 3}, 4),
+  CHECK_THROWS_WITH(RP(SearchConfig{.iterations = 100}, {.threads = 0}),
+                    "lfmcts::RootParallelSearch: ParallelConfig.threads = 0: allowed 1 .. 4096");
+  CHECK_THROWS_WITH(RP(SearchConfig{.iterations = 10000}, {.threads = 5000}),
+                    "lfmcts::RootParallelSearch: ParallelConfig.threads = 5000: allowed 1 .. 4096");
+  CHECK_THROWS_WITH(RP(SearchConfig{.iterations = 3}, {.threads = 4}),
                     Catch::Matchers::Contains("SearchConfig.iterations = 3 with threads = 4: "
                                               "allowed iterations >= threads"));
   // The configuration itself is validated as Search validates it.
-  CHECK_THROWS_WITH(RP(SearchConfig{.iterations = 0}, 2),
+  CHECK_THROWS_WITH(RP(SearchConfig{.iterations = 0}, {.threads = 2}),
                     Catch::Matchers::StartsWith("SearchConfig.iterations = 0"));
-  CHECK_NOTHROW(RP(SearchConfig{.iterations = 4}, 4));
-  CHECK_NOTHROW(RP(SearchConfig{.iterations = 0, .time_budget_s = 0.01}, 4));
+  // Virtual loss is the tree-parallel search's: independent trees refuse it.
+  CHECK_THROWS_WITH(RP(SearchConfig{.iterations = 100}, {.threads = 2, .virtual_loss = -1.0}),
+                    Catch::Matchers::Contains("ParallelConfig.virtual_loss = -1") &&
+                        Catch::Matchers::Contains("allowed 0"));
+  CHECK_NOTHROW(RP(SearchConfig{.iterations = 4}, {.threads = 4}));
+  CHECK_NOTHROW(RP(SearchConfig{.iterations = 0, .time_budget_s = 0.01}, {.threads = 4}));
 }
 
 TEST_CASE("root parallel: the iterations are split with the remainder on the first trees",
@@ -84,7 +89,7 @@ TEST_CASE("root parallel: the iterations are split with the remainder on the fir
   CHECK(lfmcts::root_parallel_seed(42, 1) == lfmcts::derive_seed(42, 1));
 
   const toy::Corridor corridor;
-  RootParallelSearch<toy::Corridor> search(SearchConfig{.iterations = 1001}, 4);
+  RootParallelSearch<toy::Corridor> search(SearchConfig{.iterations = 1001}, {.threads = 4});
   const SearchResult& r = search.run(corridor, {}, 9);
   CHECK(r.iterations == 1001);
   CHECK(visit_sum(r) == 1001);
@@ -111,7 +116,7 @@ TEST_CASE("root parallel: one thread is Search::run with the same seed, bit for 
       DefaultRng rng(seed);
       const SearchResult& expected =
           single.run(corridor, {}, rng, lfmcts::CallablePrior(toy::corridor_prior));
-      RootParallelSearch<toy::Corridor, lfmcts::PuctVariant4> parallel(config, 1);
+      RootParallelSearch<toy::Corridor, lfmcts::PuctVariant4> parallel(config, {.threads = 1});
       const SearchResult& got =
           parallel.run(corridor, {}, seed, lfmcts::CallablePrior(toy::corridor_prior));
       require_same(got, expected);
@@ -125,8 +130,8 @@ TEST_CASE("root parallel: the same seed and thread count give the same result, r
   for (std::size_t threads : {2u, 3u, 4u}) {
     for (std::uint64_t seed : {5u, 6u}) {
       const SearchConfig config{.iterations = 2000, .expansion_threshold = 1};
-      RootParallelSearch<toy::Corridor> a(config, threads);
-      RootParallelSearch<toy::Corridor> b(config, threads);
+      RootParallelSearch<toy::Corridor> a(config, {.threads = threads});
+      RootParallelSearch<toy::Corridor> b(config, {.threads = threads});
       const SearchResult first = a.run(corridor, {}, seed);  // a copy
       require_same(b.run(corridor, {}, seed), first);
       require_same(a.run(corridor, {}, seed), first);  // the same object again
@@ -146,7 +151,7 @@ TEST_CASE("root parallel: across runs, a pinned result for seed 7 on 2 threads",
   // Pins the seed rule and the merge: any change to either shows here (as golden_test.cpp
   // pins the single-tree search).
   const toy::Corridor corridor;
-  RootParallelSearch<toy::Corridor> search(SearchConfig{.iterations = 1000}, 2);
+  RootParallelSearch<toy::Corridor> search(SearchConfig{.iterations = 1000}, {.threads = 2});
   const SearchResult& r = search.run(corridor, {}, 7);
   INFO("visits " << r.children[0].visits << " " << r.children[1].visits << " "
                  << r.children[2].visits << ", nodes " << r.nodes);
@@ -160,7 +165,7 @@ TEST_CASE("root parallel: across runs, a pinned result for seed 7 on 2 threads",
 TEST_CASE("root parallel: merged statistics are sums and visit-weighted means of the trees'",
           "[root_parallel]") {
   const toy::Bandit bandit{{0.2, 0.5, 0.8, 0.4, 0.6}};
-  RootParallelSearch<toy::Bandit> search(SearchConfig{.iterations = 3000}, 3);
+  RootParallelSearch<toy::Bandit> search(SearchConfig{.iterations = 3000}, {.threads = 3});
   const SearchResult& r = search.run(bandit, {}, 11);
   double root_sum = 0.0;
   std::uint64_t root_visits = 0;
@@ -197,7 +202,7 @@ TEMPLATE_TEST_CASE("root parallel finds what single-tree search finds: the corri
     REQUIRE(single.run(corridor, {}, rng).action == 2);
     for (std::size_t threads : {2u, 4u}) {
       RootParallelSearch<toy::Corridor, TestType> parallel(SearchConfig{.iterations = 2000},
-                                                           threads);
+                                                           {.threads = threads});
       const SearchResult& r = parallel.run(corridor, {}, seed);
       INFO("seed " << seed << ", " << threads << " threads");
       CHECK(r.action == 2);
@@ -218,7 +223,7 @@ TEST_CASE("root parallel finds what single-tree search finds: Connect Four wins 
                                  lfmcts::CallablePrior(connect_four::heuristic_prior));
       REQUIRE(((puzzle.answers >> s.action) & 1) != 0);
       RootParallelSearch<connect_four::Game, lfmcts::PuctVariant4> parallel(
-          SearchConfig{.iterations = 1000}, 2);
+          SearchConfig{.iterations = 1000}, {.threads = 2});
       const auto& r = parallel.run(connect_four::Game{}, start, seed,
                                    lfmcts::CallablePrior(connect_four::heuristic_prior));
       INFO(puzzle.name << ", seed " << seed << ": column " << r.action);
@@ -242,7 +247,7 @@ TEST_CASE("root parallel: providers and evaluators, copied or made per tree",
       same_thread = same_thread && std::this_thread::get_id() == caller;
       return lfmcts::CallablePrior(toy::corridor_prior);
     };
-    RootParallelSearch<toy::Corridor, lfmcts::PuctVariant4> search(config, 3);
+    RootParallelSearch<toy::Corridor, lfmcts::PuctVariant4> search(config, {.threads = 3});
     const SearchResult made_result = search.run(corridor, {}, 4, factory);
     CHECK(made == std::vector<std::size_t>{0, 1, 2});
     CHECK(same_thread);
@@ -252,7 +257,7 @@ TEST_CASE("root parallel: providers and evaluators, copied or made per tree",
   }
   SECTION("an evaluator is copied per tree; the caller's copy is untouched") {
     CountingEvaluator evaluator;
-    RootParallelSearch<toy::Corridor> search(config, 2);
+    RootParallelSearch<toy::Corridor> search(config, {.threads = 2});
     const SearchResult with_evaluator =
         search.run(corridor, {}, 4, lfmcts::UniformPrior{}, evaluator);
     CHECK(evaluator.calls == 0);
@@ -261,7 +266,7 @@ TEST_CASE("root parallel: providers and evaluators, copied or made per tree",
   }
   SECTION("an evaluator factory") {
     std::size_t made = 0;
-    RootParallelSearch<toy::Corridor> search(config, 2);
+    RootParallelSearch<toy::Corridor> search(config, {.threads = 2});
     search.run(corridor, {}, 4, lfmcts::UniformPrior{}, [&](std::size_t) {
       ++made;
       return CountingEvaluator{};
@@ -273,7 +278,7 @@ TEST_CASE("root parallel: providers and evaluators, copied or made per tree",
 TEST_CASE("root parallel: an exception in one tree reaches the caller after the join",
           "[root_parallel]") {
   const toy::Corridor corridor;
-  RootParallelSearch<toy::Corridor> search(SearchConfig{.iterations = 200}, 3);
+  RootParallelSearch<toy::Corridor> search(SearchConfig{.iterations = 200}, {.threads = 3});
   // Tree 2's prior is NaN: its search throws; trees 0 and 1 finish, then run() rethrows.
   auto factory = [](std::size_t tree) {
     return lfmcts::CallablePrior([tree](const toy::Corridor::State&, std::span<float> out) {
@@ -295,7 +300,8 @@ TEST_CASE("root parallel: an exception in one tree reaches the caller after the 
 
 TEST_CASE("root parallel: a time budget applies to every tree", "[root_parallel]") {
   const toy::Corridor corridor;
-  RootParallelSearch<toy::Corridor> search(SearchConfig{.iterations = 0, .time_budget_s = 0.02}, 2);
+  RootParallelSearch<toy::Corridor> search(SearchConfig{.iterations = 0, .time_budget_s = 0.02},
+                                           {.threads = 2});
   const SearchResult& r = search.run(corridor, {}, 3);
   CHECK(r.stop_reason == lfmcts::StopReason::time_budget);
   CHECK(r.iterations > 0);
@@ -333,11 +339,37 @@ TEST_CASE("fork-join team: every member runs once per run, on threads kept betwe
   CHECK(alone.started_threads() == 0);
 }
 
+TEST_CASE("fork-join team: parallel_for runs every index once and rethrows the first error",
+          "[root_parallel][team]") {
+  lfmcts::detail::ForkJoinTeam team(3);
+  team.start();  // eager: the threads run before any work
+  CHECK(team.started_threads() == 2);
+  for (int round = 0; round < 50; ++round) {
+    std::vector<std::atomic<int>> hits(101);
+    std::atomic<bool> bad_member{false};
+    team.parallel_for(hits.size(), [&](std::size_t member, std::size_t i) {
+      if (member >= 3) bad_member = true;
+      hits[i].fetch_add(1);
+    });
+    for (auto& h : hits) REQUIRE(h.load() == 1);
+    REQUIRE_FALSE(bad_member.load());
+  }
+  CHECK_THROWS_WITH(team.parallel_for(100,
+                                      [](std::size_t, std::size_t i) {
+                                        if (i == 41) throw std::runtime_error("index 41");
+                                      }),
+                    "index 41");
+  std::atomic<int> after{0};
+  team.parallel_for(7, [&](std::size_t, std::size_t) { ++after; });
+  CHECK(after.load() == 7);  // usable after an error
+  team.parallel_for(0, [](std::size_t, std::size_t) { FAIL("no index"); });
+}
+
 TEST_CASE("root parallel: advance and resume go on with every tree, deterministically",
           "[root_parallel][reuse]") {
   const toy::Corridor corridor{.length = 8, .horizon = 20};
   auto walk = [&] {
-    RootParallelSearch<toy::Corridor> search(SearchConfig{.iterations = 2000}, 2);
+    RootParallelSearch<toy::Corridor> search(SearchConfig{.iterations = 2000}, {.threads = 2});
     const SearchResult& r = search.run(corridor, {}, 11);
     const lfmcts::Action a = r.action;
     std::vector<std::uint32_t> kept;
@@ -356,7 +388,7 @@ TEST_CASE("root parallel: advance and resume go on with every tree, deterministi
     return out;
   };
   CHECK(walk() == walk());
-  RootParallelSearch<toy::Corridor> fresh(SearchConfig{.iterations = 2000}, 2);
+  RootParallelSearch<toy::Corridor> fresh(SearchConfig{.iterations = 2000}, {.threads = 2});
   CHECK_THROWS_WITH(fresh.resume(corridor, 1), Catch::Matchers::Contains("no tree yet"));
   CHECK_THROWS_AS(fresh.advance(0), std::logic_error);
 }

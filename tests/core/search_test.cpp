@@ -123,7 +123,7 @@ TEST_CASE("unvisited children are tried first in descending prior order", "[sear
 TEST_CASE("first-play urgency replaces trying unvisited children first", "[search]") {
   const toy::Bandit bandit{{1.0, 1.0, 1.0}};  // every evaluation returns 1
   SECTION("a low urgency keeps exploiting the first child tried") {
-    Search<toy::Bandit> search(SearchConfig{.iterations = 50, .first_play_urgency = -1e9});
+    Search<toy::Bandit> search(SearchConfig{.iterations = 50, .fpu = lfmcts::Fpu::fixed(-1e9)});
     DefaultRng rng(1);
     const auto& r = search.run(bandit, {}, rng);
     CHECK(r.children[0].visits == 50);
@@ -131,7 +131,7 @@ TEST_CASE("first-play urgency replaces trying unvisited children first", "[searc
     CHECK(r.children[2].visits == 0);
   }
   SECTION("a high urgency tries every child before revisiting") {
-    Search<toy::Bandit> search(SearchConfig{.iterations = 3, .first_play_urgency = 1e9});
+    Search<toy::Bandit> search(SearchConfig{.iterations = 3, .fpu = lfmcts::Fpu::fixed(1e9)});
     DefaultRng rng(1);
     const auto& r = search.run(bandit, {}, rng);
     for (const auto& c : r.children) CHECK(c.visits == 1);
@@ -263,8 +263,8 @@ TEST_CASE("invalid configuration is rejected with a message that names the field
   CHECK_THROWS_WITH((SearchConfig{.time_budget_s = -1.0}.validate()), Contains("time_budget_s"));
   CHECK_THROWS_WITH((SearchConfig{.max_nodes = 1}.validate()), Contains("max_nodes"));
   CHECK_THROWS_WITH(
-      (SearchConfig{.first_play_urgency = std::numeric_limits<double>::infinity()}.validate()),
-      Contains("first_play_urgency"));
+      (SearchConfig{.fpu = lfmcts::Fpu::fixed(std::numeric_limits<double>::infinity())}.validate()),
+      Contains("SearchConfig.fpu = fixed(inf)") && Contains("a finite value"));
   CHECK_THROWS_WITH((SearchConfig{.max_nodes = 1}.validate()), Contains("allowed"));
   CHECK_THROWS_AS((Search<toy::Corridor>(SearchConfig{.iterations = 0})), std::invalid_argument);
   CHECK_NOTHROW(SearchConfig{}.validate());

@@ -75,7 +75,7 @@ void require_same_tree(const Domain& domain, const lfmcts::SearchConfig& config,
   const Tree sparse = tree_of(domain, config, lfmcts::PuctVariant4{.c_pb = c_pb}, seed, reuse);
   const Tree scan = tree_of(domain, config, ScalarPuct4{.c_pb = c_pb}, seed, reuse);
   INFO("actions " << domain.actions << ", fpu mode "
-                  << lfmcts::fpu_mode_name(config.effective_fpu_mode()) << ", c_pb " << c_pb
+                  << config.effective_fpu().to_string() << ", c_pb " << c_pb
                   << ", seed " << seed << ", normalize_q " << config.normalize_q << ", reuse "
                   << reuse);
   REQUIRE(sparse.nodes.size() == scan.nodes.size());
@@ -113,10 +113,7 @@ struct OpenLoopTieTree : TieTree {
 };
 
 lfmcts::SearchConfig relative(double reduction) {
-  return {.iterations = 2000,
-          .expansion_threshold = 1,
-          .fpu_mode = lfmcts::FpuMode::relative,
-          .fpu_reduction = reduction};
+  return {.iterations = 2000, .expansion_threshold = 1, .fpu = lfmcts::Fpu::relative(reduction)};
 }
 
 }  // namespace
@@ -130,13 +127,14 @@ TEST_CASE("sparse PUCT variant 4 selection: the full scan's tree, bit for bit",
         require_same_tree(domain, relative(0.1), c_pb, seed);
         require_same_tree(domain, relative(0.0), c_pb, seed);
         require_same_tree(domain,
-                          lfmcts::SearchConfig{.iterations = 2000, .first_play_urgency = 0.4}, c_pb,
-                          seed);
+                          lfmcts::SearchConfig{.iterations = 2000, .fpu = lfmcts::Fpu::fixed(0.4)},
+                          c_pb, seed);
       }
     // Near-ties: with a first-play value near 1e9 (fixed, or relative with rewards near 1e9),
     // 0.3 and its float neighbours score the same (an ulp of 1e9 is 1.2e-7), 0.05 does not.
     for (const std::uint64_t seed : {3u, 4u}) {
-      require_same_tree(domain, lfmcts::SearchConfig{.iterations = 2000, .first_play_urgency = 1e9},
+      require_same_tree(domain,
+                        lfmcts::SearchConfig{.iterations = 2000, .fpu = lfmcts::Fpu::fixed(1e9)},
                         1.0, seed);
       require_same_tree(TieTree{actions, domain.depth, true, 1e9}, relative(0.1), 1.0, seed);
     }
@@ -155,7 +153,7 @@ TEST_CASE("sparse PUCT variant 4 selection: more than 64 children, normalised Q,
   for (const std::uint64_t seed : {6u, 7u}) {
     require_same_tree(TieTree{15, 6}, relative(0.1), 1.0, seed, true);
     require_same_tree(TieTree{15, 6},
-                      lfmcts::SearchConfig{.iterations = 2000, .first_play_urgency = 0.9}, 2.0,
+                      lfmcts::SearchConfig{.iterations = 2000, .fpu = lfmcts::Fpu::fixed(0.9)}, 2.0,
                       seed, true);
   }
   // A negative prior weight (under which unvisited scores would fall as the prior grows, and
@@ -173,7 +171,7 @@ TEST_CASE("sparse PUCT variant 4 selection: legal actions, two players, open loo
                 !lfmcts::HasStep<OpenLoopTieTree>);
   for (const std::uint64_t seed : {1u, 2u})
     for (const bool reuse : {false, true}) {
-      const lfmcts::SearchConfig fixed{.iterations = 2000, .first_play_urgency = 0.4};
+      const lfmcts::SearchConfig fixed{.iterations = 2000, .fpu = lfmcts::Fpu::fixed(0.4)};
       for (const std::size_t actions : {std::size_t{2}, std::size_t{15}, std::size_t{64}}) {
         const TieTree tree{actions, 5, true};
         require_same_tree(LegalTieTree{tree}, relative(0.1), 1.0, seed, reuse);

@@ -213,7 +213,7 @@ TEST_CASE("stochastic: a deterministic domain through the open-loop path gives t
     }
     {
       SearchConfig config{.iterations = 300};
-      config.fpu_mode = lfmcts::FpuMode::relative;
+      config.fpu = lfmcts::Fpu::relative(0.0);
       Search<toy::Corridor, lfmcts::PuctVariant4> a(config);
       Search<OpenLoopCorridor, lfmcts::PuctVariant4> b(config);
       auto prior = [](const toy::Corridor::State& s) { return toy::corridor_prior(s); };
@@ -284,7 +284,7 @@ TEST_CASE("stochastic: root parallelism runs open-loop too, the same run after r
           "[core][stochastic][root_parallel]") {
   SlipBridge bridge;
   bridge.slip = 0.3;
-  lfmcts::RootParallelSearch<SlipBridge> search(SearchConfig{.iterations = 2000}, 2);
+  lfmcts::RootParallelSearch<SlipBridge> search(SearchConfig{.iterations = 2000}, {.threads = 2});
   const auto first = search.run(bridge, SlipBridge::State{}, 5);
   CHECK(first.action == SlipBridge::crawl);
   const auto again = search.run(bridge, SlipBridge::State{}, 5);

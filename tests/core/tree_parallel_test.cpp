@@ -40,16 +40,17 @@ struct HalfCorridor : toy::Corridor {
 TEST_CASE("tree parallel: bad arguments name what is wrong and what is allowed",
           "[tree_parallel]") {
   using TP = TreeParallelSearch<toy::Corridor>;
-  CHECK_THROWS_WITH(TP(SearchConfig{.iterations = 100}, 0),
-                    "lfmcts::TreeParallelSearch: threads = 0: allowed 1 .. 4096");
-  CHECK_THROWS_WITH(TP(SearchConfig{.iterations = 3}, 4),
+  CHECK_THROWS_WITH(TP(SearchConfig{.iterations = 100}, {.threads = 0}),
+                    "lfmcts::TreeParallelSearch: ParallelConfig.threads = 0: allowed 1 .. 4096");
+  CHECK_THROWS_WITH(TP(SearchConfig{.iterations = 3}, {.threads = 4}),
                     Catch::Matchers::Contains("SearchConfig.iterations = 3 with threads = 4: "
                                               "allowed iterations >= threads"));
-  CHECK_THROWS_WITH(TP(SearchConfig{.iterations = 100, .normalize_q = true}, 2),
+  CHECK_THROWS_WITH(TP(SearchConfig{.iterations = 100, .normalize_q = true}, {.threads = 2}),
                     Catch::Matchers::Contains("normalize_q = true: allowed false"));
-  CHECK_THROWS_WITH(TP(SearchConfig{.iterations = 100}, 2, std::nan("")),
-                    Catch::Matchers::Contains("virtual_loss = nan: allowed a finite reward"));
-  CHECK_THROWS_WITH(TP(SearchConfig{.iterations = 0}, 2),
+  CHECK_THROWS_WITH(
+      TP(SearchConfig{.iterations = 100}, {.threads = 2, .virtual_loss = std::nan("")}),
+      Catch::Matchers::Contains("virtual_loss = nan: allowed a finite reward"));
+  CHECK_THROWS_WITH(TP(SearchConfig{.iterations = 0}, {.threads = 2}),
                     Catch::Matchers::StartsWith("SearchConfig.iterations = 0"));
 }
 
@@ -60,8 +61,8 @@ TEST_CASE("tree parallel: the root takes the budget's visits and no virtual loss
     for (std::uint64_t n : {7u, 100u, 3000u}) {
       for (std::uint32_t threshold : {0u, 5u}) {
         TreeParallelSearch<HalfCorridor> search(
-            SearchConfig{.iterations = n, .expansion_threshold = threshold}, threads,
-            /*virtual_loss=*/-1.0);
+            SearchConfig{.iterations = n, .expansion_threshold = threshold},
+            {.threads = threads, .virtual_loss = -1.0});
         const SearchResult& r = search.run(corridor, {}, 3);
         INFO(threads << " threads, " << n << " iterations, threshold " << threshold);
         REQUIRE(r.iterations == n);
@@ -95,7 +96,7 @@ TEMPLATE_TEST_CASE("tree parallel finds what single-tree search finds: the corri
       DefaultRng rng(seed);
       REQUIRE(single.run(corridor, {}, rng).action == 2);
       TreeParallelSearch<toy::Corridor, TestType> parallel(SearchConfig{.iterations = 2000},
-                                                           threads);
+                                                           {.threads = threads});
       const SearchResult& r = parallel.run(corridor, {}, seed);
       CHECK(child_visits(r) == 2000);
       found += r.action == 2 ? 1 : 0;
@@ -114,7 +115,7 @@ TEST_CASE("tree parallel finds what single-tree search finds: Connect Four wins 
     int found = 0;
     for (std::uint64_t seed = 1; seed <= 5; ++seed) {
       TreeParallelSearch<connect_four::Game, lfmcts::PuctVariant4> parallel(
-          SearchConfig{.iterations = 1000}, 2, -1.0);
+          SearchConfig{.iterations = 1000}, {.threads = 2, .virtual_loss = -1.0});
       lfmcts::CallablePrior prior(connect_four::heuristic_prior);
       const auto& r = parallel.run(connect_four::Game{}, start, seed, prior);
       found += ((puzzle.answers >> r.action) & 1) != 0 ? 1 : 0;
@@ -133,7 +134,8 @@ TEST_CASE("tree parallel: node cap, time budget and errors", "[tree_parallel]") 
   const toy::Corridor corridor;
   SECTION("the node cap stops every thread") {
     TreeParallelSearch<toy::Corridor> search(
-        SearchConfig{.iterations = 5000, .expansion_threshold = 0, .max_nodes = 40}, 2);
+        SearchConfig{.iterations = 5000, .expansion_threshold = 0, .max_nodes = 40},
+        {.threads = 2});
     const SearchResult& r = search.run(corridor, {}, 1);
     CHECK(r.stop_reason == lfmcts::StopReason::node_cap);
     CHECK(r.nodes <= 40);
@@ -144,14 +146,14 @@ TEST_CASE("tree parallel: node cap, time budget and errors", "[tree_parallel]") 
   SECTION("a time budget") {
     // The pool is allocated at the start, max_nodes with a time budget alone: keep it small.
     TreeParallelSearch<toy::Corridor> search(
-        SearchConfig{.iterations = 0, .time_budget_s = 0.2, .max_nodes = 100000}, 2);
+        SearchConfig{.iterations = 0, .time_budget_s = 0.2, .max_nodes = 100000}, {.threads = 2});
     const SearchResult& r = search.run(corridor, {}, 1);
     CHECK(r.stop_reason == lfmcts::StopReason::time_budget);
     CHECK(r.iterations > 0);
     CHECK(child_visits(r) == r.iterations);
   }
   SECTION("a bad prior below the root reaches the caller; the object runs again") {
-    TreeParallelSearch<toy::Corridor> search(SearchConfig{.iterations = 500}, 2);
+    TreeParallelSearch<toy::Corridor> search(SearchConfig{.iterations = 500}, {.threads = 2});
     auto bad = [](const toy::Corridor::State& s, std::span<float> out) {
       for (float& p : out) p = s.steps > 0 ? -1.0f : 1.0f / 3.0f;
     };

@@ -75,7 +75,7 @@ TEST_CASE("config: every key is read, and to_json round-trips", "[highway][confi
   CHECK_FALSE(c.planner.config.mdp.nudging);
   CHECK(c.planner.config.search.iterations == 77);
   CHECK(c.planner.config.search.root_action == lfmcts::RootActionRule::max_q);
-  CHECK(c.planner.config.search.first_play_urgency == 0.5);
+  CHECK(c.planner.config.search.fpu == lfmcts::Fpu::fixed(0.5));
   CHECK(c.planner.config.policy == lf::PolicyKind::puct_variant_4);
   CHECK(c.planner.config.mdp.visibility_m == 60);
   CHECK(c.simulation.view_range_m == 60);
@@ -258,35 +258,35 @@ TEST_CASE("config: first-play urgency modes and AlphaZero's PUCT reach the searc
           "[highway][config]") {
   // Defaults: unvisited children first, except nn-mcts, which takes relative first-play
   // urgency and turns the default uct into variant 4.
-  CHECK(resolved("{}").planner.config.search.fpu_mode == lfmcts::FpuMode::unvisited_first);
+  CHECK(resolved("{}").planner.config.search.fpu == lfmcts::Fpu::unvisited_first());
   const hw::HighwayConfig d = resolved(R"({"planner": {"kind": "nn-mcts"}})");
-  CHECK(d.planner.config.search.fpu_mode == lfmcts::FpuMode::relative);
-  CHECK(d.planner.config.search.fpu_reduction == hw::nn_mcts_fpu_reduction);
+  CHECK(d.planner.config.search.fpu.mode() == lfmcts::FpuMode::relative);
+  CHECK(d.planner.config.search.fpu.reduction() == hw::nn_mcts_fpu_reduction);
   CHECK(d.planner.config.policy == lf::PolicyKind::puct_variant_4);
   // ... with a floor of 0 under it and full widening at 20 visits (issue 30), unless given.
-  REQUIRE(d.planner.config.search.fpu_floor.has_value());
-  CHECK(*d.planner.config.search.fpu_floor == hw::nn_mcts_fpu_floor);
+  CHECK(d.planner.config.search.fpu ==
+        lfmcts::Fpu::relative(hw::nn_mcts_fpu_reduction, hw::nn_mcts_fpu_floor));
   CHECK(hw::nn_mcts_fpu_floor == 0.0);
   CHECK(d.planner.config.search.full_widening_visits == 20u);
-  CHECK_FALSE(resolved("{}").planner.config.search.fpu_floor.has_value());
+  CHECK_FALSE(resolved("{}").planner.config.search.fpu.floor().has_value());
   CHECK(resolved("{}").planner.config.search.full_widening_visits == 0u);
   const hw::HighwayConfig before =
       resolved(R"({"planner": {"kind": "nn-mcts", "fpu_floor": null, "full_widening_visits": 0}})");
-  CHECK_FALSE(before.planner.config.search.fpu_floor.has_value());
+  CHECK(before.planner.config.search.fpu == lfmcts::Fpu::relative(hw::nn_mcts_fpu_reduction));
   CHECK(before.planner.config.search.full_widening_visits == 0u);
   CHECK(*resolved(R"({"planner": {"kind": "nn-mcts", "fpu_floor": -0.5}})")
-             .planner.config.search.fpu_floor == -0.5);
+             .planner.config.search.fpu.floor() == -0.5);
   // No floor under a first-play urgency that is not relative (it would be refused).
   CHECK_FALSE(resolved(R"({"planner": {"kind": "nn-mcts", "fpu_mode": "unvisited_first"}})")
-                  .planner.config.search.fpu_floor.has_value());
+                  .planner.config.search.fpu.floor()
+                  .has_value());
   // A configuration that sets first-play urgency or its reduction keeps what it sets.
   CHECK(resolved(R"({"planner": {"kind": "nn-mcts", "fpu_mode": "unvisited_first"}})")
-            .planner.config.search.effective_fpu_mode() == lfmcts::FpuMode::unvisited_first);
+            .planner.config.search.fpu == lfmcts::Fpu::unvisited_first());
   CHECK(resolved(R"({"planner": {"kind": "nn-mcts", "first_play_urgency": 0.5}})")
-            .planner.config.search.effective_fpu_mode() == lfmcts::FpuMode::fixed);
+            .planner.config.search.fpu == lfmcts::Fpu::fixed(0.5));
   const hw::HighwayConfig r = resolved(R"({"planner": {"kind": "nn-mcts", "fpu_reduction": 0.3}})");
-  CHECK(r.planner.config.search.fpu_mode == lfmcts::FpuMode::relative);
-  CHECK(r.planner.config.search.fpu_reduction == 0.3);
+  CHECK(r.planner.config.search.fpu == lfmcts::Fpu::relative(0.3, hw::nn_mcts_fpu_floor));
   // The effective configuration of the default reads back to itself.
   hw::HighwayConfig again = hw::parse_config(hw::to_json(d));
   hw::resolve(again, hw::planner_registry());
@@ -295,8 +295,7 @@ TEST_CASE("config: first-play urgency modes and AlphaZero's PUCT reach the searc
   const hw::HighwayConfig c = resolved(R"({"planner": {"kind": "nn-mcts",
       "fpu_mode": "relative", "fpu_reduction": 0.25, "policy": "puct_alphazero",
       "alphazero_c": 2.5}})");
-  CHECK(c.planner.config.search.fpu_mode == lfmcts::FpuMode::relative);
-  CHECK(c.planner.config.search.fpu_reduction == 0.25);
+  CHECK(c.planner.config.search.fpu == lfmcts::Fpu::relative(0.25, hw::nn_mcts_fpu_floor));
   CHECK(c.planner.config.policy == lf::PolicyKind::puct_alphazero);  // kept by nn-mcts
   CHECK(c.planner.config.alphazero_c == 2.5);
   const auto j = hw::to_json(c);
@@ -308,7 +307,7 @@ TEST_CASE("config: first-play urgency modes and AlphaZero's PUCT reach the searc
 
   const hw::HighwayConfig f =
       resolved(R"({"planner": {"fpu_mode": "fixed", "first_play_urgency": 0}})");
-  CHECK(f.planner.config.search.effective_fpu_mode() == lfmcts::FpuMode::fixed);
+  CHECK(f.planner.config.search.fpu == lfmcts::Fpu::fixed(0.0));
 
   using Catch::Contains;
   CHECK_THAT(error_of(R"({"planner": {"fpu_mode": "lc0"}})"),
@@ -321,7 +320,7 @@ TEST_CASE("config: first-play urgency modes and AlphaZero's PUCT reach the searc
   // The relative value's floor and full widening (issue 30's candidates) reach the search.
   const hw::HighwayConfig fl = resolved(
       R"({"planner": {"kind": "nn-mcts", "fpu_floor": -0.5, "full_widening_visits": 30}})");
-  CHECK(fl.planner.config.search.fpu_floor == -0.5);
+  CHECK(fl.planner.config.search.fpu == lfmcts::Fpu::relative(hw::nn_mcts_fpu_reduction, -0.5));
   CHECK(fl.planner.config.search.full_widening_visits == 30);
   CHECK(hw::to_json(fl)["planner"]["fpu_floor"] == -0.5);
   CHECK(hw::to_json(d)["planner"]["fpu_floor"] == 0.0);  // nn-mcts's default (issue 30)

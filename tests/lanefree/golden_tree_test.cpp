@@ -76,7 +76,7 @@ TEST_CASE("golden trees: planner decisions are bit-identical to the pre-issue-14
       decide(PlannerConfig{.mdp = {.nudging = false}, .search = {.iterations = 300}}, false, 2),
       0x6e223160e67ebb81ULL);
   check_golden("planner_puct_prior",
-               decide(PlannerConfig{.search = {.iterations = 400, .first_play_urgency = 0.0},
+               decide(PlannerConfig{.search = {.iterations = 400, .fpu = lfmcts::Fpu::fixed(0.0)},
                                     .policy = PolicyKind::puct_variant_4},
                       true, 3),
                0xa4cd4cc8c059f069ULL);

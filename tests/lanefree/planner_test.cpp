@@ -188,7 +188,7 @@ TEST_CASE("behaviour: a faster vehicle close behind: nudging gives way, front-on
 
 TEST_CASE("planner: AlphaZero PUCT with relative first-play urgency", "[lanefree][planner]") {
   const PlannerConfig config{
-      .search = {.iterations = 300, .fpu_mode = lfmcts::FpuMode::relative, .fpu_reduction = 0.2},
+      .search = {.iterations = 300, .fpu = lfmcts::Fpu::relative(0.2)},
       .policy = PolicyKind::puct_alphazero,
       .alphazero_c = 2.0};
   Planner planner(config);

@@ -177,9 +177,8 @@ consteval void assert_domain() {
 /// The action count of a domain, whichever way it is given.
 template <class D>
 requires HasActionCount<D>
-constexpr std::size_t action_count_of(const D& domain) {
+constexpr std::size_t action_count_of([[maybe_unused]] const D& domain) {
   if constexpr (HasStaticActionCount<D>) {
-    (void)domain;
     return D::action_count;
   } else {
     return static_cast<std::size_t>(domain.action_count());

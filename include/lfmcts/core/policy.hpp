@@ -15,9 +15,9 @@
 /// The policy contract (written once, here): a policy is a copyable type with
 ///   - `double score(const SelectionStats&) const` for a visited child (child_visits >= 1), and
 ///   - `double unvisited_score(double fpu, const SelectionStats&) const` for a child with no
-///     visits, used only when first-play urgency is on (SearchConfig::fpu_mode fixed or
-///     relative); `fpu` is the value that stands in for the child's Q (the fixed
-///     first_play_urgency, or the parent's Q minus the reduction).
+///     visits, used only when first-play urgency is on (SearchConfig::fpu = Fpu::fixed or
+///     Fpu::relative); `fpu` is the value that stands in for the child's Q (the fixed value,
+///     or the parent's Q minus the reduction).
 /// With FpuMode::unvisited_first (the default) the search never scores unvisited children: it
 /// tries them first, in descending prior order (lowest action index among equal priors).
 /// Ties between equal scores go to the lowest action index.
@@ -25,6 +25,21 @@
 /// A policy may also have `void validate() const`, which the searches call on construction:
 /// the built-in ones refuse a constant that is not finite and >= 0 (std::invalid_argument naming
 /// the field), since a NaN or infinite constant would collapse the search onto one child.
+///
+/// Optional properties let the search take a faster path to the same choice, bit for bit; the
+/// built-in policies declare them, a user's policy may:
+///   - `template <class V> V visited_score(V q, V log_parent_visits, V child_visits, V prior)
+///     const`: the visited score as a formula over a number type, with score(s) equal to it
+///     over doubles. Selection then evaluates the formula two children at a time (over SSE2
+///     lanes, detail/lanes.hpp) when every child has visits: the fast path is the formula
+///     itself, written once. Write `using std::sqrt;` and call `sqrt` unqualified.
+///   - `static constexpr bool unvisited_score_rises_with_prior = true`: unvisited_score(fpu, s)
+///     depends on s.prior alone (for a given fpu) and does not decrease as it grows (PUCT
+///     variant 4's fpu + C_pb P with C_pb >= 0). Selection may then take the unvisited children
+///     by decreasing prior and stop at the first lower score (policy_rises_with_prior).
+///   - `static constexpr bool uct_screening = true`, for the score Q + c sqrt(ln N(s) /
+///     N(s,a)) with a member `c`: selection may screen the children with a cached 1 /
+///     sqrt(N(s,a)) before it scores the likely winners exactly (policy_uct_screening).
 
 #include <cmath>
 #include <concepts>
@@ -55,9 +70,17 @@ struct SelectionStats {
 struct Uct {
   double c = 1.4142135623730951;  ///< exploration constant C (sqrt 2 for rewards in [0, 1])
 
-  double score(const SelectionStats& s) const noexcept {
-    return s.q + c * std::sqrt(s.log_parent_visits / static_cast<double>(s.child_visits));
+  /// Q + C sqrt(ln N(s) / N(s,a)), over a number type (see the file comment).
+  template <class V>
+  V visited_score(V q, V log_parent_visits, V child_visits, V /*prior*/) const noexcept {
+    using std::sqrt;
+    return q + c * sqrt(log_parent_visits / child_visits);
   }
+  double score(const SelectionStats& s) const noexcept {
+    return visited_score(s.q, s.log_parent_visits, static_cast<double>(s.child_visits),
+                         static_cast<double>(s.prior));
+  }
+  static constexpr bool uct_screening = true;
   /// First-play urgency: the unvisited child scores the given constant (Gelly & Wang 2006).
   double unvisited_score(double fpu, const SelectionStats&) const noexcept { return fpu; }
   /// Throws std::invalid_argument unless c is finite and >= 0.
@@ -69,11 +92,18 @@ struct PuctVariant4 {
   double c_b = 1.4142135623730951;  ///< exploration constant C_b
   double c_pb = 1.0;                ///< prior weight C_pb
 
-  double score(const SelectionStats& s) const noexcept {
-    const double n = static_cast<double>(s.child_visits);
-    return s.q + c_b * std::sqrt(s.log_parent_visits / n) +
-           c_pb * static_cast<double>(s.prior) / (n + 1.0);
+  /// Q + C_b sqrt(ln N(s) / N(s,a)) + C_pb P / (N(s,a) + 1), over a number type.
+  template <class V>
+  V visited_score(V q, V log_parent_visits, V child_visits, V prior) const noexcept {
+    using std::sqrt;
+    return q + c_b * sqrt(log_parent_visits / child_visits) + c_pb * prior / (child_visits + 1.0);
   }
+  double score(const SelectionStats& s) const noexcept {
+    return visited_score(s.q, s.log_parent_visits, static_cast<double>(s.child_visits),
+                         static_cast<double>(s.prior));
+  }
+  /// fpu + C_pb P rises with P (C_pb >= 0, which validate() requires).
+  static constexpr bool unvisited_score_rises_with_prior = true;
   /// First-play urgency: the constant in place of Q and the UCT term; the prior bonus stays,
   /// with N(s,a) = 0.
   double unvisited_score(double fpu, const SelectionStats& s) const noexcept {
@@ -114,6 +144,19 @@ template <class P>
 concept SelectionPolicy = std::copyable<P> && requires(const P& p, const SelectionStats& s) {
   { p.score(s) } -> std::convertible_to<double>;
   { p.unvisited_score(0.0, s) } -> std::convertible_to<double>;
+};
+
+/// Whether a policy declares unvisited_score_rises_with_prior (see the file comment).
+template <class P>
+inline constexpr bool policy_rises_with_prior = requires {
+  requires P::unvisited_score_rises_with_prior;
+};
+
+/// Whether a policy declares uct_screening (see the file comment).
+template <class P>
+inline constexpr bool policy_uct_screening = requires(const P& p) {
+  requires P::uct_screening;
+  { p.c } -> std::convertible_to<double>;
 };
 
 /// Calls p.validate() when the policy has one (a user's policy need not).

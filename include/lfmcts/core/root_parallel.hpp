@@ -71,10 +71,9 @@ namespace detail {
 
 /// The prior provider of one tree: a copy of `arg` if it is a provider, else `arg(tree)`.
 template <class D, class Arg>
-auto tree_prior(Arg& arg, std::size_t tree) {
+auto tree_prior(Arg& arg, [[maybe_unused]] std::size_t tree) {
   using A = std::remove_cvref_t<Arg>;
   if constexpr (PriorProvider<A, D>) {
-    (void)tree;
     return A(arg);
   } else if constexpr (std::invocable<Arg&, std::size_t>) {
     using R = std::remove_cvref_t<std::invoke_result_t<Arg&, std::size_t>>;
@@ -95,10 +94,9 @@ auto tree_prior(Arg& arg, std::size_t tree) {
 /// The leaf evaluator of one tree: DomainEvaluation, a copy of `arg` if it is an evaluator,
 /// else `arg(tree)`.
 template <class State, class Rng, class Arg>
-auto tree_evaluator(Arg& arg, std::size_t tree) {
+auto tree_evaluator(Arg& arg, [[maybe_unused]] std::size_t tree) {
   using A = std::remove_cvref_t<Arg>;
   if constexpr (std::is_same_v<A, DomainEvaluation> || LeafEvaluator<A, State, Rng>) {
-    (void)tree;
     return A(arg);
   } else if constexpr (std::invocable<Arg&, std::size_t>) {
     using R = std::remove_cvref_t<std::invoke_result_t<Arg&, std::size_t>>;
@@ -133,16 +131,24 @@ class RootParallelSearch {
   /// Largest thread count accepted.
   static constexpr std::size_t max_threads = 4096;
 
-  /// `threads` trees, searched on as many threads. Throws std::invalid_argument on a bad
-  /// configuration field (as Search does), on threads outside 1 .. max_threads, and on an
-  /// iteration budget below the thread count (every tree needs an iteration).
-  RootParallelSearch(SearchConfig config, std::size_t threads, P policy = {})
+  /// `parallel.threads` trees, searched on as many threads. Throws std::invalid_argument on a
+  /// bad configuration field (as Search does), on threads outside 1 .. max_threads, on an
+  /// iteration budget below the thread count (every tree needs an iteration), and on a
+  /// virtual loss other than 0 (the trees are independent).
+  RootParallelSearch(SearchConfig config, ParallelConfig parallel, P policy = {})
       : config_(std::move(config)) {
     config_.validate();
+    const std::size_t threads = parallel.threads;
     if (threads < 1 || threads > max_threads)
       throw std::invalid_argument(
-          "lfmcts::RootParallelSearch: threads = " + std::to_string(threads) + ": allowed 1 .. " +
-          std::to_string(max_threads));
+          "lfmcts::RootParallelSearch: ParallelConfig.threads = " + std::to_string(threads) +
+          ": allowed 1 .. " + std::to_string(max_threads));
+    if (parallel.virtual_loss != 0.0)
+      throw std::invalid_argument(
+          "lfmcts::RootParallelSearch: ParallelConfig.virtual_loss = " +
+          std::to_string(parallel.virtual_loss) +
+          ": allowed 0 (root-parallel trees are independent; virtual loss is "
+          "TreeParallelSearch's)");
     if (config_.iterations != 0 && config_.iterations < threads)
       throw std::invalid_argument(
           "lfmcts::RootParallelSearch: SearchConfig.iterations = " +
@@ -159,6 +165,17 @@ class RootParallelSearch {
     results_.resize(threads);
     team_ = std::make_unique<detail::ForkJoinTeam>(threads);
   }
+
+  /// Deprecated (one release): the thread count as a positional argument.
+  [[deprecated(
+      "use RootParallelSearch(config, ParallelConfig{.threads = T}, policy)")]] RootParallelSearch(SearchConfig
+                                                                                                       config,
+                                                                                                   std::size_t
+                                                                                                       threads,
+                                                                                                   P policy =
+                                                                                                       {})
+      : RootParallelSearch(std::move(config), ParallelConfig{.threads = threads},
+                           std::move(policy)) {}
 
   const SearchConfig& config() const noexcept { return config_; }
   std::size_t threads() const noexcept { return trees_.size(); }

@@ -6,7 +6,7 @@
 ///   1. Selection: from the root, while the node is expanded, move to the child that maximises
 ///      the policy's score (Uct, PuctVariant4, PuctAlphaZero, or the user's). Unvisited
 ///      children come first, in descending prior order, unless first-play urgency is on
-///      (SearchConfig::fpu_mode fixed or relative).
+///      (SearchConfig::fpu = Fpu::fixed or Fpu::relative).
 ///   2. Expansion: a non-terminal leaf that has been visited at least `expansion_threshold`
 ///      times gets all its children at once (the legal ones, if the domain has legal_actions):
 ///      their states computed by domain.step, their priors by one call to the prior provider.
@@ -71,6 +71,8 @@
 
 #if defined(__SSE2__)
 #include <emmintrin.h>
+
+#include "detail/lanes.hpp"
 #endif
 
 #include "config.hpp"
@@ -113,10 +115,8 @@ class Search {
       : config_(std::move(config)), policy_(std::move(policy)) {
     config_.validate();
     validate_policy(policy_);
-    fpu_mode_ = config_.effective_fpu_mode();
-    if constexpr (std::is_same_v<P, PuctVariant4>)
-      sparse_ = fpu_mode_ != FpuMode::unvisited_first && std::isfinite(policy_.c_pb) &&
-                policy_.c_pb >= 0.0;
+    fpu_ = config_.effective_fpu();
+    if constexpr (policy_rises_with_prior<P>) sparse_ = fpu_.mode() != FpuMode::unvisited_first;
   }
 
   const SearchConfig& config() const noexcept { return config_; }
@@ -131,7 +131,7 @@ class Search {
     p_.reserve(nodes);
     if constexpr (screened) r_.reserve(nodes);
     unvisited_.reserve(nodes);
-    if (fpu_mode_ == FpuMode::relative) visited_prior_.reserve(nodes);
+    if (fpu_.mode() == FpuMode::relative) visited_prior_.reserve(nodes);
     if (sparse_) {
       visited_mask_.reserve(nodes);
       prior_order_.reserve(nodes);
@@ -142,7 +142,7 @@ class Search {
   /// the likely winners exactly (the built-in Uct, with SSE2; the choice is unchanged, bit for
   /// bit: see select_uct_screened).
 #if defined(__SSE2__)
-  static constexpr bool screened = std::is_same_v<P, Uct>;
+  static constexpr bool screened = policy_uct_screening<P>;
 #else
   static constexpr bool screened = false;
 #endif
@@ -468,7 +468,7 @@ class Search {
     p_.push_back(root_stats.prior);
     if constexpr (screened) r_.push_back(0.0);
     unvisited_.push_back(0);
-    if (fpu_mode_ == FpuMode::relative) visited_prior_.push_back(0.0);
+    if (fpu_.mode() == FpuMode::relative) visited_prior_.push_back(0.0);
     if (sparse_) {
       visited_mask_.push_back(0);
       prior_order_.push_back(0);
@@ -489,7 +489,6 @@ class Search {
                                   ": allowed >= 1 + action count (" + std::to_string(1 + actions) +
                                   ") so that the root can be expanded");
     scratch_priors_.resize(actions);
-    scratch_priors_d_.resize(actions);
     if constexpr (screened) scratch_scores_.resize(actions);
     if constexpr (HasLegalActions<D>) {
       if (legal_capacity_ < actions) {
@@ -573,7 +572,7 @@ class Search {
           // The parent's visited prior mass changes only here, when a child gets its first
           // visit: summed again in index order, it is the sum first_play_value used to compute
           // on every descent, bit for bit.
-          if (fpu_mode_ == FpuMode::relative)
+          if (fpu_.mode() == FpuMode::relative)
             visited_prior_[s.parent] = sum_visited_prior(s.parent);
           if (sparse_ && stats_[s.parent].child_count <= sparse_max_children)
             visited_mask_[s.parent] |= std::uint64_t{1} << (node - stats_[s.parent].first_child);
@@ -628,7 +627,7 @@ class Search {
     p_.resize(size, 0.0f);
     if constexpr (screened) r_.resize(size, 0.0);
     unvisited_.resize(size, 0);
-    if (fpu_mode_ == FpuMode::relative) visited_prior_.resize(size, 0.0);
+    if (fpu_.mode() == FpuMode::relative) visited_prior_.resize(size, 0.0);
     if (sparse_) {
       visited_mask_.resize(size, 0);
       prior_order_.resize(size, 0);
@@ -725,12 +724,12 @@ class Search {
     const ChildView view{
         n_.data() + first,   p_.data() + first,
         q_.data() + first,   parent,
-        stats_[first].mover, fpu_mode_ == FpuMode::relative ? visited_prior_[node] : 0.0,
+        stats_[first].mover, fpu_.mode() == FpuMode::relative ? visited_prior_[node] : 0.0,
         parent.child_count};
     // Unvisited children first (highest prior first, lowest index among equals) under the
     // unvisited-first rule or full widening; unvisited_ counts them, so once all are visited
     // the scan is skipped.
-    if (unvisited_[node] != 0 && detail::unvisited_first_at(fpu_mode_, config_, parent.visits)) {
+    if (unvisited_[node] != 0 && detail::unvisited_first_at(fpu_, config_, parent.visits)) {
       const std::uint32_t i = detail::unvisited_by_prior(view);
       if (i != view.count()) return first + i;
     }
@@ -751,20 +750,19 @@ class Search {
         if (c != no_child) return c;
       }
     }
-    if constexpr (std::is_same_v<P, Uct> || std::is_same_v<P, PuctVariant4>) {
+    if constexpr (detail::LaneScored<P>) {
       if (unvisited_[node] == 0) {
         double best_score = -std::numeric_limits<double>::infinity();
-        // Every child visited, a built-in policy: its formula two children at a time, with the
-        // same operations in the same order (IEEE division and square root are exact in
-        // either form), so the scores and the choice are those of policy_.score.
+        // Every child visited, a policy with a formula over a number type: the formula two
+        // children at a time (detail/lanes.hpp: the same operations in the same order, so the
+        // scores and the choice are those of policy_.score).
+        using detail::Lanes2;
         const std::size_t count = parent.child_count;
         const double* n = n_.data() + first;  // the children's N as doubles
-        double* prior = scratch_priors_d_.data();
-        if constexpr (std::is_same_v<P, PuctVariant4>)
-          for (std::size_t i = 0; i < count; ++i) prior[i] = static_cast<double>(p_[first + i]);
+        const float* prior = p_.data() + first;
         const double* q = q_.data() + first;
         const __m128d vscale = _mm_set1_pd(scale), voffset = _mm_set1_pd(offset);
-        const __m128d vlog = _mm_set1_pd(s.log_parent_visits);
+        const Lanes2 vlog = Lanes2::broadcast(s.log_parent_visits);
         // The argmax two lanes at a time: lane 0 sees the even children, lane 1 the odd ones,
         // each keeping its first maximum (strict >); the lanes are then merged keeping the
         // lower index on equal scores, which is the first maximum of the whole sequential scan.
@@ -774,23 +772,11 @@ class Search {
         const __m128d two = _mm_set1_pd(2.0);
         std::size_t i = 0;
         for (; i + 2 <= count; i += 2) {
-          const __m128d qi =
-              _mm_add_pd(_mm_mul_pd(_mm_loadu_pd(q + i), vscale), voffset);  // q * scale + offset
-          const __m128d ni = _mm_loadu_pd(n + i);
-          __m128d score;
-          if constexpr (std::is_same_v<P, Uct>) {
-            // q + c * sqrt(ln N / n)
-            score = _mm_add_pd(
-                qi, _mm_mul_pd(_mm_set1_pd(policy_.c), _mm_sqrt_pd(_mm_div_pd(vlog, ni))));
-          } else {
-            // q + c_b * sqrt(ln N / n) + c_pb * P / (n + 1)
-            const __m128d uct =
-                _mm_mul_pd(_mm_set1_pd(policy_.c_b), _mm_sqrt_pd(_mm_div_pd(vlog, ni)));
-            const __m128d bonus =
-                _mm_div_pd(_mm_mul_pd(_mm_set1_pd(policy_.c_pb), _mm_loadu_pd(prior + i)),
-                           _mm_add_pd(ni, _mm_set1_pd(1.0)));
-            score = _mm_add_pd(_mm_add_pd(qi, uct), bonus);
-          }
+          const Lanes2 qi{
+              _mm_add_pd(_mm_mul_pd(_mm_loadu_pd(q + i), vscale), voffset)};  // q * scale + offset
+          const __m128d score =
+              policy_.visited_score(qi, vlog, Lanes2::load(n + i), Lanes2::load_floats(prior + i))
+                  .v;
           const __m128d better = _mm_cmpgt_pd(score, best_v);
           best_v = _mm_or_pd(_mm_and_pd(better, score), _mm_andnot_pd(better, best_v));
           best_i = _mm_or_pd(_mm_and_pd(better, index), _mm_andnot_pd(better, best_i));
@@ -822,23 +808,23 @@ class Search {
 #endif
     // The value that stands in for an unvisited child's Q (unused with unvisited_first: every
     // child has visits by now).
-    const double fpu =
-        fpu_mode_ == FpuMode::unvisited_first
-            ? 0.0
-            : detail::first_play_value(view, fpu_mode_, config_, detail::ScaledQ{scale, offset});
-    if constexpr (std::is_same_v<P, PuctVariant4>)
+    const double fpu = fpu_.mode() == FpuMode::unvisited_first
+                           ? 0.0
+                           : detail::first_play_value(view, fpu_, detail::ScaledQ{scale, offset});
+    if constexpr (policy_rises_with_prior<P>)
       if (sparse_ && parent.child_count <= sparse_max_children && std::isfinite(fpu))
         return select_sparse(node, fpu, scale, offset, s);
     return first + detail::argmax_score(view, policy_, fpu, detail::ScaledQ{scale, offset}, s);
   }
 
   /// PUCT variant 4's choice with first-play urgency (fixed or relative), scoring only the
-  /// visited children and the best unvisited ones. An unvisited child scores fpu + c_pb P,
-  /// which does not decrease as P grows (c_pb >= 0 and finite, fpu finite: rounding is
-  /// monotone), so among the unvisited children taken by decreasing prior (prior_order_) the
-  /// first scores highest, and the ones that tie with it come right after it. The visited
-  /// children (visited_mask_) are scored in index order. The winner is the highest score, the
-  /// lower index on equal scores: the first maximum of the scan over all children, bit for bit.
+  /// visited children and the best unvisited ones. An unvisited child's score does not
+  /// decrease as P grows (policy_rises_with_prior: for PUCT variant 4, fpu + c_pb P with c_pb
+  /// >= 0 and finite, fpu finite, and rounding is monotone), so among the unvisited children taken
+  /// by decreasing prior (prior_order_) the first scores highest, and the ones that tie with it
+  /// come right after it. The visited children (visited_mask_) are scored in index order. The
+  /// winner is the highest score, the lower index on equal scores: the first maximum of the scan
+  /// over all children, bit for bit.
   std::uint32_t select_sparse(std::uint32_t node, double fpu, double scale, double offset,
                               SelectionStats& s) const {
     const NodeStats& parent = stats_[node];
@@ -1008,7 +994,7 @@ class Search {
         sort_by_prior(n.first_child, n.child_count);
       }
     }
-    if (fpu_mode_ == FpuMode::relative) {
+    if (fpu_.mode() == FpuMode::relative) {
       visited_prior_.resize(stats_.size());
       for (std::size_t i = 0; i < stats_.size(); ++i)
         visited_prior_[i] = sum_visited_prior(static_cast<std::uint32_t>(i));
@@ -1028,7 +1014,7 @@ class Search {
   }
 
   SearchConfig config_;
-  FpuMode fpu_mode_ = FpuMode::unvisited_first;  // config_.effective_fpu_mode()
+  Fpu fpu_{};  // config_.effective_fpu()
   P policy_;
   std::vector<State> states_;
   std::vector<NodeStats> stats_;
@@ -1049,7 +1035,6 @@ class Search {
   static constexpr std::size_t sparse_max_children = 64;  // the bits of a visited_mask_ entry
   std::vector<std::uint64_t> visited_mask_;
   std::vector<std::uint8_t> prior_order_;
-  mutable std::vector<double> scratch_priors_d_;
   mutable std::vector<double> scratch_scores_;  // select_uct_screened's screening scores
   std::unique_ptr<bool[]> legal_mask_;          // legal_actions() output (HasLegalActions domains)
   std::vector<Action> legal_actions_;           // the legal actions of the node being expanded

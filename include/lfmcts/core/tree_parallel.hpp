@@ -81,40 +81,52 @@ class TreeParallelSearch {
   using State = typename D::State;
   static constexpr std::size_t max_threads = 4096;
 
-  /// Throws std::invalid_argument on a bad configuration field (as Search does), on threads
-  /// outside 1 .. max_threads, on an iteration budget below the thread count, on normalize_q,
-  /// and on a virtual loss that is not finite.
-  TreeParallelSearch(SearchConfig config, std::size_t threads, double virtual_loss = 0.0,
-                     P policy = {})
+  /// Throws std::invalid_argument on a bad configuration field (as Search does), on
+  /// parallel.threads outside 1 .. max_threads, on an iteration budget below the thread count,
+  /// on normalize_q, and on a virtual loss that is not finite.
+  TreeParallelSearch(SearchConfig config, ParallelConfig parallel, P policy = {})
       : config_(std::move(config)),
         policy_(std::move(policy)),
-        threads_(threads),
-        virtual_loss_(virtual_loss) {
+        threads_(parallel.threads),
+        virtual_loss_(parallel.virtual_loss) {
     config_.validate();
     validate_policy(policy_);
-    fpu_mode_ = config_.effective_fpu_mode();
+    fpu_ = config_.effective_fpu();
     const std::string who = "lfmcts::TreeParallelSearch: ";
-    if (threads < 1 || threads > max_threads)
-      throw std::invalid_argument(who + "threads = " + std::to_string(threads) + ": allowed 1 .. " +
-                                  std::to_string(max_threads));
-    if (config_.iterations != 0 && config_.iterations < threads)
+    if (threads_ < 1 || threads_ > max_threads)
+      throw std::invalid_argument(who + "ParallelConfig.threads = " + std::to_string(threads_) +
+                                  ": allowed 1 .. " + std::to_string(max_threads));
+    if (config_.iterations != 0 && config_.iterations < threads_)
       throw std::invalid_argument(
           who + "SearchConfig.iterations = " + std::to_string(config_.iterations) +
-          " with threads = " + std::to_string(threads) +
+          " with threads = " + std::to_string(threads_) +
           ": allowed iterations >= threads, or 0 with a time budget");
     if (config_.normalize_q)
       throw std::invalid_argument(who +
                                   "SearchConfig.normalize_q = true: allowed false (not offered "
                                   "by the tree-parallel search)");
-    if (!std::isfinite(virtual_loss))
-      throw std::invalid_argument(who + "virtual_loss = " + std::to_string(virtual_loss) +
+    if (!std::isfinite(virtual_loss_))
+      throw std::invalid_argument(who +
+                                  "ParallelConfig.virtual_loss = " + std::to_string(virtual_loss_) +
                                   ": allowed a finite reward (the domain's worst, e.g. 0 for "
                                   "rewards in [0, 1], -1 for a game of [-1, 1])");
   }
 
+  /// Deprecated (one release): the settings as positional arguments.
+  [[deprecated(
+      "use TreeParallelSearch(config, ParallelConfig{.threads = T, .virtual_loss = v}, "
+      "policy)")]] TreeParallelSearch(SearchConfig config, std::size_t threads,
+                                      double virtual_loss = 0.0, P policy = {})
+      : TreeParallelSearch(std::move(config),
+                           ParallelConfig{.threads = threads, .virtual_loss = virtual_loss},
+                           std::move(policy)) {}
+
   const SearchConfig& config() const noexcept { return config_; }
   std::size_t threads() const noexcept { return threads_; }
   double virtual_loss() const noexcept { return virtual_loss_; }
+  ParallelConfig parallel() const noexcept {
+    return {.threads = threads_, .virtual_loss = virtual_loss_};
+  }
 
   /// Searches `root` with all threads on one tree and returns the result (owned by this
   /// object, overwritten by the next run). `prior` is one provider for all threads (called
@@ -437,13 +449,13 @@ class TreeParallelSearch {
     // The parent's visits, read once for the widening rule and the scores.
     const ChildView view{nodes_.get() + first, parent, count,
                          parent.visits.load(std::memory_order_relaxed)};
-    if (detail::unvisited_first_at(fpu_mode_, config_, view.parent_n)) {
+    if (detail::unvisited_first_at(fpu_, config_, view.parent_n)) {
       const std::uint32_t i = detail::unvisited_by_prior(view);
       if (i != count) return first + i;
     }
-    const double fpu = fpu_mode_ == FpuMode::unvisited_first
+    const double fpu = fpu_.mode() == FpuMode::unvisited_first
                            ? 0.0
-                           : detail::first_play_value(view, fpu_mode_, config_, detail::SameQ{});
+                           : detail::first_play_value(view, fpu_, detail::SameQ{});
     SelectionStats s;
     s.parent_visits = view.parent_n;
     s.log_parent_visits = detail::log_visits(view.parent_n);
@@ -463,7 +475,7 @@ class TreeParallelSearch {
   static constexpr int stop_time = 1, stop_node_cap = 2, stop_error = 3;
 
   SearchConfig config_;
-  FpuMode fpu_mode_ = FpuMode::unvisited_first;
+  Fpu fpu_{};  // config_.effective_fpu()
   P policy_;
   std::size_t threads_;
   double virtual_loss_;

@@ -322,16 +322,17 @@ inline HighwayConfig parse_config(const nlohmann::ordered_json& root) {
     read_unsigned(*p, "planner", "expansion_threshold", pc.search.expansion_threshold);
     read_unsigned(*p, "planner", "max_nodes", pc.search.max_nodes);
     read_enum(*p, "planner", "root_action", pc.search.root_action, root_action_names);
-    read_optional(*p, "planner", "first_play_urgency", pc.search.first_play_urgency);
-    c.planner.fpu_mode_given =
+    FpuKeys& fpu = c.planner.fpu;
+    read_optional(*p, "planner", "first_play_urgency", fpu.first_play_urgency);
+    fpu.mode_given =
         member(*p, "fpu_mode") != nullptr || member(*p, "first_play_urgency") != nullptr;
-    c.planner.fpu_reduction_given = member(*p, "fpu_reduction") != nullptr;
-    read_enum(*p, "planner", "fpu_mode", pc.search.fpu_mode, fpu_mode_names);
-    read(*p, "planner", "fpu_reduction", pc.search.fpu_reduction);
+    fpu.reduction_given = member(*p, "fpu_reduction") != nullptr;
+    read_enum(*p, "planner", "fpu_mode", fpu.mode, fpu_mode_names);
+    read(*p, "planner", "fpu_reduction", fpu.reduction);
     read_unsigned(*p, "planner", "full_widening_visits", pc.search.full_widening_visits);
     c.planner.full_widening_given = member(*p, "full_widening_visits") != nullptr;
     read(*p, "planner", "prior_mix", pc.search.prior_mix);
-    c.planner.fpu_floor_given = read_optional(*p, "planner", "fpu_floor", pc.search.fpu_floor);
+    fpu.floor_given = read_optional(*p, "planner", "fpu_floor", fpu.floor);
     read_enum(*p, "planner", "policy", pc.policy, policy_names);
     read(*p, "planner", "uct_c", pc.uct_c);
     read(*p, "planner", "puct_c_b", pc.puct_c_b);
@@ -591,6 +592,7 @@ inline void resolve(HighwayConfig& c, const PlannerRegistry& registry) {
                         "a path in UTF-8 (it is written to summary.json)");
   c.simulation.validate();
   try {
+    c.planner.apply_fpu();
     c.planner.config.validate();
   } catch (const std::invalid_argument& e) {
     throw ConfigError(detail::to_json_key(e.what()));
@@ -636,8 +638,8 @@ inline nlohmann::ordered_json to_json(const HighwayConfig& c) {
       {"max_nodes", p.search.max_nodes},
       {"root_action", enum_name(p.search.root_action, detail::root_action_names)},
       {"first_play_urgency", nullptr},
-      {"fpu_mode", enum_name(p.search.fpu_mode, detail::fpu_mode_names)},
-      {"fpu_reduction", p.search.fpu_reduction},
+      {"fpu_mode", enum_name(c.planner.fpu.mode, detail::fpu_mode_names)},
+      {"fpu_reduction", c.planner.fpu.reduction},
       {"fpu_floor", nullptr},
       {"full_widening_visits", p.search.full_widening_visits},
       {"prior_mix", p.search.prior_mix},
@@ -658,8 +660,9 @@ inline nlohmann::ordered_json to_json(const HighwayConfig& c) {
       {"tree_reuse", p.tree_reuse.enabled},
       {"tree_reuse_position_m", p.tree_reuse.position_tolerance_m},
       {"tree_reuse_speed_mps", p.tree_reuse.speed_tolerance_mps}};
-  if (p.search.first_play_urgency) planner["first_play_urgency"] = *p.search.first_play_urgency;
-  if (p.search.fpu_floor) planner["fpu_floor"] = *p.search.fpu_floor;
+  if (c.planner.fpu.first_play_urgency)
+    planner["first_play_urgency"] = *c.planner.fpu.first_play_urgency;
+  if (c.planner.fpu.floor) planner["fpu_floor"] = *c.planner.fpu.floor;
   j["planner"] = planner;
   j["reward"] = {{"collision_constant_d", m.collision_constant_d},
                  {"speed_epsilon_mps", m.speed_epsilon_mps},

@@ -38,6 +38,20 @@
 
 namespace lfmcts::highway {
 
+/// The first-play urgency as a configuration file spells it, in four flat keys (planner.fpu_mode,
+/// first_play_urgency, fpu_reduction, fpu_floor; their rules are
+/// SearchConfig::fpu_from_fields's), with whether each was given: a kind's default (nn-mcts:
+/// relative, nn_mcts_fpu_reduction, nn_mcts_fpu_floor) fills only what was not.
+struct FpuKeys {
+  FpuMode mode = FpuMode::unvisited_first;
+  std::optional<double> first_play_urgency = std::nullopt;
+  double reduction = 0.0;
+  std::optional<double> floor = std::nullopt;
+  bool mode_given = false;       ///< planner.fpu_mode or planner.first_play_urgency
+  bool reduction_given = false;  ///< planner.fpu_reduction
+  bool floor_given = false;      ///< planner.fpu_floor (null included: "no floor")
+};
+
 /// What a planner factory receives: the kind, the full planner configuration and a model path.
 struct PlannerSettings {
   std::string kind = "mcts-nudging";  ///< registry name
@@ -52,13 +66,19 @@ struct PlannerSettings {
   /// mix (needs a model with a value head and the memoized form).
   lanefree::LeafEvaluation leaf_evaluation = lanefree::LeafEvaluation::rollout;
   double value_mix = 0.5;  ///< the network's weight with leaf_evaluation = mixed
-  /// True when the configuration chooses the first-play urgency (planner.fpu_mode or
-  /// first_play_urgency) or its reduction (planner.fpu_reduction): a kind's default
-  /// (nn-mcts: relative, nn_mcts_fpu_reduction) then does not replace what was given.
-  bool fpu_mode_given = false;
-  bool fpu_reduction_given = false;  ///< see fpu_mode_given
-  bool fpu_floor_given = false;      ///< see fpu_mode_given
-  bool full_widening_given = false;  ///< planner.full_widening_visits: see fpu_mode_given
+  /// The first-play urgency as the configuration's keys spell it; apply_fpu() turns it into
+  /// config.search.fpu (resolve() does, after the kind's prepare).
+  FpuKeys fpu{};
+  /// True when the configuration sets planner.full_widening_visits: a kind's default then does
+  /// not replace it.
+  bool full_widening_given = false;
+
+  /// Sets config.search.fpu from `fpu` (SearchConfig::fpu_from_fields: std::invalid_argument
+  /// naming the field on a bad combination).
+  void apply_fpu() {
+    config.search.fpu = lfmcts::SearchConfig::fpu_from_fields(fpu.mode, fpu.first_play_urgency,
+                                                              fpu.reduction, fpu.floor);
+  }
 };
 
 /// nn-mcts's first-play urgency unless the configuration sets one: relative, the parent's Q
@@ -235,32 +255,32 @@ inline void register_builtin_planners(PlannerRegistry& registry) {
   auto default_model = [](PlannerSettings& s) {
     if (s.model_path.empty()) s.model_path = default_model_path();
   };
-  registry.add(
-      {.name = "nn-mcts",
-       .description = "NN-guided MCTS: isotropic state, PUCT variant 4 (or AlphaZero's PUCT with "
-                      "planner.policy = puct_alphazero) with the network prior (paper's NN-MCTS; "
-                      "--model, default the shipped model)",
-       .needs_model = true,
-       .prepare =
-           [default_model](PlannerSettings& s) {
-             s.config.mdp.nudging = true;
-             // A prior needs a PUCT score: uct (the default) becomes variant 4.
-             if (s.config.policy == lanefree::PolicyKind::uct)
-               s.config.policy = lanefree::PolicyKind::puct_variant_4;
-             // The prior decides what is tried first (the unvisited-first default
-             // spends the first 15 visits on one try of each action).
-             if (!s.fpu_mode_given) s.config.search.fpu_mode = FpuMode::relative;
-             if (!s.fpu_reduction_given) s.config.search.fpu_reduction = nn_mcts_fpu_reduction;
-             // A floor belongs to relative first-play urgency only.
-             if (!s.fpu_floor_given && s.config.search.effective_fpu_mode() == FpuMode::relative)
-               s.config.search.fpu_floor = nn_mcts_fpu_floor;
-             if (!s.full_widening_given)
-               s.config.search.full_widening_visits = nn_mcts_full_widening_visits;
-             default_model(s);
-           },
-       .make = [](const PlannerSettings& s) -> std::unique_ptr<AgentPlanner> {
-         return std::make_unique<NnMctsAgentPlanner>(s, shared_model(s.model_path));
-       }});
+  registry.add({.name = "nn-mcts",
+                .description =
+                    "NN-guided MCTS: isotropic state, PUCT variant 4 (or AlphaZero's PUCT with "
+                    "planner.policy = puct_alphazero) with the network prior (paper's NN-MCTS; "
+                    "--model, default the shipped model)",
+                .needs_model = true,
+                .prepare =
+                    [default_model](PlannerSettings& s) {
+                      s.config.mdp.nudging = true;
+                      // A prior needs a PUCT score: uct (the default) becomes variant 4.
+                      if (s.config.policy == lanefree::PolicyKind::uct)
+                        s.config.policy = lanefree::PolicyKind::puct_variant_4;
+                      // The prior decides what is tried first (the unvisited-first default
+                      // spends the first 15 visits on one try of each action).
+                      if (!s.fpu.mode_given) s.fpu.mode = FpuMode::relative;
+                      if (!s.fpu.reduction_given) s.fpu.reduction = nn_mcts_fpu_reduction;
+                      // A floor belongs to relative first-play urgency only.
+                      if (!s.fpu.floor_given && s.fpu.mode == FpuMode::relative)
+                        s.fpu.floor = nn_mcts_fpu_floor;
+                      if (!s.full_widening_given)
+                        s.config.search.full_widening_visits = nn_mcts_full_widening_visits;
+                      default_model(s);
+                    },
+                .make = [](const PlannerSettings& s) -> std::unique_ptr<AgentPlanner> {
+                  return std::make_unique<NnMctsAgentPlanner>(s, shared_model(s.model_path));
+                }});
   registry.add({.name = "nn",
                 .description =
                     "the network alone: its most probable action, no search (paper's NN; "

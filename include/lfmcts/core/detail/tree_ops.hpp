@@ -96,8 +96,11 @@ inline double sqrt_log_visits(std::uint32_t visits) noexcept {
 /// ones into `legal` (via `mask`, room for `actions`), and their count; without, `actions`.
 /// A non-terminal node with no legal action is the domain's error (std::logic_error).
 template <class D, class State>
-std::size_t legal_children(const D& domain, const State& state, std::size_t actions, bool* mask,
-                           std::vector<Action>& legal, std::uint32_t node, std::uint16_t depth) {
+std::size_t legal_children([[maybe_unused]] const D& domain, [[maybe_unused]] const State& state,
+                           std::size_t actions, [[maybe_unused]] bool* mask,
+                           [[maybe_unused]] std::vector<Action>& legal,
+                           [[maybe_unused]] std::uint32_t node,
+                           [[maybe_unused]] std::uint16_t depth) {
   if constexpr (HasLegalActions<D>) {
     std::fill_n(mask, actions, true);
     domain.legal_actions(state, std::span<bool>(mask, actions));
@@ -110,7 +113,6 @@ std::size_t legal_children(const D& domain, const State& state, std::size_t acti
                              "), which is not terminal (or is the root)");
     return legal.size();
   } else {
-    (void)domain, (void)state, (void)mask, (void)legal, (void)node, (void)depth;
     return actions;
   }
 }
@@ -168,9 +170,9 @@ std::uint32_t unvisited_by_prior(const View& v) {
 
 /// Whether selection takes the unvisited children first at a node with `parent_visits` visits:
 /// always under FpuMode::unvisited_first, and once full_widening_visits is reached.
-inline bool unvisited_first_at(FpuMode mode, const SearchConfig& config,
+inline bool unvisited_first_at(const Fpu& fpu, const SearchConfig& config,
                                std::uint32_t parent_visits) noexcept {
-  return mode == FpuMode::unvisited_first ||
+  return fpu.mode() == FpuMode::unvisited_first ||
          (config.full_widening_visits != 0 && parent_visits >= config.full_widening_visits);
 }
 
@@ -186,16 +188,16 @@ struct ScaledQ {
 };
 
 /// The value that stands in for an unvisited child's Q (FpuMode fixed or relative; Q as `map`
-/// shows it to selection): fixed, the configured urgency; relative, the parent's mean minus
-/// fpu_reduction * sqrt(visited prior mass), at least fpu_floor.
+/// shows it to selection): fixed, the fixed value; relative, the parent's mean minus the
+/// reduction times sqrt(visited prior mass), at least the floor.
 template <class View, class QMap>
-double first_play_value(const View& v, FpuMode mode, const SearchConfig& config, QMap map) {
-  if (mode == FpuMode::fixed) return *config.first_play_urgency;
+double first_play_value(const View& v, const Fpu& fpu, QMap map) {
+  if (fpu.mode() == FpuMode::fixed) return fpu.value();
   const double visited_prior = v.visited_prior();
   double parent_q = 0.0;
   if (v.parent_visits() > 0) parent_q = map(v.parent_mean());
-  const double value = parent_q - config.fpu_reduction * std::sqrt(visited_prior);
-  return config.fpu_floor ? std::max(value, map(*config.fpu_floor)) : value;
+  const double value = parent_q - fpu.reduction() * std::sqrt(visited_prior);
+  return fpu.floor() ? std::max(value, map(*fpu.floor())) : value;
 }
 
 /// The child of highest score under `policy` (the first among equals): visited children score
