@@ -6,6 +6,7 @@
 // Tolerances: kernels, |c - ref| <= 1e-5 * max(1, sum_p |a_ip b_pj|) (the float rounding bound
 // of a k-term sum scaled to the magnitudes summed); forward probabilities (in [0, 1]),
 // absolute 1e-5; gradients, |g - g_generic| <= 1e-5 * max(1, |g_generic|).
+#include <lfmcts/nn/detail/simd_adam.hpp>
 #include <lfmcts/nn/detail/simd_gemm.hpp>
 #include <lfmcts/nn/mlp.hpp>
 #include <lfmcts/nn/simd.hpp>

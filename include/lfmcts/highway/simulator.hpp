@@ -51,6 +51,7 @@
 #include "metrics.hpp"
 #include "ring_buffer.hpp"
 #include "safety.hpp"
+#include "../core/detail/format.hpp"
 #include "thread_pool.hpp"
 
 namespace lfmcts::highway {
@@ -200,11 +201,7 @@ std::string cat(const Parts&... parts) {
   (s.append(std::string_view(parts)), ...);
   return s;
 }
-inline std::string num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
-}
+using lfmcts::detail::num;  // core/detail/format.hpp
 [[noreturn]] inline void config_fail(const std::string& key, const std::string& value,
                                      const std::string& allowed) {
   throw ConfigError(cat(key, " = ", value, ": allowed ", allowed));

@@ -27,6 +27,7 @@
 /// uses only its arguments; concurrent calls are independent.
 
 #include <lfmcts/nn/dataset.hpp>
+#include <lfmcts/nn/detail/simd_adam.hpp>
 #include <lfmcts/nn/mlp.hpp>
 #include <lfmcts/nn/rng.hpp>
 #include <lfmcts/nn/simd.hpp>

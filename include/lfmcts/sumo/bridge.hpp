@@ -25,13 +25,17 @@
 /// order) that was not listed at the previous step counts once. The same onset count from our
 /// own rectangles after every step is `collisions_from_positions`: the two must agree.
 ///
+/// The parts: SUMO's process and TraCI connection (connection.hpp), the run's files and their
+/// commit (run_files.hpp), the pair measures (highway/safety.hpp's SafetyMonitor), the
+/// generated scenario (scenario.hpp). This file is the run itself: it tracks the vehicles,
+/// plans and applies each step, counts SUMO's collisions, and writes the summary.
+///
 /// Thread safety: one Bridge per process at a time (libtraci keeps one current connection).
 
 #include <libsumo/libtraci.h>
 #include <algorithm>
 #include <chrono>
 #include <cmath>
-#include <csignal>
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
@@ -55,7 +59,9 @@
 #include "../lanefree/geometry.hpp"
 #include "../lanefree/kinematics.hpp"
 #include "../version.hpp"
+#include "connection.hpp"
 #include "process.hpp"
+#include "run_files.hpp"
 #include "scenario.hpp"
 
 namespace lfmcts::sumo {
@@ -157,9 +163,7 @@ inline double us_since(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start)
       .count();
 }
-inline std::string num(double v) {
-  return highway::detail::num(v);
-}
+using lfmcts::detail::num;  // core/detail/format.hpp
 }  // namespace detail
 
 /// One run of SUMO under lfmcts control. Construct, then run() once.
@@ -170,6 +174,7 @@ class Bridge {
          const highway::PlannerRegistry& registry)
       : c_(std::move(config)),
         o_(std::move(options)),
+        files_(o_.out_dir, c_.output.fcd, c_.output.trajectories, !o_.sumocfg),
         pool_(c_.simulation.threads),
         view_(c_.simulation.capacity),
         T_(c_.simulation.time_step_s),
@@ -192,7 +197,7 @@ class Bridge {
       throw BadInput("--sumocfg = " + o_.sumocfg->string() +
                      ": no such file; allowed a SUMO configuration file (.sumocfg)");
     if (o_.sumo_binary.empty()) o_.sumo_binary = o_.gui ? "sumo-gui" : "sumo";
-    binary_path_ = find_executable(o_.sumo_binary, "--sumo-binary");
+    sumo_.set_binary(find_executable(o_.sumo_binary, "--sumo-binary"));
     if (!o_.control)
       o_.control =
           o_.sumocfg ? ControlFilter{} : ControlFilter{ControlFilter::Kind::type, planner_type_id};
@@ -208,7 +213,7 @@ class Bridge {
   /// our own failures. A failed run leaves no output file behind.
   BridgeResult run() {
     const SigpipeBlock no_sigpipe;  // this thread's TraCI writes fail instead of killing us
-    prepare_files();
+    files_.prepare();
     std::unique_ptr<highway::TrajectoryCsvWriter> csv;
     try {
       start_sumo();
@@ -222,152 +227,43 @@ class Bridge {
       }
       wall_time_s_ =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
-      guarded(time_s(), [&] { call([] { libtraci::Simulation::close("lfmcts bridge: done"); }); });
-      connected_ = false;
-      if (!process_->wait_for_exit(std::chrono::seconds(60)))
-        throw SumoFailure("SUMO did not exit within 60 s after the end of the run");
-      if (!process_->succeeded())
-        throw SumoFailure("SUMO " + *process_->ended() + " at the end of the run" + last_message());
+      guarded(time_s(), [&] { call([&] { sumo_.close("lfmcts bridge: done"); }); });
+      sumo_.wait_for_success(std::chrono::seconds(60));
       sumo_collisions();
     } catch (...) {
       abandon();
       throw;
     }
     BridgeResult r = result();
-    if (o_.out_dir) commit_files(r, csv.get());
-    cleanup_scratch();
+    if (o_.out_dir) {
+      std::vector<const char*> drivers;
+      drivers.reserve(r.trip_drivers.size());
+      for (const Driver d : r.trip_drivers) drivers.push_back(driver_name(d));
+      files_.commit(csv.get(), r.trips, drivers, r.trip_sumo_ids, road_.length_m, r.summary);
+    }
+    files_.remove_scratch();
     return r;
   }
 
   const highway::HighwayConfig& config() const noexcept { return c_; }
   const BridgeOptions& options() const noexcept { return o_; }
   /// The SUMO binary that runs (resolved on PATH).
-  const std::string& binary_path() const noexcept { return binary_path_; }
+  const std::string& binary_path() const noexcept { return sumo_.binary_path(); }
   double road_length_m() const noexcept { return road_.length_m; }
 
  private:
   // ---------------------------------------------------------------------------------------
-  // Files. SUMO writes its outputs under temporary names in out_dir (".fcd.xml.partial"...),
-  // renamed with ours when the run has succeeded; summary.json last.
-  struct SumoOutput {
-    const char* option;
-    const char* name;
-  };
-  static constexpr SumoOutput sumo_outputs[] = {{"--fcd-output", "fcd.xml"},
-                                                {"--tripinfo-output", "tripinfo.xml"},
-                                                {"--statistic-output", "statistics.xml"},
-                                                {"--collision-output", "collisions.xml"}};
-
-  /// Where SUMO writes output `name`: under its temporary name in out_dir, or (collisions
-  /// only, the bridge reads them) in the scratch directory.
-  fs::path output_path(const std::string& name) const {
-    return fs::absolute(o_.out_dir ? partial(name) : scratch_dir_ / name);
-  }
-
-  fs::path partial(const std::string& name) const {
-    return *o_.out_dir / ("." + name + ".partial");
-  }
-
-  /// Whether SUMO writes output `s`: all four into out_dir, except fcd.xml with output.fcd
-  /// false; without out_dir only the collisions, which the bridge reads.
-  bool writes(const SumoOutput& s) const {
-    const std::string_view name = s.name;
-    if (!o_.out_dir) return name == "collisions.xml";
-    return name != "fcd.xml" || c_.output.fcd;
-  }
-
-  void prepare_files() {
-    if (o_.out_dir) {
-      fs::create_directories(*o_.out_dir);
-      std::error_code ec;
-      fs::remove(*o_.out_dir / "summary.json", ec);
-      // An earlier run's files that this run does not write would sit beside its summary.
-      if (!c_.output.fcd) fs::remove(*o_.out_dir / "fcd.xml", ec);
-      if (!c_.output.trajectories) fs::remove(*o_.out_dir / "trajectories.csv", ec);
-      scratch_dir_ = *o_.out_dir / ".scenario.partial";
-    } else {
-      scratch_dir_ =
-          fs::temp_directory_path() / ("lfmcts_sumo_" + std::to_string(::getpid()) + "_" +
-                                       std::to_string(reinterpret_cast<std::uintptr_t>(this)));
-    }
-    std::error_code ec;
-    fs::remove_all(scratch_dir_, ec);
-    fs::create_directories(scratch_dir_);
-  }
-
-  void cleanup_scratch() {
-    std::error_code ec;
-    if (!scratch_dir_.empty()) fs::remove_all(scratch_dir_, ec);
-  }
-
-  void remove_partials() {
-    std::error_code ec;
-    if (o_.out_dir)
-      for (const SumoOutput& s : sumo_outputs) fs::remove(partial(s.name), ec);
-    cleanup_scratch();
-  }
-
-  void commit_files(BridgeResult& r, highway::TrajectoryCsvWriter* csv) {
-    for (const SumoOutput& s : sumo_outputs) {
-      if (!writes(s)) continue;
-      if (!fs::exists(partial(s.name)))
-        throw std::runtime_error(std::string("SUMO wrote no ") + s.name + " (" + s.option + ")");
-      fs::rename(partial(s.name), *o_.out_dir / s.name);
-    }
-    if (csv) csv->commit();
-    if (!o_.sumocfg) {
-      const fs::path scenario = *o_.out_dir / "scenario";
-      std::error_code ec;
-      fs::remove_all(scenario, ec);
-      fs::create_directories(scenario);
-      for (const char* f : {"highway.net.xml", "highway.rou.xml", "highway.sumocfg"})
-        fs::copy_file(scratch_dir_ / f, scenario / f);
-    }
-    fs::copy_file(scratch_dir_ / "sumo.log", *o_.out_dir / "sumo.log",
-                  fs::copy_options::overwrite_existing);
-    highway::AtomicFile trips(*o_.out_dir, "trips.csv");
-    highway::AtomicFile ids(*o_.out_dir, "sumo_ids.csv");
-    write_trips(trips, ids, r);
-    trips.commit();
-    ids.commit();
-    highway::AtomicFile summary(*o_.out_dir, "summary.json");
-    summary.write(r.summary.dump(2));
-    summary.write("\n");
-    summary.commit();
-  }
-
-  /// trips.csv in the simulator's columns (highway::write_trips_csv; the controller column
-  /// is the driver: planner, constant or sumo), and sumo_ids.csv: id,sumo_id.
-  void write_trips(highway::AtomicFile& file, highway::AtomicFile& ids,
-                   const BridgeResult& r) const {
-    std::vector<const char*> drivers;
-    drivers.reserve(r.trips.size());
-    for (const Driver d : r.trip_drivers) drivers.push_back(driver_name(d));
-    highway::write_trips_csv(file, r.trips, road_.length_m, drivers);
-    ids.write("id,sumo_id\n");
-    highway::detail::LineBuilder line;
-    for (std::size_t i = 0; i < r.trips.size(); ++i) {
-      line.clear();
-      line.integer(r.trips[i].id);
-      line.text(",");
-      line.text(r.trip_sumo_ids[i]);
-      line.text("\n");
-      ids.write(line.view());
-    }
-  }
-
-  // ---------------------------------------------------------------------------------------
-  // SUMO's process and connection.
+  // SUMO's command line and start (the process and TraCI: connection.hpp; the files:
+  // run_files.hpp).
   std::vector<std::string> sumo_arguments(int port) const {
     std::vector<std::string> a;
     if (o_.sumocfg) {
       a = {"-c", fs::absolute(*o_.sumocfg).string()};
       if (o_.lateral_resolution_given)
-        a.insert(a.end(),
-                 {"--lateral-resolution", highway::detail::num(o_.scenario.lateral_resolution_m)});
+        a.insert(a.end(), {"--lateral-resolution", detail::num(o_.scenario.lateral_resolution_m)});
       if (o_.scenario.ballistic) a.insert(a.end(), {"--step-method.ballistic", "true"});
     } else {
-      a = {"-c", fs::absolute(scratch_dir_ / "highway.sumocfg").string()};
+      a = {"-c", fs::absolute(files_.scratch_dir() / "highway.sumocfg").string()};
     }
     a.insert(a.end(),
              {"--remote-port", std::to_string(port), "--step-length", detail::num(T_), "--begin",
@@ -376,76 +272,27 @@ class Bridge {
               "--no-step-log", "true", "--duration-log.disable", "true"});
     if (!o_.sumocfg || o_.seed_given)
       a.insert(a.end(), {"--seed", std::to_string(c_.simulation.seed & 0x7fffffffu)});
-    for (const SumoOutput& s : sumo_outputs)
-      if (writes(s)) a.insert(a.end(), {s.option, output_path(s.name).string()});
+    const std::vector<std::string> outputs = files_.sumo_output_arguments();
+    a.insert(a.end(), outputs.begin(), outputs.end());
     if (o_.gui) a.insert(a.end(), {"--start", "--quit-on-end"});
     a.insert(a.end(), o_.sumo_args.begin(), o_.sumo_args.end());
     return a;
   }
 
   void start_sumo() {
-    if (!o_.sumocfg) write_scenario(scratch_dir_, c_, o_.scenario, demand_);
+    if (!o_.sumocfg) write_scenario(files_.scratch_dir(), c_, o_.scenario, demand_);
     const int port = free_port();
-    process_ = std::make_unique<SumoProcess>(binary_path_, sumo_arguments(port),
-                                             scratch_dir_ / "sumo.log");
-    static int connection_count = 0;
-    label_ = "lfmcts" + std::to_string(++connection_count);
-    const auto until =
-        std::chrono::steady_clock::now() + std::chrono::duration<double>(o_.connect_timeout_s);
-    while (true) {
-      if (const auto how = process_->ended()) {
-        const std::string input = o_.sumocfg ? "--sumocfg = " + o_.sumocfg->string()
-                                             : std::string(
-                                                   "the generated "
-                                                   "scenario");
-        throw SumoFailure("SUMO (" + binary_path_ + ") " + *how + " before accepting TraCI; " +
-                          input + last_message());
-      }
-      try {
-        libtraci::Simulation::init(port, 0, "localhost", label_);
-        connected_ = true;
-        break;
-      } catch (const std::exception&) {
-        if (std::chrono::steady_clock::now() >= until)
-          throw SumoFailure("SUMO (" + binary_path_ +
-                            ") did not accept a TraCI connection on "
-                            "port " +
-                            std::to_string(port) + " within " + detail::num(o_.connect_timeout_s) +
-                            " s");
-        std::this_thread::sleep_for(std::chrono::milliseconds(20));
-      }
-    }
-    sumo_version_ = libtraci::Simulation::getVersion().second;
-  }
-
-  std::string last_message() const {
-    if (!process_) return "";
-    const std::string m = process_->message();
-    return m.empty() ? "" : " (SUMO: " + m + ")";
+    sumo_.open(sumo_arguments(port), port, files_.scratch_dir() / "sumo.log", o_.connect_timeout_s,
+               o_.sumocfg ? "--sumocfg = " + o_.sumocfg->string() : "the generated scenario");
   }
 
   /// Runs `f` (TraCI calls); a failure becomes a SumoFailure that says what happened to SUMO.
   template <class F>
   void guarded(double t, F&& f) {
-    try {
-      f();
-    } catch (const SumoFailure&) {
-      throw;
-    } catch (const BadInput&) {
-      throw;
-    } catch (const highway::CapacityError&) {
-      throw;
-    } catch (const std::exception& e) {
-      // Give a dying SUMO a moment to be reaped, then say what happened.
-      process_->wait_for_exit(std::chrono::milliseconds(500));
-      const std::string at = " at t = " + detail::num(t) + " s";
-      if (const auto how = process_->ended())
-        throw SumoFailure("SUMO " + *how + " mid-run" + at + last_message());
-      throw SumoFailure("TraCI failed" + at + ": " + e.what() + last_message());
-    }
+    sumo_.guarded(t, std::forward<F>(f));
   }
 
-  /// Counts and times one libtraci call.
+  /// Counts one libtraci call.
   template <class F>
   std::invoke_result_t<F> call(F&& f) {
     ++stats_.traci_calls;
@@ -453,50 +300,9 @@ class Bridge {
   }
 
   void abandon() {
-    if (connected_) {
-      try {
-        libtraci::Simulation::close("lfmcts bridge: failed");
-      } catch (...) {
-      }
-      connected_ = false;
-    }
-    if (process_) process_->kill();
-    remove_partials();
+    sumo_.abandon();
+    files_.remove_partials();
   }
-
-  /// libtraci writes to a socket that a dying SUMO closes: the write must fail (EPIPE, then a
-  /// libtraci exception that run() reports), not kill the program. While it lives, this blocks
-  /// SIGPIPE in the calling thread only, the one that makes every TraCI call; on its end it
-  /// consumes a SIGPIPE raised meanwhile and restores the thread's mask. No process-wide state
-  /// (the signal's disposition) changes, so a program that embeds the bridge keeps its own.
-  class SigpipeBlock {
-   public:
-    SigpipeBlock() {
-      ::sigemptyset(&pipe_);
-      ::sigaddset(&pipe_, SIGPIPE);
-      sigset_t pending;
-      ::sigemptyset(&pending);
-      ::sigpending(&pending);
-      was_pending_ = ::sigismember(&pending, SIGPIPE) == 1;
-      blocked_ = ::pthread_sigmask(SIG_BLOCK, &pipe_, &old_) == 0;
-    }
-    ~SigpipeBlock() {
-      if (!blocked_) return;
-      sigset_t pending;
-      ::sigemptyset(&pending);
-      if (!was_pending_ && ::sigpending(&pending) == 0 && ::sigismember(&pending, SIGPIPE) == 1) {
-        const timespec now{0, 0};
-        ::sigtimedwait(&pipe_, nullptr, &now);
-      }
-      ::pthread_sigmask(SIG_SETMASK, &old_, nullptr);
-    }
-    SigpipeBlock(const SigpipeBlock&) = delete;
-    SigpipeBlock& operator=(const SigpipeBlock&) = delete;
-
-   private:
-    sigset_t pipe_{}, old_{};
-    bool was_pending_ = false, blocked_ = false;
-  };
 
   // ---------------------------------------------------------------------------------------
   // The road: one straight lane.
@@ -996,7 +802,7 @@ class Bridge {
   /// output holds the same records (one per step and collider). A pair counts at its onset: at
   /// a step whose previous step did not list it (in either order).
   void sumo_collisions() {
-    const fs::path path = output_path("collisions.xml");
+    const fs::path path = files_.output_path("collisions.xml");
     std::ifstream in(path);
     if (!in) throw SumoFailure("SUMO wrote no collision output " + path.string());
     auto attribute = [](const std::string& line, const char* name) -> std::optional<std::string> {
@@ -1069,7 +875,7 @@ class Bridge {
     r.trips = trips_;
     r.trip_drivers = trip_drivers_;
     r.trip_sumo_ids = trip_sumo_ids_;
-    r.sumo_version = sumo_version_;
+    r.sumo_version = sumo_.version();
     r.summary = summary_json(r);
     return r;
   }
@@ -1120,7 +926,7 @@ class Bridge {
     j["planner"] = c_.planner.kind;
     j["version"] = lfmcts::version_string;
     j["sumo"] = {{"version", r.sumo_version},
-                 {"binary", binary_path_},
+                 {"binary", sumo_.binary_path()},
                  {"scenario", o_.sumocfg ? o_.sumocfg->string() : std::string("generated")},
                  {"edge", edge_},
                  {"road_length_m", road_.length_m},
@@ -1137,6 +943,8 @@ class Bridge {
 
   highway::HighwayConfig c_;
   BridgeOptions o_;
+  SumoConnection sumo_;  // SUMO's process and TraCI
+  RunFiles files_;       // out_dir and the scratch directory
   highway::ThreadPool pool_;
   std::vector<std::unique_ptr<highway::AgentPlanner>> planners_;
   std::vector<std::vector<lanefree::Vehicle>> scratch_;
@@ -1145,14 +953,8 @@ class Bridge {
   double T_;
   std::uint64_t steps_;
   std::uint64_t step_ = 0;
-  std::string binary_path_;
   std::vector<DemandVehicle> demand_;
   std::map<std::string, highway::ScriptedVehicle> scripted_;
-  fs::path scratch_dir_;
-  std::unique_ptr<SumoProcess> process_;
-  std::string label_;
-  bool connected_ = false;
-  std::string sumo_version_;
   std::string edge_, lane_;
   lanefree::Road road_{};
   RoadFrame frame_{};

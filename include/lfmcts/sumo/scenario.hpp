@@ -110,11 +110,7 @@ struct DemandVehicle {
 namespace detail {
 inline constexpr std::uint64_t demand_stream = 0x1'0000'0010ull;  // above every vehicle id
 
-inline std::string fmt(double v) {
-  char buf[40];
-  std::snprintf(buf, sizeof buf, "%.10g", v);
-  return buf;
-}
+using lfmcts::detail::num;  // core/detail/format.hpp
 inline std::string fmt_time(double seconds) {
   char buf[40];
   std::snprintf(buf, sizeof buf, "%.3f", seconds);
@@ -132,17 +128,17 @@ inline void validate_for_sumo(const highway::HighwayConfig& c, const ScenarioOpt
   const highway::SimulationConfig& s = c.simulation;
   const double ms = s.time_step_s * 1000.0;
   if (std::abs(ms - std::round(ms)) > 1e-9 * std::max(1.0, ms))
-    throw BadInput("simulation.time_step_s = " + detail::fmt(s.time_step_s) +
+    throw BadInput("simulation.time_step_s = " + detail::num(s.time_step_s) +
                    ": allowed a multiple of 0.001 s (SUMO counts time in milliseconds)");
   if (!(std::isfinite(o.lateral_resolution_m) && o.lateral_resolution_m > 0.0 &&
         o.lateral_resolution_m <= s.road.width_m))
-    throw BadInput("--lateral-resolution = " + detail::fmt(o.lateral_resolution_m) +
-                   ": allowed 0 < m <= road.width_m = " + detail::fmt(s.road.width_m) +
+    throw BadInput("--lateral-resolution = " + detail::num(o.lateral_resolution_m) +
+                   ": allowed 0 < m <= road.width_m = " + detail::num(s.road.width_m) +
                    " (lane-free driving needs SUMO's sublane model)");
   if (!(std::isfinite(o.runout_m) && o.runout_m >= 10.0 && o.runout_m <= 1e5))
-    throw BadInput("--runout = " + detail::fmt(o.runout_m) + ": allowed 10 .. 100000 m");
+    throw BadInput("--runout = " + detail::num(o.runout_m) + ": allowed 10 .. 100000 m");
   if (!(o.sumo_share >= 0.0 && o.sumo_share <= 1.0))
-    throw BadInput("--sumo-share = " + detail::fmt(o.sumo_share) + ": allowed 0 .. 1");
+    throw BadInput("--sumo-share = " + detail::num(o.sumo_share) + ": allowed 0 .. 1");
   if (c.output.every != 1)
     throw BadInput("output.every = " + std::to_string(c.output.every) +
                    ": allowed 1 in sumo_bridge (SUMO writes fcd.xml at every step itself)");
@@ -184,7 +180,7 @@ inline void validate_for_sumo(const highway::HighwayConfig& c, const ScenarioOpt
                      "t = 0 to the end)");
     if (v.controller == highway::Controller::constant && v.vehicle.vy_mps != 0.0)
       throw BadInput("vehicles[" + std::to_string(i) +
-                     "].vy_mps = " + detail::fmt(v.vehicle.vy_mps) +
+                     "].vy_mps = " + detail::num(v.vehicle.vy_mps) +
                      ": allowed 0 for a constant vehicle in SUMO (SUMO drives it along the lane "
                      "at its fixed speed)");
   }
@@ -226,15 +222,15 @@ inline double lane_speed_mps(const highway::HighwayConfig& c) {
 
 /// highway.net.xml: one edge, one lane W wide centred on y = W/2, L + runout long.
 inline std::string net_xml(const highway::HighwayConfig& c, const ScenarioOptions& o) {
-  using detail::fmt;
+  using detail::num;
   const double length = c.simulation.road.length_m + o.runout_m;
   const double w = c.simulation.road.width_m;
-  const std::string half = fmt(0.5 * w);
-  const std::string len = fmt(length);
+  const std::string half = num(0.5 * w);
+  const std::string len = num(length);
   return "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n"
          "<!-- lfmcts open highway: road [0, " +
-         fmt(c.simulation.road.length_m) + "] m x [0, " + fmt(w) + "] m, run-out " +
-         fmt(o.runout_m) +
+         num(c.simulation.road.length_m) + "] m x [0, " + num(w) + "] m, run-out " +
+         num(o.runout_m) +
          " m -->\n"
          "<net version=\"1.9\" junctionCornerDetail=\"5\" limitTurnSpeed=\"5.50\">\n"
          "    <location netOffset=\"0.00,0.00\" convBoundary=\"0.00," +
@@ -243,16 +239,16 @@ inline std::string net_xml(const highway::HighwayConfig& c, const ScenarioOption
          "    <edge id=\"" +
          road_edge_id + "\" from=\"entry\" to=\"exit\" priority=\"-1\" spreadType=\"center\">\n" +
          "        <lane id=\"" + road_edge_id + "_0\" index=\"0\" speed=\"" +
-         fmt(lane_speed_mps(c)) + "\" length=\"" + len + "\" width=\"" + fmt(w) +
+         num(lane_speed_mps(c)) + "\" length=\"" + len + "\" width=\"" + num(w) +
          "\" shape=\"0.00," + half + " " + len + "," + half +
          "\"/>\n"
          "    </edge>\n"
          "    <junction id=\"entry\" type=\"dead_end\" x=\"0.00\" y=\"" +
-         half + "\" incLanes=\"\" intLanes=\"\" shape=\"0.00," + fmt(w) +
+         half + "\" incLanes=\"\" intLanes=\"\" shape=\"0.00," + num(w) +
          " 0.00,0.00\"/>\n"
          "    <junction id=\"exit\" type=\"dead_end\" x=\"" +
          len + "\" y=\"" + half + "\" incLanes=\"" + road_edge_id + "_0\" intLanes=\"\" shape=\"" +
-         len + ",0.00 " + len + "," + fmt(w) +
+         len + ",0.00 " + len + "," + num(w) +
          "\"/>\n"
          "</net>\n";
 }
@@ -265,18 +261,18 @@ inline double arrival_pos_m(const highway::HighwayConfig& c, double length_m) {
 /// highway.rou.xml: the two vehicle types, the route and every inserted vehicle.
 inline std::string routes_xml(const highway::HighwayConfig& c,
                               const std::vector<DemandVehicle>& demand) {
-  using detail::fmt;
+  using detail::num;
   const highway::DemandConfig& d = c.simulation.demand;
-  const std::string size = "length=\"" + fmt(d.vehicle_length_m) + "\" width=\"" +
-                           fmt(d.vehicle_width_m) + "\" minGap=\"" + fmt(d.longitudinal_gap_m) +
-                           "\" minGapLat=\"" + fmt(d.lateral_gap_m) + "\"";
+  const std::string size = "length=\"" + num(d.vehicle_length_m) + "\" width=\"" +
+                           num(d.vehicle_width_m) + "\" minGap=\"" + num(d.longitudinal_gap_m) +
+                           "\" minGapLat=\"" + num(d.lateral_gap_m) + "\"";
   std::string out =
       "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<routes>\n"
       "    <!-- driven by lfmcts; the car-following values only matter for SUMO's insertion "
       "check -->\n"
       "    <vType id=\"" +
       std::string(planner_type_id) + "\" " + size +
-      " accel=\"5\" decel=\"5\" emergencyDecel=\"9\" sigma=\"0\" tau=\"" + fmt(d.reaction_time_s) +
+      " accel=\"5\" decel=\"5\" emergencyDecel=\"9\" sigma=\"0\" tau=\"" + num(d.reaction_time_s) +
       "\" latAlignment=\"arbitrary\" color=\"0,160,255\"/>\n"
       "    <!-- driven by SUMO: Krauss and SL2015 defaults, right moves as eager as left ones "
       "-->\n"
@@ -286,16 +282,16 @@ inline std::string routes_xml(const highway::HighwayConfig& c,
       "    <route id=\"" +
       route_id + "\" edges=\"" + road_edge_id + "\"/>\n";
   const double lane_speed = lane_speed_mps(c);
-  const std::string depart_pos = fmt(0.5 * d.vehicle_length_m);
-  const std::string arrival_pos = fmt(arrival_pos_m(c, d.vehicle_length_m));
+  const std::string depart_pos = num(0.5 * d.vehicle_length_m);
+  const std::string arrival_pos = num(arrival_pos_m(c, d.vehicle_length_m));
   for (const DemandVehicle& v : demand) {
     out += "    <vehicle id=\"" + std::to_string(v.id) + "\" type=\"" +
            (v.sumo_driven ? sumo_type_id : planner_type_id) + "\" route=\"" + route_id +
            "\" depart=\"" +
            detail::fmt_time(static_cast<double>(v.depart_step) * c.simulation.time_step_s) +
            "\" departPos=\"" + depart_pos + "\" departPosLat=\"random_free\" departSpeed=\"" +
-           fmt(d.departure_speed_mps) + "\" arrivalPos=\"" + arrival_pos + "\" speedFactor=\"" +
-           fmt(v.desired_speed_mps / lane_speed) + "\"/>\n";
+           num(d.departure_speed_mps) + "\" arrivalPos=\"" + arrival_pos + "\" speedFactor=\"" +
+           num(v.desired_speed_mps / lane_speed) + "\"/>\n";
   }
   out += "</routes>\n";
   return out;
@@ -303,7 +299,7 @@ inline std::string routes_xml(const highway::HighwayConfig& c,
 
 /// highway.sumocfg: the files above and the processing options the bridge relies on.
 inline std::string sumocfg_xml(const highway::HighwayConfig& c, const ScenarioOptions& o) {
-  using detail::fmt;
+  using detail::num;
   return "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<configuration>\n"
          "    <input>\n"
          "        <net-file value=\"highway.net.xml\"/>\n"
@@ -312,12 +308,12 @@ inline std::string sumocfg_xml(const highway::HighwayConfig& c, const ScenarioOp
          "    <time>\n"
          "        <begin value=\"0\"/>\n"
          "        <step-length value=\"" +
-         fmt(c.simulation.time_step_s) +
+         num(c.simulation.time_step_s) +
          "\"/>\n"
          "    </time>\n"
          "    <processing>\n"
          "        <lateral-resolution value=\"" +
-         fmt(o.lateral_resolution_m) + "\"/>\n" +
+         num(o.lateral_resolution_m) + "\"/>\n" +
          (o.ballistic ? "        <step-method.ballistic value=\"true\"/>\n" : "") +
          "        <collision.action value=\"warn\"/>\n"
          "        <collision.mingap-factor value=\"0\"/>\n"
