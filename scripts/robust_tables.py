@@ -6,7 +6,8 @@ usage: robust_tables.py OUT.md CSV...
 
 Each CSV is named after its grid (scripts/grids/<grid>.json), which says what its planners
 are: robust (MCTS (nudging), the default NN-MCTS, NN alone), robust-fpu (NN-MCTS under the
-earlier first-play rules), robust-alphazero, robust-mix (the default with planner.prior_mix), robust-front, robust-holdout and
+earlier first-play rules), robust-alphazero, robust-mix (the default with planner.prior_mix), robust-dead-ends (the default
+with planner.avoid_dead_ends), robust-front, robust-holdout and
 robust-holdout-before (the hold-out scenes). Counts are per run (300 s): overlaps (rectangles
 that touch) with the seeds' values in brackets, gap collisions (bumper gap below 2.5 m in
 lateral overlap) and the mean speed, means over the seeds.
@@ -22,7 +23,8 @@ SCENES = ["stopped-mid", "stopped-right", "stopped-left", "slow5", "slow12", "tw
           "hard-brake", "cut-across", "holdout-stopped", "holdout-two-stopped", "holdout-slow"]
 ORDER = ["MCTS (nudging)", "NN-MCTS (default)", "NN-MCTS, earlier default",
          "NN-MCTS, unvisited first", "NN-MCTS, AlphaZero PUCT", "NN-MCTS, prior mix 0.1",
-         "NN-MCTS, prior mix 0.25", "NN-MCTS, prior mix 0.5", "NN alone", "MCTS (front only)"]
+         "NN-MCTS, prior mix 0.25", "NN-MCTS, prior mix 0.5", "NN-MCTS, dead-end check",
+         "NN alone", "MCTS (front only)"]
 REFERENCE = "MCTS (nudging)"
 DEFAULT = "NN-MCTS (default)"
 
@@ -43,6 +45,8 @@ def label(grid, row):
         return "NN-MCTS, AlphaZero PUCT"
     if grid == "robust-mix":
         return f"NN-MCTS, prior mix {row['planner.prior_mix']}"
+    if grid == "robust-dead-ends":
+        return "NN-MCTS, dead-end check"
     return DEFAULT
 
 

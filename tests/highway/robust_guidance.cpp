@@ -112,3 +112,130 @@ TEST_CASE("robust guidance: the shipped model with default nn-mcts passes a stop
   CHECK(now <= search);
   CHECK(before >= 10);
 }
+
+namespace {
+
+/// The ego at 25 m/s right behind a car at 25 m/s in the same place across the road, `gap_m`
+/// bumper to bumper (the vehicles are 3.5 m long). Owns the neighbour that the Scene refers to.
+struct Tailgating {
+  explicit Tailgating(double gap_m)
+      : lead{{.px_m = 100.0 + 3.5 + gap_m,
+              .py_m = 5.1,
+              .vx_mps = 25.0,
+              .desired_speed_mps = 25.0,
+              .id = 1}} {}
+  lf::Scene scene() const {
+    const lf::Vehicle ego{
+        .px_m = 100.0, .py_m = 5.1, .vx_mps = 25.0, .desired_speed_mps = 30.0, .id = 0};
+    return lf::Scene{ego, lead, lf::Road{}};
+  }
+  std::vector<lf::Vehicle> lead;
+};
+
+/// The earlier default (relative first-play urgency 0.1 without floor or widening), which
+/// follows a prior into a collision, with or without the dead-end check.
+lf::PlannerConfig earlier_default(bool avoid_dead_ends) {
+  hw::HighwayConfig c = resolved(
+      std::string(R"({"planner": {"kind": "nn-mcts", "fpu_floor": null, "full_widening_visits": 0,
+      "avoid_dead_ends": )") +
+      (avoid_dead_ends ? "true" : "false") + "}}");
+  c.planner.config.search.iterations = 100;
+  return c.planner.config;
+}
+
+}  // namespace
+
+TEST_CASE("avoid_dead_ends: a choice that collides at once is overruled", "[highway][robust]") {
+  // 0.1 m behind: accelerating hard (+5 m/s^2 for T = 0.25 s) closes 5 * 0.25^2 / 2 = 0.156 m
+  // and collides in the first step; keeping the speed or braking does not.
+  const Tailgating tailgating(0.1);
+  const lf::Scene scene = tailgating.scene();
+  lf::LaneFreeDomain probe(earlier_default(false).mdp);
+  const lf::NodeState root = probe.reset(scene);
+  REQUIRE(root.outcome == lf::Outcome::none);
+  REQUIRE(probe.step(root, accelerate_hard).outcome == lf::Outcome::collision);
+  REQUIRE(probe.step(root, brake_hard).outcome == lf::Outcome::none);
+  lf::Planner follows(earlier_default(false));
+  lf::Planner checked(earlier_default(true));
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    INFO("seed " << seed);
+    lfmcts::DefaultRng a(seed), b(seed);
+    // Without the check the search follows the prior into the collision ...
+    const lf::Decision d = follows.decide(scene, a, Favourite{accelerate_hard, 0.99f});
+    CHECK(d.action == accelerate_hard);
+    CHECK_FALSE(d.overruled);
+    // ... with it, the same search's choice is replaced by an action that does not collide.
+    const lf::Decision e = checked.decide(scene, b, Favourite{accelerate_hard, 0.99f});
+    REQUIRE(e.search != nullptr);
+    CHECK(e.search->action == accelerate_hard);
+    CHECK(e.overruled);
+    CHECK(probe.step(root, e.action).outcome == lf::Outcome::none);
+    CHECK(e.visits == e.search->children[e.action].visits);
+  }
+}
+
+TEST_CASE("avoid_dead_ends: a node whose every child collides is a dead end too",
+          "[highway][robust]") {
+  // 0.25 m behind: accelerating hard leaves 0.25 - 0.156 = 0.094 m after one step, at 26.25
+  // m/s; from there even braking hard closes 1.25 * 0.25 - 5 * 0.25^2 / 2 = 0.156 m in the next
+  // step, so every one of the 15 actions collides. Accelerating is a dead end one level down.
+  const Tailgating tailgating(0.25);
+  const lf::Scene scene = tailgating.scene();
+  lf::LaneFreeDomain probe(earlier_default(false).mdp);
+  const lf::NodeState root = probe.reset(scene);
+  const lf::NodeState after = probe.step(root, accelerate_hard);
+  REQUIRE(after.outcome == lf::Outcome::none);
+  for (lfmcts::Action a = 0; a < lf::action_count; ++a) {
+    INFO("action " << a);
+    REQUIRE(probe.step(after, a).outcome == lf::Outcome::collision);
+  }
+  REQUIRE(probe.step(root, brake_hard).outcome == lf::Outcome::none);
+  lf::Planner follows(earlier_default(false));
+  lf::Planner checked(earlier_default(true));
+  int followed = 0;
+  for (std::uint64_t seed = 1; seed <= 20; ++seed) {
+    INFO("seed " << seed);
+    lfmcts::DefaultRng a(seed), b(seed);
+    followed +=
+        follows.decide(scene, a, Favourite{accelerate_hard, 0.99f}).action == accelerate_hard;
+    const lf::Decision e = checked.decide(scene, b, Favourite{accelerate_hard, 0.99f});
+    CHECK(e.action != accelerate_hard);
+    CHECK(e.overruled == (e.search->action == accelerate_hard));
+    CHECK(probe.step(root, e.action).outcome == lf::Outcome::none);
+  }
+  CHECK(followed >= 15);  // the scene needs the check: the search alone follows the prior
+}
+
+TEST_CASE("avoid_dead_ends: off by default, read from the configuration", "[highway][config]") {
+  CHECK_FALSE(resolved("{}").planner.config.avoid_dead_ends);
+  CHECK_FALSE(resolved(R"({"planner": {"kind": "nn-mcts"}})").planner.config.avoid_dead_ends);
+  CHECK(resolved(R"({"planner": {"avoid_dead_ends": true}})").planner.config.avoid_dead_ends);
+  CHECK(hw::to_json(resolved(
+            R"({"planner": {"avoid_dead_ends": true}})"))["planner"]["avoid_dead_ends"] == true);
+  CHECK_THAT(error_of(R"({"planner": {"avoid_dead_ends": "yes"}})"),
+             Catch::Contains("planner.avoid_dead_ends"));
+}
+
+TEST_CASE("avoid_dead_ends: overruled decisions reach the run's metrics and summary",
+          "[highway][robust]") {
+  // A planner whose every decision says it was overruled, and one from the registry's
+  // conversion (to_agent_decision, which every searching kind uses).
+  struct Overruled final : hw::AgentPlanner {
+    hw::AgentDecision decide(const lf::Scene&, lfmcts::DefaultRng&) override {
+      lf::Decision d;
+      d.overruled = true;
+      return hw::to_agent_decision(d);
+    }
+  };
+  hw::HighwayConfig c = resolved(R"({"simulation": {"duration_s": 20, "seed": 1}})");
+  hw::Simulator sim(c.simulation, maker<Overruled>());
+  sim.run();
+  const hw::RunMetrics m = sim.metrics();
+  REQUIRE(m.decisions() > 0);
+  CHECK(m.overruled_decisions == m.decisions());
+  CHECK(hw::metrics_json(m)["overruled_decisions"] == m.decisions());
+  // And a planner that never overrules counts none.
+  hw::Simulator plain(c.simulation, maker<KeepVelocity>());
+  plain.run();
+  CHECK(plain.metrics().overruled_decisions == 0);
+}

@@ -33,6 +33,9 @@ struct AgentDecision {
   /// not search. Owned by the planner, valid until its next decide().
   const SearchResult* search = nullptr;
   bool reused = false;  ///< the search went on from the vehicle's previous tree (tree reuse)
+  /// The search's choice was a dead end and the planner took another action
+  /// (planner.avoid_dead_ends, lanefree::PlannerConfig).
+  bool overruled = false;
 };
 
 /// Sees every decision as it is made (e.g. a self-play recorder). Called on the worker thread

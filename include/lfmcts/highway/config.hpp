@@ -314,7 +314,8 @@ inline HighwayConfig parse_config(const nlohmann::ordered_json& root) {
                   "value_mix",
                   "tree_reuse",
                   "tree_reuse_position_m",
-                  "tree_reuse_speed_mps"});
+                  "tree_reuse_speed_mps",
+                  "avoid_dead_ends"});
     read(*p, "planner", "kind", c.planner.kind);
     read(*p, "planner", "model", c.planner.model_path);
     read_unsigned(*p, "planner", "iterations", pc.search.iterations);
@@ -348,6 +349,7 @@ inline HighwayConfig parse_config(const nlohmann::ordered_json& root) {
     read(*p, "planner", "tree_reuse", pc.tree_reuse.enabled);
     read(*p, "planner", "tree_reuse_position_m", pc.tree_reuse.position_tolerance_m);
     read(*p, "planner", "tree_reuse_speed_mps", pc.tree_reuse.speed_tolerance_mps);
+    read(*p, "planner", "avoid_dead_ends", pc.avoid_dead_ends);
     read(*p, "planner", "visibility_m", pc.mdp.visibility_m);
     if (member(*p, "nudging")) {
       bool nudging = false;
@@ -659,7 +661,8 @@ inline nlohmann::ordered_json to_json(const HighwayConfig& c) {
       {"value_mix", c.planner.value_mix},
       {"tree_reuse", p.tree_reuse.enabled},
       {"tree_reuse_position_m", p.tree_reuse.position_tolerance_m},
-      {"tree_reuse_speed_mps", p.tree_reuse.speed_tolerance_mps}};
+      {"tree_reuse_speed_mps", p.tree_reuse.speed_tolerance_mps},
+      {"avoid_dead_ends", p.avoid_dead_ends}};
   if (c.planner.fpu.first_play_urgency)
     planner["first_play_urgency"] = *c.planner.fpu.first_play_urgency;
   if (c.planner.fpu.floor) planner["fpu_floor"] = *c.planner.fpu.floor;

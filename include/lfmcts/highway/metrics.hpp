@@ -363,7 +363,9 @@ struct RunMetrics {
   double delay_sum_s = 0.0;            ///< over exited trips
   LatencyHistogram decision_us;        ///< one sample per planner call
   std::uint64_t reused_decisions = 0;  ///< decisions that went on from a kept tree (tree reuse)
-  TreeMetrics trees{};                 ///< the search trees behind the decisions
+  /// Decisions whose search chose a dead end, overruled (planner.avoid_dead_ends).
+  std::uint64_t overruled_decisions = 0;
+  TreeMetrics trees{};  ///< the search trees behind the decisions
   double wall_time_s = 0.0;
   SafetyMetrics safety{};
 

@@ -167,6 +167,13 @@ class PlannerRegistry {
   std::vector<PlannerEntry> entries_;
 };
 
+/// A lane-free planner's decision as the simulator takes it (every searching kind's one
+/// conversion, so that each field reaches the run's metrics).
+inline AgentDecision to_agent_decision(const lanefree::Decision& d) {
+  return {d.ax_mps2, d.ay_mps2, static_cast<std::int32_t>(d.action),
+          d.search,  d.reused,  d.overruled};
+}
+
 /// Drives a vehicle with the lane-free MCTS planner (lanefree::Planner, uniform prior). With
 /// config.tree_reuse.enabled every vehicle has its own lanefree::Planner in its memory slot,
 /// so that its tree can go on from one step to the next.
@@ -189,9 +196,6 @@ class MctsAgentPlanner final : public AgentPlanner {
     explicit VehicleTree(const lanefree::PlannerConfig& config) : planner(config) {}
     lanefree::Planner planner;
   };
-  static AgentDecision to_agent_decision(const lanefree::Decision& d) {
-    return {d.ax_mps2, d.ay_mps2, static_cast<std::int32_t>(d.action), d.search, d.reused};
-  }
   lanefree::Planner planner_;
 };
 
@@ -209,7 +213,7 @@ class NnMctsAgentPlanner final : public AgentPlanner {
   AgentDecision decide(const lanefree::Scene& scene, DefaultRng& rng) override {
     const lanefree::Decision d = prior_ ? planner_.decide(scene, rng, *prior_)
                                         : planner_.decide(scene, rng, *guide_, *guide_);
-    return {d.ax_mps2, d.ay_mps2, static_cast<std::int32_t>(d.action), d.search};
+    return to_agent_decision(d);
   }
 
  private:

@@ -41,6 +41,7 @@
 #include <utility>
 #include <vector>
 
+#include "../core/detail/format.hpp"
 #include "../core/random.hpp"
 #include "../lanefree/geometry.hpp"
 #include "../lanefree/kinematics.hpp"
@@ -51,7 +52,6 @@
 #include "metrics.hpp"
 #include "ring_buffer.hpp"
 #include "safety.hpp"
-#include "../core/detail/format.hpp"
 #include "thread_pool.hpp"
 
 namespace lfmcts::highway {
@@ -506,6 +506,7 @@ class Simulator {
     for (const WorkerMetrics& w : worker_metrics_) {  // in worker order
       m.decision_us.merge(w.decision_us);
       m.reused_decisions += w.reused_decisions;
+      m.overruled_decisions += w.overruled_decisions;
       m.trees.merge(w.trees);
     }
     m.wall_time_s = wall_time_s_;
@@ -774,6 +775,7 @@ class Simulator {
     WorkerMetrics& wm = worker_metrics_[worker];
     wm.decision_us.add(us);
     wm.reused_decisions += d.reused ? 1 : 0;
+    wm.overruled_decisions += d.overruled ? 1 : 0;
     if (d.search) wm.trees.add(d.search->nodes, d.search->max_depth);
     a.last_decision_us = static_cast<float>(us);
     a.ax_mps2 = d.ax_mps2;
@@ -866,9 +868,10 @@ class Simulator {
   std::vector<std::vector<lanefree::Vehicle>> scratch_;  // one Scene buffer per worker
   /// What one worker's decisions add to the run's metrics; merged by metrics().
   struct WorkerMetrics {
-    LatencyHistogram decision_us;        // decision times
-    std::uint64_t reused_decisions = 0;  // decisions that went on from a kept tree
-    TreeMetrics trees;                   // the search trees' sizes
+    LatencyHistogram decision_us;           // decision times
+    std::uint64_t reused_decisions = 0;     // decisions that went on from a kept tree
+    std::uint64_t overruled_decisions = 0;  // dead ends avoided (planner.avoid_dead_ends)
+    TreeMetrics trees;                      // the search trees' sizes
   };
   std::vector<WorkerMetrics> worker_metrics_;  // one per worker
   RingBuffer<AgentState> agents_;

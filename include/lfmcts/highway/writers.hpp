@@ -402,6 +402,7 @@ inline nlohmann::ordered_json metrics_json(const RunMetrics& m) {
           {"road_full_at_s", number(m.road_full_at_s)},
           {"decisions", m.decisions()},
           {"reused_decisions", m.reused_decisions},
+          {"overruled_decisions", m.overruled_decisions},
           {"trees",
            {{"decisions", m.trees.decisions},
             {"mean_nodes", number(m.trees.mean_nodes())},

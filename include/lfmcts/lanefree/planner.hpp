@@ -75,6 +75,12 @@ struct PlannerConfig {
   double puct_c_pb = 1.0;     ///< PUCT variant 4 prior weight C_pb (ours)
   double alphazero_c = 1.25;  ///< AlphaZero PUCT constant C (MuZero's c_1; untuned here)
   TreeReuse tree_reuse{};     ///< off by default: every decision searches a new tree
+  /// A check of the chosen action against the tree: a node is a dead end when its state is
+  /// terminal (a collision with a predicted neighbour, or off the road) or when it is expanded
+  /// and every child is a dead end. When the search's choice is a dead end and another root
+  /// action is not, the planner takes the most visited of those instead (ties: higher Q, then
+  /// lower index) and says so (Decision::overruled). Off by default (issue 30's measurement).
+  bool avoid_dead_ends = false;
 
   /// Throws std::invalid_argument naming the first bad field, its value and the allowed range.
   void validate() const {
@@ -114,6 +120,9 @@ struct Decision {
   double elapsed_s = 0.0;          ///< wall time of the search
   /// With tree reuse: the search went on from the previous decision's subtree.
   bool reused = false;
+  /// With avoid_dead_ends: the search's choice (search->action) was a dead end, and `action`
+  /// is the most visited root action that is not.
+  bool overruled = false;
   /// The full search statistics (per-child visits and Q, visit distribution); owned by the
   /// Planner and valid until its next decide().
   const SearchResult* search = nullptr;
@@ -165,9 +174,20 @@ class Planner {
                                std::forward<Evaluator>(evaluator));
         },
         search_);
-    if (config_.tree_reuse.enabled) remember_prediction(r.action);
-    ++(reuse ? reuse_counts_.reused : reuse_counts_.fresh);
     Decision d = to_decision(r);
+    if (config_.avoid_dead_ends) {
+      const Action safe = safest_choice(r);
+      if (safe != r.action) {
+        d.action = safe;
+        d.ax_mps2 = action_table[safe].ax_mps2;
+        d.ay_mps2 = action_table[safe].ay_mps2;
+        d.q = r.children[safe].q;
+        d.visits = r.children[safe].visits;
+        d.overruled = true;
+      }
+    }
+    if (config_.tree_reuse.enabled) remember_prediction(d.action);
+    ++(reuse ? reuse_counts_.reused : reuse_counts_.fresh);
     d.reused = reuse;
     return d;
   }
@@ -191,6 +211,42 @@ class Planner {
   }
 
  private:
+  /// avoid_dead_ends: the search's choice unless it is a dead end (see PlannerConfig) and some
+  /// root action is not; then the most visited of those (ties: higher Q, lower index).
+  Action safest_choice(const SearchResult& r) {
+    const std::span<const NodeStats> nodes = this->nodes();
+    const std::span<const NodeState> states = this->states();
+    // Children are added after their parent, so one pass from the last node up settles each
+    // node after all of its children.
+    dead_.assign(nodes.size(), 0);
+    for (std::size_t i = nodes.size(); i-- > 0;) {
+      if (states[i].outcome != Outcome::none) {
+        dead_[i] = 1;
+        continue;
+      }
+      const NodeStats& n = nodes[i];
+      if (n.child_count == 0) continue;
+      bool all = true;
+      for (std::uint32_t k = 0; k < n.child_count && all; ++k) all = dead_[n.first_child + k] != 0;
+      dead_[i] = all ? 1 : 0;
+    }
+    const NodeStats& root = nodes[0];
+    if (root.child_count != r.children.size()) return r.action;  // not one child per action
+    if (!dead_[root.first_child + r.action]) return r.action;
+    Action best = r.action;
+    bool found = false;
+    for (std::size_t a = 0; a < r.children.size(); ++a) {
+      if (dead_[root.first_child + a]) continue;
+      const ChildStatistics& c = r.children[a];
+      const ChildStatistics& b = r.children[best];
+      if (!found || c.visits > b.visits || (c.visits == b.visits && c.q > b.q)) {
+        best = static_cast<Action>(a);
+        found = true;
+      }
+    }
+    return best;
+  }
+
   static Decision to_decision(const SearchResult& r) {
     Decision d;
     d.action = r.action;
@@ -262,6 +318,7 @@ class Planner {
   std::size_t predicted_count_ = 0;
   std::array<Vehicle, LaneFreeDomain::max_neighbours> predicted_{};
   ReuseCounts reuse_counts_{};
+  std::vector<std::uint8_t> dead_;  // safest_choice's dead-end flags, per node
 };
 
 }  // namespace lfmcts::lanefree
