@@ -1,6 +1,9 @@
 #include <catch2/catch.hpp>
+#include <fstream>
+#include <iterator>
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "helpers.hpp"
 
@@ -357,4 +360,28 @@ TEST_CASE("config: tree reuse keys, and their errors", "[highway][config][reuse]
              Contains("planner.tree_reuse_position_m") && Contains("[0, 100]"));
   CHECK_THAT(error_of(R"({"planner": {"tree_reuse_speed_mps": 1000}})"),
              Contains("planner.tree_reuse_speed_mps"));
+}
+
+TEST_CASE("config: the key tables are the keys to_json writes, and every one is documented",
+          "[highway][config]") {
+  // One declaration per key (config.hpp's tables): what the parser allows, what to_json writes
+  // and what docs/highway.md must list are the same set, in the same order.
+  const std::vector<std::string> keys = hw::config_keys();
+  const auto j = hw::to_json(resolved("{}"));
+  std::vector<std::string> written;
+  for (const auto& [section, value] : j.items())
+    if (value.is_object())
+      for (const auto& [k, v] : value.items()) written.push_back(section + "." + k);
+  CHECK(written == keys);
+  std::ifstream docs(std::string(LFMCTS_SOURCE_DIR) + "/docs/highway.md");
+  REQUIRE(docs);
+  const std::string text((std::istreambuf_iterator<char>(docs)), std::istreambuf_iterator<char>());
+  for (const std::string& k : keys) {
+    INFO(k);
+    CHECK(text.find("`" + k + "`") != std::string::npos);
+  }
+  // An unknown key is refused with the table's keys as the allowed ones.
+  CHECK_THAT(error_of(R"({"metrics": {"gap": 1}})"),
+             Catch::Contains("unknown key metrics.gap") &&
+                 Catch::Contains("safety, collision_gap_m, ttc_threshold_s, entrance_zone_m"));
 }

@@ -24,6 +24,9 @@
 #include <sstream>
 #include <string>
 #include <string_view>
+#include <tuple>
+#include <type_traits>
+#include <vector>
 
 #include "../input.hpp"
 #include "planners.hpp"
@@ -204,11 +207,361 @@ inline constexpr std::pair<const char*, lanefree::RewardAccumulation> accumulati
 inline constexpr std::pair<const char*, lanefree::RolloutPolicy> rollout_policy_names[] = {
     {"uniform", lanefree::RolloutPolicy::uniform}, {"neutral", lanefree::RolloutPolicy::neutral}};
 
-inline constexpr std::array<std::string_view, 12> reward_keys = {
-    "collision_constant_d",   "speed_epsilon_mps",    "field_weight_alpha",
-    "collision_weight_beta",  "speed_weight_c",       "field_range_dmax_m",
-    "field_standstill_gap_m", "field_time_headway_s", "field_closing_time_s",
-    "field_lateral_margin_m", "accumulation",         "discount"};
+inline lanefree::Vehicle default_vehicle() {
+  return lanefree::Vehicle{};
+}
+
+}  // namespace detail
+
+namespace detail {
+
+// ---------------------------------------------------------------------------------------------
+// The configuration keys, declared once. Each section is a table of keys in the order to_json
+// writes them: a key's name and where its value lives in a HighwayConfig (`at`, a generic
+// lambda that returns a reference to the field, const or not). The parser derives the
+// section's allowed keys from the table and reads each key by its field's type (a number, an
+// unsigned integer, a bool, a string, or an enumeration with its name table); to_json writes
+// it back the same way. The few keys whose reading says more than their field (flags of what
+// was given, a pair of numbers, a bound) are `custom` entries with their own read and print.
+// Validation of ranges is resolve()'s; tests/highway/config.cpp checks that every key of the
+// tables is documented in docs/highway.md.
+
+template <class At>
+struct Key {
+  const char* name;
+  At at;
+};
+template <class At, class Enum, std::size_t N>
+struct EnumKey {
+  const char* name;
+  At at;
+  const std::pair<const char*, Enum> (&names)[N];
+};
+template <class Read, class Print>
+struct CustomKey {
+  const char* name;
+  Read read;    // void(const json& section, const std::string& path, HighwayConfig&)
+  Print print;  // json(const HighwayConfig&)
+};
+
+template <class At>
+constexpr Key<At> key(const char* name, At at) {
+  return {name, at};
+}
+template <class At, class Enum, std::size_t N>
+constexpr EnumKey<At, Enum, N> key(const char* name, At at,
+                                   const std::pair<const char*, Enum> (&names)[N]) {
+  return {name, at, names};
+}
+template <class Read, class Print>
+constexpr CustomKey<Read, Print> custom(const char* name, Read read, Print print) {
+  return {name, read, print};
+}
+
+template <class At>
+void read_key(const json& obj, const std::string& path, const Key<At>& k, HighwayConfig& c) {
+  auto& field = k.at(c);
+  using F = std::remove_cvref_t<decltype(field)>;
+  if constexpr (std::is_same_v<F, double> || std::is_same_v<F, bool> ||
+                std::is_same_v<F, std::string>)
+    read(obj, path, k.name, field);
+  else if constexpr (std::is_unsigned_v<F>)
+    read_unsigned(obj, path, k.name, field);
+  else
+    static_assert(std::is_same_v<F, double>, "a configuration key of an unsupported type");
+}
+template <class At, class Enum, std::size_t N>
+void read_key(const json& obj, const std::string& path, const EnumKey<At, Enum, N>& k,
+              HighwayConfig& c) {
+  read_enum(obj, path, k.name, k.at(c), k.names);
+}
+template <class Read, class Print>
+void read_key(const json& obj, const std::string& path, const CustomKey<Read, Print>& k,
+              HighwayConfig& c) {
+  k.read(obj, path, c);
+}
+
+template <class At>
+json print_key(const Key<At>& k, const HighwayConfig& c) {
+  return json(k.at(c));
+}
+template <class At, class Enum, std::size_t N>
+json print_key(const EnumKey<At, Enum, N>& k, const HighwayConfig& c) {
+  return json(enum_name(k.at(c), k.names));
+}
+template <class Read, class Print>
+json print_key(const CustomKey<Read, Print>& k, const HighwayConfig& c) {
+  return k.print(c);
+}
+
+/// A section's key names, in the table's order.
+template <class... K>
+std::vector<std::string_view> key_names(const std::tuple<K...>& keys) {
+  return std::apply([](const auto&... k) { return std::vector<std::string_view>{k.name...}; },
+                    keys);
+}
+
+/// Reads section `name` of `root` (if present) by its table: unknown keys and bad values are a
+/// ConfigError naming the key.
+template <class... K>
+void read_section(const json& root, const char* name, const std::tuple<K...>& keys,
+                  HighwayConfig& c) {
+  const json* s = member(root, name);
+  if (s == nullptr) return;
+  const std::vector<std::string_view> allowed = key_names(keys);
+  check_object(*s, name, std::span<const std::string_view>(allowed));
+  std::apply([&](const auto&... k) { (read_key(*s, name, k, c), ...); }, keys);
+}
+
+/// Section `keys` of `c` as JSON, every key, in the table's order.
+template <class... K>
+json print_section(const std::tuple<K...>& keys, const HighwayConfig& c) {
+  json out = json::object();
+  std::apply([&](const auto&... k) { ((out[k.name] = print_key(k, c)), ...); }, keys);
+  return out;
+}
+
+inline const auto road_keys =
+    std::tuple{key(
+                   "length_m", [](auto& c) -> auto& { return c.simulation.road.length_m; }),
+               key(
+                   "width_m", [](auto& c) -> auto& { return c.simulation.road.width_m; })};
+
+inline const auto simulation_keys = std::tuple{
+    key(
+        "time_step_s", [](auto& c) -> auto& { return c.simulation.time_step_s; }),
+    key(
+        "duration_s", [](auto& c) -> auto& { return c.simulation.duration_s; }),
+    key(
+        "seed", [](auto& c) -> auto& { return c.simulation.seed; }),
+    key(
+        "capacity", [](auto& c) -> auto& { return c.simulation.capacity; }),
+    key(
+        "threads", [](auto& c) -> auto& { return c.simulation.threads; }),
+    key(
+        "on_collision", [](auto& c) -> auto& { return c.simulation.on_collision; },
+        collision_action_names),
+    key(
+        "on_full", [](auto& c) -> auto& { return c.simulation.on_full; }, full_road_action_names)};
+
+inline const auto demand_keys = std::tuple{
+    key(
+        "flow_veh_per_h", [](auto& c) -> auto& { return c.simulation.demand.flow_veh_per_h; }),
+    key(
+        "arrival", [](auto& c) -> auto& { return c.simulation.demand.arrival; }, arrival_names),
+    key(
+        "departure_speed_mps",
+        [](auto& c) -> auto& { return c.simulation.demand.departure_speed_mps; }),
+    custom(
+        "desired_speed_range_mps",
+        [](const json& d, const std::string&, HighwayConfig& c) {
+          if (const json* r = member(d, "desired_speed_range_mps")) {
+            if (!r->is_array() || r->size() != 2 || !(*r)[0].is_number() || !(*r)[1].is_number())
+              config_fail("demand.desired_speed_range_mps", show(*r),
+                          "[lo, hi], two numbers (m/s)");
+            c.simulation.demand.desired_speed_min_mps = (*r)[0].get<double>();
+            c.simulation.demand.desired_speed_max_mps = (*r)[1].get<double>();
+          }
+        },
+        [](const HighwayConfig& c) {
+          return json::array({c.simulation.demand.desired_speed_min_mps,
+                              c.simulation.demand.desired_speed_max_mps});
+        }),
+    key(
+        "longitudinal_gap_m",
+        [](auto& c) -> auto& { return c.simulation.demand.longitudinal_gap_m; }),
+    key(
+        "lateral_gap_m", [](auto& c) -> auto& { return c.simulation.demand.lateral_gap_m; }),
+    key(
+        "vehicle_length_m", [](auto& c) -> auto& { return c.simulation.demand.vehicle_length_m; }),
+    key(
+        "vehicle_width_m", [](auto& c) -> auto& { return c.simulation.demand.vehicle_width_m; }),
+    key(
+        "insertion", [](auto& c) -> auto& { return c.simulation.demand.insertion; },
+        insertion_rule_names),
+    key(
+        "reaction_time_s", [](auto& c) -> auto& { return c.simulation.demand.reaction_time_s; }),
+    key(
+        "entry_speed", [](auto& c) -> auto& { return c.simulation.demand.entry_speed; },
+        entry_speed_names),
+    key(
+        "lateral_choice", [](auto& c) -> auto& { return c.simulation.demand.lateral_choice; },
+        lateral_choice_names)};
+
+/// A JSON number, or null for an unset optional.
+inline json optional_number(const std::optional<double>& v) {
+  return v ? json(*v) : json(nullptr);
+}
+
+inline const auto planner_keys = std::tuple{
+    key(
+        "kind", [](auto& c) -> auto& { return c.planner.kind; }),
+    key(
+        "model", [](auto& c) -> auto& { return c.planner.model_path; }),
+    key(
+        "iterations", [](auto& c) -> auto& { return c.planner.config.search.iterations; }),
+    key(
+        "time_budget_s", [](auto& c) -> auto& { return c.planner.config.search.time_budget_s; }),
+    key(
+        "expansion_threshold",
+        [](auto& c) -> auto& { return c.planner.config.search.expansion_threshold; }),
+    key(
+        "max_nodes", [](auto& c) -> auto& { return c.planner.config.search.max_nodes; }),
+    key(
+        "root_action", [](auto& c) -> auto& { return c.planner.config.search.root_action; },
+        root_action_names),
+    custom(
+        "first_play_urgency",
+        [](const json& p, const std::string& path, HighwayConfig& c) {
+          if (read_optional(p, path, "first_play_urgency", c.planner.fpu.first_play_urgency))
+            c.planner.fpu.mode_given = true;
+        },
+        [](const HighwayConfig& c) { return optional_number(c.planner.fpu.first_play_urgency); }),
+    custom(
+        "fpu_mode",
+        [](const json& p, const std::string& path, HighwayConfig& c) {
+          if (member(p, "fpu_mode") != nullptr) c.planner.fpu.mode_given = true;
+          read_enum(p, path, "fpu_mode", c.planner.fpu.mode, fpu_mode_names);
+        },
+        [](const HighwayConfig& c) { return json(enum_name(c.planner.fpu.mode, fpu_mode_names)); }),
+    custom(
+        "fpu_reduction",
+        [](const json& p, const std::string& path, HighwayConfig& c) {
+          c.planner.fpu.reduction_given = member(p, "fpu_reduction") != nullptr;
+          read(p, path, "fpu_reduction", c.planner.fpu.reduction);
+        },
+        [](const HighwayConfig& c) { return json(c.planner.fpu.reduction); }),
+    custom(
+        "fpu_floor",
+        [](const json& p, const std::string& path, HighwayConfig& c) {
+          c.planner.fpu.floor_given = read_optional(p, path, "fpu_floor", c.planner.fpu.floor);
+        },
+        [](const HighwayConfig& c) { return optional_number(c.planner.fpu.floor); }),
+    custom(
+        "full_widening_visits",
+        [](const json& p, const std::string& path, HighwayConfig& c) {
+          read_unsigned(p, path, "full_widening_visits",
+                        c.planner.config.search.full_widening_visits);
+          c.planner.full_widening_given = member(p, "full_widening_visits") != nullptr;
+        },
+        [](const HighwayConfig& c) { return json(c.planner.config.search.full_widening_visits); }),
+    key(
+        "prior_mix", [](auto& c) -> auto& { return c.planner.config.search.prior_mix; }),
+    key(
+        "policy", [](auto& c) -> auto& { return c.planner.config.policy; }, policy_names),
+    key(
+        "uct_c", [](auto& c) -> auto& { return c.planner.config.uct_c; }),
+    key(
+        "puct_c_b", [](auto& c) -> auto& { return c.planner.config.puct_c_b; }),
+    key(
+        "puct_c_pb", [](auto& c) -> auto& { return c.planner.config.puct_c_pb; }),
+    key(
+        "alphazero_c", [](auto& c) -> auto& { return c.planner.config.alphazero_c; }),
+    key(
+        "rollout_depth", [](auto& c) -> auto& { return c.planner.config.mdp.rollout_depth; }),
+    key(
+        "rollout_policy", [](auto& c) -> auto& { return c.planner.config.mdp.rollout_policy; },
+        rollout_policy_names),
+    key(
+        "normalize_q", [](auto& c) -> auto& { return c.planner.config.search.normalize_q; }),
+    key(
+        "visibility_m", [](auto& c) -> auto& { return c.planner.config.mdp.visibility_m; }),
+    custom(
+        "nudging",
+        [](const json& p, const std::string& path, HighwayConfig& c) {
+          if (member(p, "nudging")) {
+            bool nudging = false;
+            read(p, path, "nudging", nudging);
+            c.requested_nudging = nudging;
+          }
+        },
+        [](const HighwayConfig& c) { return json(c.planner.config.mdp.nudging); }),
+    key(
+        "prior_form", [](auto& c) -> auto& { return c.planner.prior_form; }, prior_form_names),
+    key(
+        "prior_depth", [](auto& c) -> auto& { return c.planner.prior_depth; }),
+    key(
+        "leaf_evaluation", [](auto& c) -> auto& { return c.planner.leaf_evaluation; },
+        leaf_evaluation_names),
+    key(
+        "value_mix", [](auto& c) -> auto& { return c.planner.value_mix; }),
+    key(
+        "tree_reuse", [](auto& c) -> auto& { return c.planner.config.tree_reuse.enabled; }),
+    key(
+        "tree_reuse_position_m",
+        [](auto& c) -> auto& { return c.planner.config.tree_reuse.position_tolerance_m; }),
+    key(
+        "tree_reuse_speed_mps",
+        [](auto& c) -> auto& { return c.planner.config.tree_reuse.speed_tolerance_mps; }),
+    key(
+        "avoid_dead_ends", [](auto& c) -> auto& { return c.planner.config.avoid_dead_ends; })};
+
+inline const auto reward_key_table = std::tuple{
+    key(
+        "collision_constant_d",
+        [](auto& c) -> auto& { return c.planner.config.mdp.collision_constant_d; }),
+    key(
+        "speed_epsilon_mps",
+        [](auto& c) -> auto& { return c.planner.config.mdp.speed_epsilon_mps; }),
+    key(
+        "field_weight_alpha",
+        [](auto& c) -> auto& { return c.planner.config.mdp.field_weight_alpha; }),
+    key(
+        "collision_weight_beta",
+        [](auto& c) -> auto& { return c.planner.config.mdp.collision_weight_beta; }),
+    key(
+        "speed_weight_c", [](auto& c) -> auto& { return c.planner.config.mdp.speed_weight_c; }),
+    key(
+        "field_range_dmax_m",
+        [](auto& c) -> auto& { return c.planner.config.mdp.field_range_dmax_m; }),
+    key(
+        "field_standstill_gap_m",
+        [](auto& c) -> auto& { return c.planner.config.mdp.field_standstill_gap_m; }),
+    key(
+        "field_time_headway_s",
+        [](auto& c) -> auto& { return c.planner.config.mdp.field_time_headway_s; }),
+    key(
+        "field_closing_time_s",
+        [](auto& c) -> auto& { return c.planner.config.mdp.field_closing_time_s; }),
+    key(
+        "field_lateral_margin_m",
+        [](auto& c) -> auto& { return c.planner.config.mdp.field_lateral_margin_m; }),
+    key(
+        "accumulation", [](auto& c) -> auto& { return c.planner.config.mdp.accumulation; },
+        accumulation_names),
+    key(
+        "discount", [](auto& c) -> auto& { return c.planner.config.mdp.discount; })};
+
+inline const auto metrics_keys = std::tuple{
+    key(
+        "safety", [](auto& c) -> auto& { return c.simulation.metrics.safety; }),
+    key(
+        "collision_gap_m", [](auto& c) -> auto& { return c.simulation.metrics.collision_gap_m; }),
+    key(
+        "ttc_threshold_s", [](auto& c) -> auto& { return c.simulation.metrics.ttc_threshold_s; }),
+    key(
+        "entrance_zone_m", [](auto& c) -> auto& { return c.simulation.metrics.entrance_zone_m; })};
+
+inline const auto output_keys = std::tuple{
+    key(
+        "trajectories", [](auto& c) -> auto& { return c.output.trajectories; }),
+    key(
+        "fcd", [](auto& c) -> auto& { return c.output.fcd; }),
+    key(
+        "dataset", [](auto& c) -> auto& { return c.output.dataset; }),
+    custom(
+        "every",
+        [](const json& o, const std::string&, HighwayConfig& c) {
+          if (const json* e = member(o, "every")) {
+            if (!e->is_number_unsigned() || e->get<std::uint64_t>() < 1 ||
+                e->get<std::uint64_t>() > max_output_every)
+              config_fail("output.every", show(*e), output_every_allowed);
+            c.output.every = e->get<std::uint64_t>();
+          }
+        },
+        [](const HighwayConfig& c) { return json(c.output.every); }),
+    key(
+        "compress", [](auto& c) -> auto& { return c.output.compress; }, compression_names)};
 
 /// Rewrites a library validation message ("MdpParams.rollout_depth = ...") to the JSON key.
 inline std::string to_json_key(std::string message) {
@@ -218,18 +571,32 @@ inline std::string to_json_key(std::string message) {
     const std::string field = message.substr(0, message.find(' '));
     std::string section = "planner.";
     if (field == "time_step_s") section = "simulation.";
-    if (std::find(reward_keys.begin(), reward_keys.end(), field) != reward_keys.end())
-      section = "reward.";
+    const std::vector<std::string_view> reward = key_names(reward_key_table);
+    if (std::find(reward.begin(), reward.end(), field) != reward.end()) section = "reward.";
     return section + message;
   }
   return message;
 }
 
-inline lanefree::Vehicle default_vehicle() {
-  return lanefree::Vehicle{};
-}
-
 }  // namespace detail
+
+/// Every key of the configuration's sections as "section.key" (the key tables' order); the
+/// vehicles' keys are "vehicles[].key". For documentation checks and tools.
+inline std::vector<std::string> config_keys() {
+  std::vector<std::string> out;
+  auto add = [&](const char* section, const auto& table) {
+    for (std::string_view k : detail::key_names(table))
+      out.push_back(std::string(section) + "." + std::string(k));
+  };
+  add("road", detail::road_keys);
+  add("simulation", detail::simulation_keys);
+  add("demand", detail::demand_keys);
+  add("planner", detail::planner_keys);
+  add("reward", detail::reward_key_table);
+  add("metrics", detail::metrics_keys);
+  add("output", detail::output_keys);
+  return out;
+}
 
 /// Builds a configuration from a parsed JSON document (ConfigError on bad keys, types, values;
 /// range checks happen in resolve()).
@@ -241,160 +608,13 @@ inline HighwayConfig parse_config(const nlohmann::ordered_json& root) {
                 "output", "vehicles"});
   read(root, "", "description", c.description);
   SimulationConfig& sim = c.simulation;
-  if (const json* road = member(root, "road")) {
-    check_object(*road, "road", {"length_m", "width_m"});
-    read(*road, "road", "length_m", sim.road.length_m);
-    read(*road, "road", "width_m", sim.road.width_m);
-  }
-  if (const json* s = member(root, "simulation")) {
-    check_object(
-        *s, "simulation",
-        {"time_step_s", "duration_s", "seed", "capacity", "threads", "on_collision", "on_full"});
-    read(*s, "simulation", "time_step_s", sim.time_step_s);
-    read(*s, "simulation", "duration_s", sim.duration_s);
-    read_unsigned(*s, "simulation", "seed", sim.seed);
-    read_unsigned(*s, "simulation", "capacity", sim.capacity);
-    read_unsigned(*s, "simulation", "threads", sim.threads);
-    read_enum(*s, "simulation", "on_collision", sim.on_collision, collision_action_names);
-    read_enum(*s, "simulation", "on_full", sim.on_full, full_road_action_names);
-  }
-  if (const json* d = member(root, "demand")) {
-    DemandConfig& dm = sim.demand;
-    check_object(*d, "demand",
-                 {"flow_veh_per_h", "arrival", "departure_speed_mps", "desired_speed_range_mps",
-                  "longitudinal_gap_m", "lateral_gap_m", "vehicle_length_m", "vehicle_width_m",
-                  "insertion", "reaction_time_s", "entry_speed", "lateral_choice"});
-    read(*d, "demand", "flow_veh_per_h", dm.flow_veh_per_h);
-    read_enum(*d, "demand", "arrival", dm.arrival, arrival_names);
-    read(*d, "demand", "departure_speed_mps", dm.departure_speed_mps);
-    if (const json* r = member(*d, "desired_speed_range_mps")) {
-      if (!r->is_array() || r->size() != 2 || !(*r)[0].is_number() || !(*r)[1].is_number())
-        config_fail("demand.desired_speed_range_mps", show(*r), "[lo, hi], two numbers (m/s)");
-      dm.desired_speed_min_mps = (*r)[0].get<double>();
-      dm.desired_speed_max_mps = (*r)[1].get<double>();
-    }
-    read(*d, "demand", "longitudinal_gap_m", dm.longitudinal_gap_m);
-    read(*d, "demand", "lateral_gap_m", dm.lateral_gap_m);
-    read(*d, "demand", "vehicle_length_m", dm.vehicle_length_m);
-    read(*d, "demand", "vehicle_width_m", dm.vehicle_width_m);
-    read_enum(*d, "demand", "insertion", dm.insertion, insertion_rule_names);
-    read(*d, "demand", "reaction_time_s", dm.reaction_time_s);
-    read_enum(*d, "demand", "entry_speed", dm.entry_speed, entry_speed_names);
-    read_enum(*d, "demand", "lateral_choice", dm.lateral_choice, lateral_choice_names);
-  }
-  lanefree::PlannerConfig& pc = c.planner.config;
-  if (const json* p = member(root, "planner")) {
-    check_object(*p, "planner",
-                 {"kind",
-                  "model",
-                  "iterations",
-                  "time_budget_s",
-                  "expansion_threshold",
-                  "max_nodes",
-                  "root_action",
-                  "first_play_urgency",
-                  "fpu_mode",
-                  "fpu_reduction",
-                  "fpu_floor",
-                  "full_widening_visits",
-                  "prior_mix",
-                  "policy",
-                  "uct_c",
-                  "puct_c_b",
-                  "puct_c_pb",
-                  "alphazero_c",
-                  "rollout_depth",
-                  "rollout_policy",
-                  "normalize_q",
-                  "visibility_m",
-                  "nudging",
-                  "prior_form",
-                  "prior_depth",
-                  "leaf_evaluation",
-                  "value_mix",
-                  "tree_reuse",
-                  "tree_reuse_position_m",
-                  "tree_reuse_speed_mps",
-                  "avoid_dead_ends"});
-    read(*p, "planner", "kind", c.planner.kind);
-    read(*p, "planner", "model", c.planner.model_path);
-    read_unsigned(*p, "planner", "iterations", pc.search.iterations);
-    read(*p, "planner", "time_budget_s", pc.search.time_budget_s);
-    read_unsigned(*p, "planner", "expansion_threshold", pc.search.expansion_threshold);
-    read_unsigned(*p, "planner", "max_nodes", pc.search.max_nodes);
-    read_enum(*p, "planner", "root_action", pc.search.root_action, root_action_names);
-    FpuKeys& fpu = c.planner.fpu;
-    read_optional(*p, "planner", "first_play_urgency", fpu.first_play_urgency);
-    fpu.mode_given =
-        member(*p, "fpu_mode") != nullptr || member(*p, "first_play_urgency") != nullptr;
-    fpu.reduction_given = member(*p, "fpu_reduction") != nullptr;
-    read_enum(*p, "planner", "fpu_mode", fpu.mode, fpu_mode_names);
-    read(*p, "planner", "fpu_reduction", fpu.reduction);
-    read_unsigned(*p, "planner", "full_widening_visits", pc.search.full_widening_visits);
-    c.planner.full_widening_given = member(*p, "full_widening_visits") != nullptr;
-    read(*p, "planner", "prior_mix", pc.search.prior_mix);
-    fpu.floor_given = read_optional(*p, "planner", "fpu_floor", fpu.floor);
-    read_enum(*p, "planner", "policy", pc.policy, policy_names);
-    read(*p, "planner", "uct_c", pc.uct_c);
-    read(*p, "planner", "puct_c_b", pc.puct_c_b);
-    read(*p, "planner", "puct_c_pb", pc.puct_c_pb);
-    read(*p, "planner", "alphazero_c", pc.alphazero_c);
-    read_unsigned(*p, "planner", "rollout_depth", pc.mdp.rollout_depth);
-    read_enum(*p, "planner", "rollout_policy", pc.mdp.rollout_policy, rollout_policy_names);
-    read(*p, "planner", "normalize_q", pc.search.normalize_q);
-    read_enum(*p, "planner", "prior_form", c.planner.prior_form, prior_form_names);
-    read_unsigned(*p, "planner", "prior_depth", c.planner.prior_depth);
-    read_enum(*p, "planner", "leaf_evaluation", c.planner.leaf_evaluation, leaf_evaluation_names);
-    read(*p, "planner", "value_mix", c.planner.value_mix);
-    read(*p, "planner", "tree_reuse", pc.tree_reuse.enabled);
-    read(*p, "planner", "tree_reuse_position_m", pc.tree_reuse.position_tolerance_m);
-    read(*p, "planner", "tree_reuse_speed_mps", pc.tree_reuse.speed_tolerance_mps);
-    read(*p, "planner", "avoid_dead_ends", pc.avoid_dead_ends);
-    read(*p, "planner", "visibility_m", pc.mdp.visibility_m);
-    if (member(*p, "nudging")) {
-      bool nudging = false;
-      read(*p, "planner", "nudging", nudging);
-      c.requested_nudging = nudging;
-    }
-  }
-  if (const json* r = member(root, "reward")) {
-    check_object(*r, "reward", reward_keys);
-    lanefree::MdpParams& m = pc.mdp;
-    read(*r, "reward", "collision_constant_d", m.collision_constant_d);
-    read(*r, "reward", "speed_epsilon_mps", m.speed_epsilon_mps);
-    read(*r, "reward", "field_weight_alpha", m.field_weight_alpha);
-    read(*r, "reward", "collision_weight_beta", m.collision_weight_beta);
-    read(*r, "reward", "speed_weight_c", m.speed_weight_c);
-    read(*r, "reward", "field_range_dmax_m", m.field_range_dmax_m);
-    read(*r, "reward", "field_standstill_gap_m", m.field_standstill_gap_m);
-    read(*r, "reward", "field_time_headway_s", m.field_time_headway_s);
-    read(*r, "reward", "field_closing_time_s", m.field_closing_time_s);
-    read(*r, "reward", "field_lateral_margin_m", m.field_lateral_margin_m);
-    read_enum(*r, "reward", "accumulation", m.accumulation, accumulation_names);
-    read(*r, "reward", "discount", m.discount);
-  }
-  if (const json* mt = member(root, "metrics")) {
-    MetricsConfig& mc = sim.metrics;
-    check_object(*mt, "metrics",
-                 {"safety", "collision_gap_m", "ttc_threshold_s", "entrance_zone_m"});
-    read(*mt, "metrics", "safety", mc.safety);
-    read(*mt, "metrics", "collision_gap_m", mc.collision_gap_m);
-    read(*mt, "metrics", "ttc_threshold_s", mc.ttc_threshold_s);
-    read(*mt, "metrics", "entrance_zone_m", mc.entrance_zone_m);
-  }
-  if (const json* o = member(root, "output")) {
-    check_object(*o, "output", {"trajectories", "fcd", "dataset", "every", "compress"});
-    read(*o, "output", "trajectories", c.output.trajectories);
-    read(*o, "output", "fcd", c.output.fcd);
-    read(*o, "output", "dataset", c.output.dataset);
-    if (const json* e = member(*o, "every")) {
-      if (!e->is_number_unsigned() || e->get<std::uint64_t>() < 1 ||
-          e->get<std::uint64_t>() > max_output_every)
-        config_fail("output.every", show(*e), output_every_allowed);
-      c.output.every = e->get<std::uint64_t>();
-    }
-    read_enum(*o, "output", "compress", c.output.compress, compression_names);
-  }
+  read_section(root, "road", road_keys, c);
+  read_section(root, "simulation", simulation_keys, c);
+  read_section(root, "demand", demand_keys, c);
+  read_section(root, "planner", planner_keys, c);
+  read_section(root, "reward", reward_key_table, c);
+  read_section(root, "metrics", metrics_keys, c);
+  read_section(root, "output", output_keys, c);
   if (const json* vs = member(root, "vehicles")) {
     if (!vs->is_array()) config_fail("vehicles", show(*vs), "an array of vehicle objects");
     for (std::size_t i = 0; i < vs->size(); ++i) {
@@ -606,88 +826,15 @@ inline nlohmann::ordered_json to_json(const HighwayConfig& c) {
   using detail::enum_name;
   using json = nlohmann::ordered_json;
   const SimulationConfig& s = c.simulation;
-  const DemandConfig& d = s.demand;
-  const lanefree::PlannerConfig& p = c.planner.config;
-  const lanefree::MdpParams& m = p.mdp;
   json j;
   if (!c.description.empty()) j["description"] = c.description;
-  j["road"] = {{"length_m", s.road.length_m}, {"width_m", s.road.width_m}};
-  j["simulation"] = {{"time_step_s", s.time_step_s},
-                     {"duration_s", s.duration_s},
-                     {"seed", s.seed},
-                     {"capacity", s.capacity},
-                     {"threads", s.threads},
-                     {"on_collision", enum_name(s.on_collision, detail::collision_action_names)},
-                     {"on_full", enum_name(s.on_full, detail::full_road_action_names)}};
-  j["demand"] = {{"flow_veh_per_h", d.flow_veh_per_h},
-                 {"arrival", enum_name(d.arrival, detail::arrival_names)},
-                 {"departure_speed_mps", d.departure_speed_mps},
-                 {"desired_speed_range_mps", {d.desired_speed_min_mps, d.desired_speed_max_mps}},
-                 {"longitudinal_gap_m", d.longitudinal_gap_m},
-                 {"lateral_gap_m", d.lateral_gap_m},
-                 {"vehicle_length_m", d.vehicle_length_m},
-                 {"vehicle_width_m", d.vehicle_width_m},
-                 {"insertion", enum_name(d.insertion, detail::insertion_rule_names)},
-                 {"reaction_time_s", d.reaction_time_s},
-                 {"entry_speed", enum_name(d.entry_speed, detail::entry_speed_names)},
-                 {"lateral_choice", enum_name(d.lateral_choice, detail::lateral_choice_names)}};
-  json planner = {
-      {"kind", c.planner.kind},
-      {"model", c.planner.model_path},
-      {"iterations", p.search.iterations},
-      {"time_budget_s", p.search.time_budget_s},
-      {"expansion_threshold", p.search.expansion_threshold},
-      {"max_nodes", p.search.max_nodes},
-      {"root_action", enum_name(p.search.root_action, detail::root_action_names)},
-      {"first_play_urgency", nullptr},
-      {"fpu_mode", enum_name(c.planner.fpu.mode, detail::fpu_mode_names)},
-      {"fpu_reduction", c.planner.fpu.reduction},
-      {"fpu_floor", nullptr},
-      {"full_widening_visits", p.search.full_widening_visits},
-      {"prior_mix", p.search.prior_mix},
-      {"policy", enum_name(p.policy, detail::policy_names)},
-      {"uct_c", p.uct_c},
-      {"puct_c_b", p.puct_c_b},
-      {"puct_c_pb", p.puct_c_pb},
-      {"alphazero_c", p.alphazero_c},
-      {"rollout_depth", m.rollout_depth},
-      {"rollout_policy", enum_name(m.rollout_policy, detail::rollout_policy_names)},
-      {"normalize_q", p.search.normalize_q},
-      {"visibility_m", m.visibility_m},
-      {"nudging", m.nudging},
-      {"prior_form", enum_name(c.planner.prior_form, detail::prior_form_names)},
-      {"prior_depth", c.planner.prior_depth},
-      {"leaf_evaluation", enum_name(c.planner.leaf_evaluation, detail::leaf_evaluation_names)},
-      {"value_mix", c.planner.value_mix},
-      {"tree_reuse", p.tree_reuse.enabled},
-      {"tree_reuse_position_m", p.tree_reuse.position_tolerance_m},
-      {"tree_reuse_speed_mps", p.tree_reuse.speed_tolerance_mps},
-      {"avoid_dead_ends", p.avoid_dead_ends}};
-  if (c.planner.fpu.first_play_urgency)
-    planner["first_play_urgency"] = *c.planner.fpu.first_play_urgency;
-  if (c.planner.fpu.floor) planner["fpu_floor"] = *c.planner.fpu.floor;
-  j["planner"] = planner;
-  j["reward"] = {{"collision_constant_d", m.collision_constant_d},
-                 {"speed_epsilon_mps", m.speed_epsilon_mps},
-                 {"field_weight_alpha", m.field_weight_alpha},
-                 {"collision_weight_beta", m.collision_weight_beta},
-                 {"speed_weight_c", m.speed_weight_c},
-                 {"field_range_dmax_m", m.field_range_dmax_m},
-                 {"field_standstill_gap_m", m.field_standstill_gap_m},
-                 {"field_time_headway_s", m.field_time_headway_s},
-                 {"field_closing_time_s", m.field_closing_time_s},
-                 {"field_lateral_margin_m", m.field_lateral_margin_m},
-                 {"accumulation", enum_name(m.accumulation, detail::accumulation_names)},
-                 {"discount", m.discount}};
-  j["metrics"] = {{"safety", s.metrics.safety},
-                  {"collision_gap_m", s.metrics.collision_gap_m},
-                  {"ttc_threshold_s", s.metrics.ttc_threshold_s},
-                  {"entrance_zone_m", s.metrics.entrance_zone_m}};
-  j["output"] = {{"trajectories", c.output.trajectories},
-                 {"fcd", c.output.fcd},
-                 {"dataset", c.output.dataset},
-                 {"every", c.output.every},
-                 {"compress", enum_name(c.output.compress, detail::compression_names)}};
+  j["road"] = detail::print_section(detail::road_keys, c);
+  j["simulation"] = detail::print_section(detail::simulation_keys, c);
+  j["demand"] = detail::print_section(detail::demand_keys, c);
+  j["planner"] = detail::print_section(detail::planner_keys, c);
+  j["reward"] = detail::print_section(detail::reward_key_table, c);
+  j["metrics"] = detail::print_section(detail::metrics_keys, c);
+  j["output"] = detail::print_section(detail::output_keys, c);
   json vehicles = json::array();
   for (const ScriptedVehicle& v : s.vehicles) {
     json one = {{"id", v.vehicle.id},
