@@ -68,11 +68,8 @@ int fpu_table(int seeds, double reduction) {
        }},
       {"PUCT v4, relative FPU " + r,
        [reduction](const Game::State& st, std::uint64_t n, std::uint64_t seed) {
-         return decide(
-             st,
-             SearchConfig{
-                 .iterations = n, .fpu = lfmcts::Fpu::relative(reduction)},
-             lfmcts::PuctVariant4{}, seed);
+         return decide(st, SearchConfig{.iterations = n, .fpu = lfmcts::Fpu::relative(reduction)},
+                       lfmcts::PuctVariant4{}, seed);
        }},
       {"AlphaZero PUCT, c = 1.25, unvisited first",
        [](const Game::State& st, std::uint64_t n, std::uint64_t seed) {
@@ -85,11 +82,8 @@ int fpu_table(int seeds, double reduction) {
        }},
       {"AlphaZero PUCT, relative FPU " + r,
        [reduction](const Game::State& st, std::uint64_t n, std::uint64_t seed) {
-         return decide(
-             st,
-             SearchConfig{
-                 .iterations = n, .fpu = lfmcts::Fpu::relative(reduction)},
-             lfmcts::PuctAlphaZero{}, seed);
+         return decide(st, SearchConfig{.iterations = n, .fpu = lfmcts::Fpu::relative(reduction)},
+                       lfmcts::PuctAlphaZero{}, seed);
        }},
   };
   const std::vector<std::uint64_t> budgets{7, 30, 100};

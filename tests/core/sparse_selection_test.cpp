@@ -74,10 +74,9 @@ void require_same_tree(const Domain& domain, const lfmcts::SearchConfig& config,
                        std::uint64_t seed, bool reuse = false) {
   const Tree sparse = tree_of(domain, config, lfmcts::PuctVariant4{.c_pb = c_pb}, seed, reuse);
   const Tree scan = tree_of(domain, config, ScalarPuct4{.c_pb = c_pb}, seed, reuse);
-  INFO("actions " << domain.actions << ", fpu mode "
-                  << config.effective_fpu().to_string() << ", c_pb " << c_pb
-                  << ", seed " << seed << ", normalize_q " << config.normalize_q << ", reuse "
-                  << reuse);
+  INFO("actions " << domain.actions << ", fpu mode " << config.effective_fpu().to_string()
+                  << ", c_pb " << c_pb << ", seed " << seed << ", normalize_q "
+                  << config.normalize_q << ", reuse " << reuse);
   REQUIRE(sparse.nodes.size() == scan.nodes.size());
   for (std::size_t i = 0; i < scan.nodes.size(); ++i) {
     INFO("node " << i);

@@ -187,10 +187,9 @@ TEST_CASE("behaviour: a faster vehicle close behind: nudging gives way, front-on
 }
 
 TEST_CASE("planner: AlphaZero PUCT with relative first-play urgency", "[lanefree][planner]") {
-  const PlannerConfig config{
-      .search = {.iterations = 300, .fpu = lfmcts::Fpu::relative(0.2)},
-      .policy = PolicyKind::puct_alphazero,
-      .alphazero_c = 2.0};
+  const PlannerConfig config{.search = {.iterations = 300, .fpu = lfmcts::Fpu::relative(0.2)},
+                             .policy = PolicyKind::puct_alphazero,
+                             .alphazero_c = 2.0};
   Planner planner(config);
   const std::vector<Vehicle> none;
   const Scene scene{car(100.0, 5.1, 25.0, 30.0, 0), none, Road{}};
