@@ -96,6 +96,19 @@ concept LeafEvaluator = requires(E& e, const State& s, std::uint32_t node, Rng& 
   { e.evaluate(s, node, rng) } -> std::convertible_to<double>;
 };
 
+/// What a stepped search (Search::start, Search::step) waits for when step() returns.
+enum class SearchStep : std::uint8_t {
+  need_priors,  ///< an expansion's priors: read pending_expansion(), write prior_output()
+  need_value,   ///< a leaf's value: read pending_leaf(), answer with set_leaf_value()
+  done          ///< the budget is spent (or the node cap reached): result()
+};
+
+/// Who evaluates the leaves of a stepped search.
+enum class LeafValues : std::uint8_t {
+  domain,  ///< the search itself, by domain.evaluate(state, rng) (a rollout), as run() does
+  caller   ///< the caller, on step()'s SearchStep::need_value
+};
+
 /// The search engine for domain D with selection policy P and random engine Rng.
 template <class D, class P = Uct, class Rng = DefaultRng>
 class Search {
@@ -263,17 +276,9 @@ class Search {
                     "lfmcts: the prior provider (the third argument of resume) must have "
                     "`begin(domain, root_state)` and `priors(const ExpansionRequest<State>&, "
                     "std::span<float>)`; wrap a predictor in lfmcts::CallablePrior(f)");
-      if (stats_.empty())
-        throw std::logic_error("lfmcts::Search::resume: no tree yet (call run())");
+      refuse_while_stepping("resume");
       const auto started = std::chrono::steady_clock::now();
-      const std::size_t actions = prepare(domain);
-      path_.clear();
-      if constexpr (!open_loop) step_pending_root(domain, actions);
-      if constexpr (open_loop) {  // the root's state may be a new observation (advance)
-        stats_[0].terminal = domain.is_terminal(states_[0]) ? 1 : 0;
-        if constexpr (HasPlayer<D>)
-          stats_[0].mover = detail::checked_player(domain, states_[0], 0) == 0 ? 1 : 0;
-      }
+      const std::size_t actions = prepare_resume(domain, "resume");
       prior.begin(domain, states_[0]);
       if (stats_[0].child_count == 0) {
         if (states_.size() + actions > config_.max_nodes) {
@@ -286,6 +291,147 @@ class Search {
     }
   }
 
+  // ---------------------------------------------------------------------------------------
+  // Stepped search: run() and resume() cut where they need an evaluation, for a caller who
+  // answers the evaluations itself, for example a driver that gathers the requests of many
+  // searches into one batch for a network (Interleaved, core/interleaved.hpp). The search is
+  // the same, bit for bit: the same engine, root, configuration and answers build the tree
+  // run() builds with a prior provider (and a leaf evaluator) that gives those answers.
+  //
+  //   search.start(domain, root);            // or start_resume(domain) after advance()
+  //   for (;;) {
+  //     const SearchStep need = search.step(domain, rng);
+  //     if (need == SearchStep::done) break;
+  //     if (need == SearchStep::need_priors)
+  //       my_prior(search.pending_expansion(), search.prior_output());
+  //     else
+  //       search.set_leaf_value(my_value(search.pending_leaf()));
+  //   }
+  //   const SearchResult& r = search.result();
+  //
+  // The engine must be the same object from start to done. The prior provider's begin() has
+  // no counterpart: a caller that needs it calls it itself. A time budget counts from start(),
+  // the waits for answers included.
+
+  /// Starts a stepped search from `root`, in a new tree (the stepped run()). The first step()
+  /// asks for the root's priors. Throws as run() does.
+  void start(const D& domain, const State& root, LeafValues leaves = LeafValues::domain) {
+    if constexpr (domain_checked_) {  // else check_domain has reported the error
+      phase_ = Phase::idle;
+      step_started_ = std::chrono::steady_clock::now();
+      step_actions_ = prepare(domain);
+      new_tree(domain, root);
+      begin_steps(leaves, Phase::root);
+    }
+  }
+
+  /// Starts a stepped search on from the current tree (the stepped resume(), after advance()
+  /// for tree reuse): the root gains `iterations` more visits. Throws std::logic_error before
+  /// the first search.
+  void start_resume(const D& domain, LeafValues leaves = LeafValues::domain) {
+    if constexpr (domain_checked_) {
+      refuse_while_stepping("start_resume");
+      step_started_ = std::chrono::steady_clock::now();
+      step_actions_ = prepare_resume(domain, "start_resume");
+      begin_steps(leaves, stats_[0].child_count == 0 ? Phase::root : Phase::iterating);
+    }
+  }
+
+  /// Runs the stepped search on until it needs an answer or its budget is spent. Each call
+  /// after need_priors or need_value first takes the answer (the priors written into
+  /// prior_output(), or set_leaf_value()); an expansion's priors are checked against the prior
+  /// contract then (std::invalid_argument, as run() throws). After an exception the stepped
+  /// search is over (start again). Throws std::logic_error without start().
+  SearchStep step(const D& domain, Rng& rng) {
+    const Phase phase = phase_;
+    phase_ = Phase::idle;  // until this step ends normally
+    switch (phase) {
+      case Phase::idle:
+        throw std::logic_error(
+            "lfmcts::Search::step: no stepped search in progress (call start() or "
+            "start_resume() first; a step that threw ends the search)");
+      case Phase::done:
+        phase_ = Phase::done;
+        return SearchStep::done;
+      case Phase::root:  // the root is always expanded first, even when terminal
+        if (states_.size() + step_actions_ > config_.max_nodes) return finish(StopReason::node_cap);
+        add_children(domain, 0, step_actions_, rng);
+        return ask_priors(0);
+      case Phase::priors: {
+        set_priors(pending_node_);
+        if (root_expansion_) break;  // the root's priors: on to the iterations
+        const std::uint32_t node = select_child(pending_node_);
+        path_.push_back(stats_[node].action);
+        if (caller_values_) return ask_value(node);
+        backup(node, evaluate_leaf(domain, node, rng, domain_evaluation_));
+        ++step_done_;
+        break;
+      }
+      case Phase::value:
+        if (!value_given_)
+          throw std::logic_error(
+              "lfmcts::Search::step: the leaf's value was not given (call set_leaf_value() "
+              "after step() returned SearchStep::need_value)");
+        backup(pending_node_, leaf_value_);
+        ++step_done_;
+        break;
+      case Phase::iterating:
+        break;
+    }
+    root_expansion_ = false;
+    while (step_done_ < step_budget_.limit) {
+      if (step_budget_.expired(step_done_)) return finish(StopReason::time_budget);
+      const std::uint32_t node = descend(domain, rng);
+      if (wants_expansion(node)) {
+        if (states_.size() + step_actions_ > config_.max_nodes) return finish(StopReason::node_cap);
+        add_children(domain, node, step_actions_, rng);
+        return ask_priors(node);
+      }
+      if (caller_values_) return ask_value(node);
+      backup(node, evaluate_leaf(domain, node, rng, domain_evaluation_));
+      ++step_done_;
+    }
+    return finish(StopReason::iterations);
+  }
+
+  /// After step() returned need_priors: the expansion that waits (its node, state, path and
+  /// children, as a prior provider sees them). Valid until the next step().
+  ExpansionRequest<State> pending_expansion() const {
+    expect_phase(Phase::priors, "pending_expansion", "need_priors");
+    return expansion_request(pending_node_);
+  }
+  /// After step() returned need_priors: where the answer goes, one value per action (the
+  /// action count; filled with NaN until written, so a row left out fails the prior contract).
+  std::span<float> prior_output() {
+    expect_phase(Phase::priors, "prior_output", "need_priors");
+    return scratch_priors_;
+  }
+  /// After step() returned need_value: the leaf's state, and its node id in this tree.
+  const State& pending_leaf() const {
+    expect_phase(Phase::value, "pending_leaf", "need_value");
+    return states_[pending_node_];
+  }
+  std::uint32_t pending_leaf_node() const {
+    expect_phase(Phase::value, "pending_leaf_node", "need_value");
+    return pending_node_;
+  }
+  /// After step() returned need_value: the leaf's value (what a leaf evaluator would return).
+  void set_leaf_value(double value) {
+    expect_phase(Phase::value, "set_leaf_value", "need_value");
+    leaf_value_ = value;
+    value_given_ = true;
+  }
+  /// Whether a stepped search waits for an answer (step() returned need_priors or need_value).
+  bool stepping() const noexcept {
+    return phase_ == Phase::priors || phase_ == Phase::value || phase_ == Phase::root ||
+           phase_ == Phase::iterating;
+  }
+  /// The last search's result: run()'s and resume()'s return value, or a stepped search's once
+  /// step() has returned done.
+  const SearchResult& result() const noexcept {
+    return result_;
+  }
+
   /// Read-only view of the last tree (node 0 is the root), for inspection and tests.
   std::span<const NodeStats> nodes() const noexcept {
     return stats_;
@@ -296,12 +442,55 @@ class Search {
   }
 
  private:
+  // ---------------------------------------------------------------------------------------
+  // The stepped search's state (start, step).
+  enum class Phase : std::uint8_t { idle, root, priors, value, iterating, done };
+
+  void begin_steps(LeafValues leaves, Phase first) {
+    caller_values_ = leaves == LeafValues::caller;
+    step_budget_ = Budget(config_, step_started_);
+    step_done_ = 0;
+    root_expansion_ = first == Phase::root;
+    value_given_ = false;
+    phase_ = first;
+  }
+  SearchStep ask_priors(std::uint32_t node) {
+    std::fill(scratch_priors_.begin(), scratch_priors_.end(),
+              std::numeric_limits<float>::quiet_NaN());
+    pending_node_ = node;
+    phase_ = Phase::priors;
+    return SearchStep::need_priors;
+  }
+  SearchStep ask_value(std::uint32_t node) {
+    pending_node_ = node;
+    value_given_ = false;
+    phase_ = Phase::value;
+    return SearchStep::need_value;
+  }
+  SearchStep finish(StopReason reason) {
+    fill_result(step_actions_, step_done_, reason, step_started_);
+    phase_ = Phase::done;
+    return SearchStep::done;
+  }
+  void expect_phase(Phase phase, const char* what, const char* after) const {
+    if (phase_ != phase)
+      throw std::logic_error(std::string("lfmcts::Search::") + what +
+                             ": only after step() returned SearchStep::" + after);
+  }
+  void refuse_while_stepping(const char* what) const {
+    if (stepping())
+      throw std::logic_error(std::string("lfmcts::Search::") + what +
+                             ": a stepped search is in progress (step() until it returns "
+                             "SearchStep::done, or start() a new one)");
+  }
+
   /// advance(): the subtree under the root's child `action` becomes the tree. With `domain`
   /// and `observed` (advance(domain, action, observed)), the kept root takes `observed` and
   /// every kept node's state is stepped again from its parent's new one, breadth first; a node
   /// that is terminal then keeps no children.
   void advance_subtree(Action action, const D* domain = nullptr, const State* observed = nullptr) {
     if (stats_.empty()) throw std::logic_error("lfmcts::Search::advance: no tree yet (call run())");
+    refuse_while_stepping("advance");
     const NodeStats& root = stats_[0];
     if (root.child_count == 0) {
       fresh_root(action, domain, observed);
@@ -440,7 +629,16 @@ class Search {
                   "std::span<float>)`; wrap a predictor `f(state, std::span<float>)` or "
                   "`f(state) -> range` in lfmcts::CallablePrior(f)");
     const auto started = std::chrono::steady_clock::now();
+    phase_ = Phase::idle;  // a stepped search in progress is abandoned
     const std::size_t actions = prepare(domain);
+    new_tree(domain, root);
+    prior.begin(domain, root);
+    expand(domain, 0, actions, prior, rng);
+    return iterate(domain, actions, rng, prior, evaluator, started);
+  }
+
+  /// A new tree: the root alone, unexpanded.
+  void new_tree(const D& domain, const State& root) {
     pending_actions_.clear();
     states_.clear();
     stats_.clear();
@@ -473,9 +671,23 @@ class Search {
       visited_mask_.push_back(0);
       prior_order_.push_back(0);
     }
-    prior.begin(domain, root);
-    expand(domain, 0, actions, prior, rng);
-    return iterate(domain, actions, rng, prior, evaluator, started);
+  }
+
+  /// resume()'s start: the kept root's pending steps (advance from an unexpanded root) and,
+  /// open-loop, its terminal flag and mover from its new state. Returns the action count.
+  std::size_t prepare_resume(const D& domain, const char* caller) {
+    if (stats_.empty())
+      throw std::logic_error(std::string("lfmcts::Search::") + caller +
+                             ": no tree yet (call run())");
+    const std::size_t actions = prepare(domain);
+    path_.clear();
+    if constexpr (!open_loop) step_pending_root(domain, actions);
+    if constexpr (open_loop) {  // the root's state may be a new observation (advance)
+      stats_[0].terminal = domain.is_terminal(states_[0]) ? 1 : 0;
+      if constexpr (HasPlayer<D>)
+        stats_[0].mover = detail::checked_player(domain, states_[0], 0) == 0 ? 1 : 0;
+    }
+    return actions;
   }
 
   /// Checks the action count against the domain and the node cap; sizes the scratch buffers.
@@ -504,42 +716,18 @@ class Search {
   template <class Prior, class Evaluator>
   const SearchResult& iterate(const D& domain, std::size_t actions, Rng& rng, Prior& prior,
                               Evaluator& evaluator, std::chrono::steady_clock::time_point started) {
-    constexpr bool domain_evaluation =
-        std::is_same_v<std::remove_cvref_t<Evaluator>, DomainEvaluation>;
-    const bool timed = config_.time_budget_s > 0.0;
-    const auto deadline = started + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
-                                        std::chrono::duration<double>(config_.time_budget_s));
-    const std::uint64_t limit =
-        config_.iterations == 0 ? std::numeric_limits<std::uint64_t>::max() : config_.iterations;
-
+    const Budget budget(config_, started);
     StopReason reason = StopReason::iterations;
     std::uint64_t done = 0;
-    while (done < limit) {
-      if (timed && (done & 7u) == 0 && std::chrono::steady_clock::now() >= deadline) {
+    while (done < budget.limit) {
+      if (budget.expired(done)) {
         reason = StopReason::time_budget;
         break;
       }
-      // 1. Selection. Open-loop: each child's state is sampled from its parent's, and a
-      // terminal sample ends the descent (the root is always descended from).
-      std::uint32_t node = 0;
-      path_.clear();
-      if constexpr (open_loop) {
-        while (stats_[node].child_count != 0 && (node == 0 || stats_[node].terminal == 0)) {
-          const std::uint32_t child = select_child(node);
-          states_[child] = domain.step(states_[node], stats_[child].action, rng);
-          stats_[child].terminal = domain.is_terminal(states_[child]) ? 1 : 0;
-          node = child;
-          path_.push_back(stats_[node].action);
-        }
-      } else {
-        while (stats_[node].child_count != 0) {
-          node = select_child(node);
-          path_.push_back(stats_[node].action);
-        }
-      }
+      // 1. Selection.
+      std::uint32_t node = descend(domain, rng);
       // 2. Expansion.
-      const NodeStats& leaf = stats_[node];
-      if (leaf.terminal == 0 && leaf.visits >= config_.expansion_threshold) {
+      if (wants_expansion(node)) {
         if (states_.size() + actions > config_.max_nodes) {
           reason = StopReason::node_cap;
           break;
@@ -549,52 +737,119 @@ class Search {
         path_.push_back(stats_[node].action);
       }
       // 3. Simulation. 4. Backpropagation.
-      double reward;
-      if constexpr (domain_evaluation)
-        reward = static_cast<double>(domain.evaluate(states_[node], rng));
-      else
-        reward = static_cast<double>(evaluator.evaluate(states_[node], node, rng));
-      for (;;) {
-        NodeStats& s = stats_[node];
-        s.visits += 1;
-        if constexpr (HasPlayer<D>) {
-          s.value_sum += s.mover == 0 ? reward : -reward;  // zero-sum: player 1 gets -reward
-        } else {
-          s.value_sum += reward;
-        }
-        if (node == 0) break;
-        const double q = s.value_sum / static_cast<double>(s.visits);
-        q_[node] = q;  // the mean selection reads, computed once here
-        n_[node] = static_cast<double>(s.visits);
-        if constexpr (screened) r_[node] = detail::inverse_sqrt_visits(s.visits);
-        if (s.visits == 1) {
-          --unvisited_[s.parent];
-          // The parent's visited prior mass changes only here, when a child gets its first
-          // visit: summed again in index order, it is the sum first_play_value used to compute
-          // on every descent, bit for bit.
-          if (fpu_.mode() == FpuMode::relative)
-            visited_prior_[s.parent] = sum_visited_prior(s.parent);
-          if (sparse_ && stats_[s.parent].child_count <= sparse_max_children)
-            visited_mask_[s.parent] |= std::uint64_t{1} << (node - stats_[s.parent].first_child);
-        }
-        if (config_.normalize_q) {
-          if (q < q_min_) q_min_ = q;
-          if (q > q_max_) q_max_ = q;
-        }
-        node = s.parent;
-      }
+      backup(node, evaluate_leaf(domain, node, rng, evaluator));
       ++done;
     }
-    if (done >= limit) reason = StopReason::iterations;
+    if (done >= budget.limit) reason = StopReason::iterations;
 
     fill_result(actions, done, reason, started);
     return result_;
   }
 
+  /// A search's budget: its iteration limit and, with a time budget, its deadline.
+  struct Budget {
+    Budget() = default;
+    Budget(const SearchConfig& config, std::chrono::steady_clock::time_point started)
+        : limit(config.iterations == 0 ? std::numeric_limits<std::uint64_t>::max()
+                                       : config.iterations),
+          timed(config.time_budget_s > 0.0),
+          deadline(started + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                 std::chrono::duration<double>(config.time_budget_s))) {}
+    /// With a time budget, whether it is spent (read before every 8th iteration).
+    bool expired(std::uint64_t done) const {
+      return timed && (done & 7u) == 0 && std::chrono::steady_clock::now() >= deadline;
+    }
+    std::uint64_t limit = 0;
+    bool timed = false;
+    std::chrono::steady_clock::time_point deadline{};
+  };
+
+  /// Selection: from the root down to a leaf (a node without children), along path_. Open-loop:
+  /// each child's state is sampled from its parent's, and a terminal sample ends the descent
+  /// (the root is always descended from).
+  std::uint32_t descend([[maybe_unused]] const D& domain, [[maybe_unused]] Rng& rng) {
+    std::uint32_t node = 0;
+    path_.clear();
+    if constexpr (open_loop) {
+      while (stats_[node].child_count != 0 && (node == 0 || stats_[node].terminal == 0)) {
+        const std::uint32_t child = select_child(node);
+        states_[child] = domain.step(states_[node], stats_[child].action, rng);
+        stats_[child].terminal = domain.is_terminal(states_[child]) ? 1 : 0;
+        node = child;
+        path_.push_back(stats_[node].action);
+      }
+    } else {
+      while (stats_[node].child_count != 0) {
+        node = select_child(node);
+        path_.push_back(stats_[node].action);
+      }
+    }
+    return node;
+  }
+
+  /// Whether the leaf that selection reached is expanded now.
+  bool wants_expansion(std::uint32_t node) const {
+    const NodeStats& leaf = stats_[node];
+    return leaf.terminal == 0 && leaf.visits >= config_.expansion_threshold;
+  }
+
+  /// Simulation: the leaf's value, by the domain or the caller's leaf evaluator.
+  template <class Evaluator>
+  double evaluate_leaf(const D& domain, std::uint32_t node, Rng& rng,
+                       [[maybe_unused]] Evaluator& evaluator) {
+    if constexpr (std::is_same_v<std::remove_cvref_t<Evaluator>, DomainEvaluation>) {
+      return static_cast<double>(domain.evaluate(states_[node], rng));
+    } else {
+      return static_cast<double>(evaluator.evaluate(states_[node], node, rng));
+    }
+  }
+
+  /// Backpropagation: `reward` added to every node from `node` up to the root.
+  void backup(std::uint32_t node, double reward) {
+    for (;;) {
+      NodeStats& s = stats_[node];
+      s.visits += 1;
+      if constexpr (HasPlayer<D>) {
+        s.value_sum += s.mover == 0 ? reward : -reward;  // zero-sum: player 1 gets -reward
+      } else {
+        s.value_sum += reward;
+      }
+      if (node == 0) break;
+      const double q = s.value_sum / static_cast<double>(s.visits);
+      q_[node] = q;  // the mean selection reads, computed once here
+      n_[node] = static_cast<double>(s.visits);
+      if constexpr (screened) r_[node] = detail::inverse_sqrt_visits(s.visits);
+      if (s.visits == 1) {
+        --unvisited_[s.parent];
+        // The parent's visited prior mass changes only here, when a child gets its first
+        // visit: summed again in index order, it is the sum first_play_value used to compute
+        // on every descent, bit for bit.
+        if (fpu_.mode() == FpuMode::relative)
+          visited_prior_[s.parent] = sum_visited_prior(s.parent);
+        if (sparse_ && stats_[s.parent].child_count <= sparse_max_children)
+          visited_mask_[s.parent] |= std::uint64_t{1} << (node - stats_[s.parent].first_child);
+      }
+      if (config_.normalize_q) {
+        if (q < q_min_) q_min_ = q;
+        if (q > q_max_) q_max_ = q;
+      }
+      node = s.parent;
+    }
+  }
+
   /// Creates node's children (the legal ones) with their states (open-loop: one sample each)
-  /// and priors.
+  /// and priors: add_children, one call to the prior provider, set_priors.
   template <class Prior>
   void expand(const D& domain, std::uint32_t node, std::size_t actions, Prior& prior, Rng& rng) {
+    add_children(domain, node, actions, rng);
+    prior.priors(expansion_request(node), std::span<float>(scratch_priors_));
+    set_priors(node);
+  }
+
+  /// The first half of an expansion: node's children (the legal ones) with their states
+  /// (open-loop: one sample each) and zero priors; expansion_request(node) then says what the
+  /// prior provider must answer, into scratch_priors_, and set_priors(node) takes the answer.
+  void add_children(const D& domain, std::uint32_t node, std::size_t actions, Rng& rng) {
     const auto first = static_cast<std::uint32_t>(states_.size());
     const std::uint16_t depth = static_cast<std::uint16_t>(stats_[node].depth + 1);
     // Children: every action, or the legal ones.
@@ -619,8 +874,8 @@ class Search {
       child.mover = mover;
       stats_.push_back(child);
     }
-    // The selection caches of the new children, all zero (p_ takes the priors below): one
-    // resize each, within the capacity the pool keeps.
+    // The selection caches of the new children, all zero (p_ takes the priors in set_priors):
+    // one resize each, within the capacity the pool keeps.
     const std::size_t size = stats_.size();
     q_.resize(size, 0.0);
     n_.resize(size, 0.0);
@@ -631,8 +886,8 @@ class Search {
     if (sparse_) {
       visited_mask_.resize(size, 0);
       prior_order_.resize(size, 0);
-      // Action order until the priors are in (sort_by_prior below): the order of the zero
-      // priors left behind should the provider throw.
+      // Action order until the priors are in (sort_by_prior in set_priors): the order of the
+      // zero priors left behind should the provider throw.
       if (count <= sparse_max_children)
         for (std::size_t i = 0; i < count; ++i)
           prior_order_[first + i] = static_cast<std::uint8_t>(i);
@@ -641,22 +896,33 @@ class Search {
     stats_[node].first_child = first;
     stats_[node].child_count = static_cast<std::uint16_t>(count);
     if (depth > max_depth_) max_depth_ = depth;
+  }
 
+  /// What the prior provider is asked for node, whose children add_children made.
+  ExpansionRequest<State> expansion_request(std::uint32_t node) const {
+    const NodeStats& s = stats_[node];
     std::span<const Action> legal;
     if constexpr (HasLegalActions<D>) legal = legal_actions_;
-    const ExpansionRequest<State> request{states_[node],
-                                          stats_[node].depth,
-                                          path_,
-                                          node,
-                                          std::span<const State>(states_.data() + first, count),
-                                          first,
-                                          legal};
-    std::span<float> out(scratch_priors_);
-    prior.priors(request, out);
-    // The prior contract (finite and >= 0), checked before selection could act on it, and the
-    // renormalisation over the legal actions.
+    return ExpansionRequest<State>{
+        states_[node],
+        s.depth,
+        path_,
+        node,
+        std::span<const State>(states_.data() + s.first_child, s.child_count),
+        s.first_child,
+        legal};
+  }
+
+  /// The second half of an expansion: the provider's answer in scratch_priors_, checked
+  /// against the prior contract (finite and >= 0) before selection could act on it, and
+  /// renormalised over the legal actions, onto node's children.
+  void set_priors(std::uint32_t node) {
+    const std::uint32_t first = stats_[node].first_child;
+    const std::size_t count = stats_[node].child_count;
+    std::span<const Action> legal;
+    if constexpr (HasLegalActions<D>) legal = legal_actions_;
     detail::set_child_priors<HasLegalActions<D>>(
-        out, legal, node, stats_[node].depth, config_.prior_mix,
+        std::span<float>(scratch_priors_), legal, node, stats_[node].depth, config_.prior_mix,
         [&](std::size_t i, float p) { stats_[first + i].prior = p; });
     for (std::size_t i = 0; i < count; ++i) p_[first + i] = stats_[first + i].prior;
     if (sparse_) sort_by_prior(first, count);
@@ -1048,6 +1314,18 @@ class Search {
   double q_min_ = 0.0;  // range of non-root node means (normalize_q)
   double q_max_ = 0.0;
   SearchResult result_;
+  // The stepped search (start, step).
+  Phase phase_ = Phase::idle;
+  bool caller_values_ = false;
+  bool root_expansion_ = false;  // the pending priors are the root's first expansion
+  bool value_given_ = false;
+  double leaf_value_ = 0.0;
+  std::uint32_t pending_node_ = 0;
+  std::uint64_t step_done_ = 0;
+  std::size_t step_actions_ = 0;
+  std::chrono::steady_clock::time_point step_started_{};
+  Budget step_budget_{};
+  [[no_unique_address]] DomainEvaluation domain_evaluation_{};
 };
 
 }  // namespace lfmcts
