@@ -231,6 +231,62 @@ TEST_CASE("simd: every path gives the generic forward pass within 1e-5", "[nn][s
   }
 }
 
+TEST_CASE("simd: a column's output is the same bits in any batch, on every path", "[nn][simd]") {
+  // Row independence (detail/simd_gemm.hpp): batched searches must build the trees of
+  // unbatched ones, so a state's probabilities and value may not depend on its batch. Each
+  // column of a batch is compared bit for bit with the same column alone, at batch sizes that
+  // take every kernel (matvec, the few-column tiles, the in-place and the packed GEMM, more
+  // than one depth block) and at columns whose addresses have every alignment.
+  RestorePath restore;
+  const std::vector<std::vector<Eigen::Index>> shapes{
+      {62, 512, 256, 128, 15}, {7, 13, 5}, {33, 300, 17, 65, 3}, {1, 1, 2}};
+  for (const auto& shape : shapes) {
+    const nn::Mlp plain = random_network(shape, 11 + shape.size());
+    // The same layers with a value head (model format version 2).
+    nn::Rng rng(5);
+    nn::Mlp::Layer head;
+    head.weights = Eigen::MatrixXf(1, shape[shape.size() - 2]);
+    for (Eigen::Index k = 0; k < head.weights.size(); ++k)
+      head.weights.data()[k] = static_cast<float>(rng.uniform(-0.5, 0.5));
+    head.bias = Eigen::VectorXf::Constant(1, 0.25f);
+    head.activation = nn::Activation::linear;
+    const nn::Mlp valued(plain.layers(), plain.input_mean(), plain.input_scale(), head);
+    for (const nn::Mlp* net : {&plain, &valued}) {
+      const Eigen::MatrixXf x = random_inputs(shape.front(), 300, 77);
+      for (Path path : nn::simd::available()) {
+        nn::simd::set_path(path);
+        nn::Workspace single;
+        Eigen::MatrixXf alone(net->output_size(), x.cols());
+        Eigen::VectorXf alone_values(x.cols());
+        for (Eigen::Index j = 0; j < x.cols(); ++j) {
+          alone.col(j) = net->forward(x.col(j), single);
+          if (net->has_value_head()) alone_values(j) = net->last_values(single)(0, 0);
+        }
+        for (Eigen::Index batch : {2, 3, 6, 7, 12, 13, 16, 97, 150, 241, 300}) {
+          INFO(nn::simd::to_string(path)
+               << ", network of " << shape.size() << " sizes from " << shape.front()
+               << (net->has_value_head() ? ", value head" : "") << ", batch " << batch);
+          nn::Workspace ws;
+          const Eigen::MatrixXf got = net->forward(x.leftCols(batch), ws);
+          std::size_t differing = 0;
+          for (Eigen::Index k = 0; k < got.size(); ++k)
+            differing += std::bit_cast<std::uint32_t>(got.data()[k]) ==
+                                 std::bit_cast<std::uint32_t>(alone.data()[k])
+                             ? 0
+                             : 1;
+          CHECK(differing == 0);
+          if (net->has_value_head()) {
+            const auto v = net->last_values(ws);
+            for (Eigen::Index j = 0; j < batch; ++j)
+              CHECK(std::bit_cast<std::uint32_t>(v(0, j)) ==
+                    std::bit_cast<std::uint32_t>(alone_values(j)));
+          }
+        }
+      }
+    }
+  }
+}
+
 TEST_CASE("simd: every path gives the generic training gradients within 1e-5", "[nn][simd]") {
   const std::vector<std::vector<Eigen::Index>> shapes{{62, 512, 256, 128, 15}, {7, 13, 5}};
   for (const auto& shape : shapes) {

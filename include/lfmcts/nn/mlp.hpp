@@ -103,7 +103,8 @@ class BasicWorkspace {
   std::vector<Matrix> buffers_;                    // [0] normalised input, [l] output of layer l
   std::vector<detail::GemmBuffers<Scalar>> gemm_;  // [l] packing blocks of layer l's product
   Matrix values_;                                  // 1 x capacity: the value head's outputs
-  detail::PackBuffer pack_;                        // packing blocks of the SIMD paths (float)
+  Matrix column_, value_;    // the value head of a batch: one hidden column and its value
+  detail::PackBuffer pack_;  // packing blocks of the SIMD paths (float)
   Eigen::Index capacity_ = 0;
   Eigen::Index last_batch_ = 0;  // batch of the last forward()
 };
@@ -189,48 +190,22 @@ class BasicMlp {
     const simd::Path path = std::is_same_v<Scalar, float> ? simd::active() : simd::Path::generic;
     const Eigen::Index batch = inputs.cols();
     workspace.reserve(*this, batch);
-    auto& buffers = workspace.buffers_;
-
-    // Normalisation writes straight into the first buffer: no copy of the caller's data.
-    auto a0 = buffers[0].leftCols(batch);
-    a0.array() = (inputs.array().colwise() - mean_.array()).colwise() * scale_.array();
-
-    for (std::size_t l = 0; l < layers_.size(); ++l) {
-      const Layer& layer = layers_[l];
-      auto in = buffers[l].leftCols(batch);
-      auto out = buffers[l + 1].leftCols(batch);
-      if constexpr (std::is_same_v<Scalar, float>) {
-        // One pass: bias, product and ReLU in the kernel's store.
-        const bool relu = layer.activation == Activation::relu;
-        if (detail::simd_gemm(path, layer.outputs(), batch, layer.inputs(),
-                              {layer.weights.data(), layer.weights.rows(), false},
-                              {in.data(), in.outerStride(), false}, out.data(), out.outerStride(),
-                              layer.bias.data(), relu, workspace.pack_.data())) {
-          if (!relu) softmax_columns(out);
-          continue;
-        }
+    if (path == simd::Path::generic && batch > 1) {
+      // Eigen's matrix product sums in another order than its matrix-vector product, so on the
+      // generic path each column runs alone, as a batch of 1 in column 0 of the buffers (the
+      // last one, column 0 itself, last): a column's result does not depend on its batch.
+      const std::size_t last = layers_.size();
+      for (Eigen::Index j = batch - 1; j >= 0; --j) {
+        forward_columns(inputs.col(j), workspace, path);
+        if (j == 0) break;
+        workspace.buffers_[last].col(j) = workspace.buffers_[last].col(0);
+        if (has_value_head_) workspace.values_(0, j) = workspace.values_(0, 0);
       }
-      // The bias is written first and the product accumulated onto it, so the bias add costs
-      // no extra pass; ReLU is then one pass over the output.
-      out.colwise() = layer.bias;
-      if (batch == 1) {
-        out.col(0).noalias() += layer.weights * in.col(0);  // matrix-vector for a single sample
-      } else {
-        workspace.gemm_[l].multiply_add(layer.weights, in, out);
-      }
-      if (layer.activation == Activation::relu) {
-        out = out.cwiseMax(Scalar(0));
-      } else {
-        softmax_columns(out);
-      }
-    }
-    if (has_value_head_) {
-      auto v = workspace.values_.leftCols(batch);
-      v.colwise() = value_head_.bias;
-      v.noalias() += value_head_.weights * buffers[layers_.size() - 1].leftCols(batch);
+    } else {
+      forward_columns(inputs, workspace, path);
     }
     workspace.last_batch_ = batch;
-    return ConstMatrixMap(buffers[layers_.size()].data(), output_size(), batch);
+    return ConstMatrixMap(workspace.buffers_[layers_.size()].data(), output_size(), batch);
   }
 
   /// The value head's outputs (1 x B) of the last forward() on `workspace`, valid until its
@@ -279,20 +254,99 @@ class BasicMlp {
   }
 
   /// Softmax of every column of `z`, in place: exp(z - max) / sum, so no overflow.
+  /// A column of at most 64 values is computed in an aligned copy: Eigen's vectorised exp, max
+  /// and sum then take the same packets whatever the column's address, so a column's result
+  /// does not depend on its place in the batch (the same bits at batch 1 and in any batch).
   template <class Derived>
   static void softmax_columns(Eigen::MatrixBase<Derived>& z) {
+    constexpr Eigen::Index small = 64;
     for (Eigen::Index j = 0; j < z.cols(); ++j) {
       auto column = z.col(j);
-      const Scalar max = column.maxCoeff();
-      column.array() = (column.array() - max).exp();
-      column /= column.sum();
+      if (column.size() <= small) {
+        alignas(64) Scalar copy[small];
+        Eigen::Map<Eigen::Matrix<Scalar, Eigen::Dynamic, 1>, Eigen::Aligned64> c(copy,
+                                                                                 column.size());
+        c = column;
+        softmax(c);
+        column = c;
+      } else {
+        softmax(column);
+      }
     }
+  }
+
+  template <class Column>
+  static void softmax(Column&& column) {
+    const Scalar max = column.maxCoeff();
+    column.array() = (column.array() - max).exp();
+    column /= column.sum();
   }
 
   /// Mutable access to the layers, for training; callers keep the shapes unchanged.
   std::vector<Layer>& mutable_layers() noexcept { return layers_; }
 
  private:
+  /// forward() of the columns of `inputs` together, into the first columns of the buffers
+  /// (reserved). Each column's result is the same whatever the other columns (on a SIMD path;
+  /// forward() runs the generic one column at a time).
+  void forward_columns(const Eigen::Ref<const Matrix>& inputs, Workspace& workspace,
+                       simd::Path path) const {
+    const Eigen::Index batch = inputs.cols();
+    auto& buffers = workspace.buffers_;
+
+    // Normalisation writes straight into the first buffer: no copy of the caller's data.
+    auto a0 = buffers[0].leftCols(batch);
+    a0.array() = (inputs.array().colwise() - mean_.array()).colwise() * scale_.array();
+
+    for (std::size_t l = 0; l < layers_.size(); ++l) {
+      const Layer& layer = layers_[l];
+      auto in = buffers[l].leftCols(batch);
+      auto out = buffers[l + 1].leftCols(batch);
+      if constexpr (std::is_same_v<Scalar, float>) {
+        // One pass: bias, product and ReLU in the kernel's store.
+        const bool relu = layer.activation == Activation::relu;
+        if (detail::simd_gemm(path, layer.outputs(), batch, layer.inputs(),
+                              {layer.weights.data(), layer.weights.rows(), false},
+                              {in.data(), in.outerStride(), false}, out.data(), out.outerStride(),
+                              layer.bias.data(), relu, workspace.pack_.data())) {
+          if (!relu) softmax_columns(out);
+          continue;
+        }
+      }
+      // The bias is written first and the product accumulated onto it, so the bias add costs
+      // no extra pass; ReLU is then one pass over the output.
+      out.colwise() = layer.bias;
+      if (batch == 1) {
+        out.col(0).noalias() += layer.weights * in.col(0);  // matrix-vector for a single sample
+      } else {
+        workspace.gemm_[l].multiply_add(layer.weights, in, out);
+      }
+      if (layer.activation == Activation::relu) {
+        out = out.cwiseMax(Scalar(0));
+      } else {
+        softmax_columns(out);
+      }
+    }
+    if (!has_value_head_) return;
+    const auto hidden = buffers[layers_.size() - 1].leftCols(batch);
+    auto v = workspace.values_.leftCols(batch);
+    if (batch == 1) {
+      v.colwise() = value_head_.bias;
+      v.noalias() += value_head_.weights * hidden;
+      return;
+    }
+    // Batch 1's inner product, column by column on an aligned copy (Eigen's product of a row
+    // by a matrix would sum in another order): the values do not depend on the batch either.
+    auto& column = workspace.column_;
+    auto& value = workspace.value_;
+    for (Eigen::Index j = 0; j < batch; ++j) {
+      column = hidden.col(j);
+      value.colwise() = value_head_.bias;
+      value.noalias() += value_head_.weights * column;
+      v(0, j) = value(0, 0);
+    }
+  }
+
   void check() const {
     auto fail = [](const std::string& what) { throw std::invalid_argument("BasicMlp: " + what); };
     if (layers_.empty()) fail("a network needs at least one layer");
@@ -355,6 +409,8 @@ void BasicWorkspace<Scalar>::reserve(const BasicMlp<Scalar>& net, Eigen::Index m
   for (std::size_t l = 0; l < layers.size(); ++l)
     gemm_[l].reset(layers[l].outputs(), columns, layers[l].inputs());
   values_.resize(1, net.has_value_head() ? columns : 0);
+  column_.resize(net.has_value_head() ? layers.back().inputs() : 0, 1);
+  value_.resize(1, 1);
   if constexpr (std::is_same_v<Scalar, float>) pack_.reserve(detail::simd_pack_floats(columns));
   capacity_ = columns;
 }

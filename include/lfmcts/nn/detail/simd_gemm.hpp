@@ -9,11 +9,17 @@
 /// Scheme (Goto / BLIS): for each block of NC columns and KC depth, the columns of op(B) are
 /// packed into panels of NR (k-major), then for each MR rows of op(A) (packed into one MR x KC
 /// panel that stays in L1, or read in place when at most 8 tiles use it) a register-blocked
-/// kernel computes an MR x NR tile by KC rank-1 updates; the bias, the partial sums of earlier
-/// depth blocks and the ReLU are applied when the tile is stored. Row and column tails are
-/// handled in the kernels (masks, a kernel per column count), so no work is padded but the row
-/// vectors. Products of one column (matvec(), skipping zero inputs) and of a few columns
-/// (skinny(), taller tiles) have kernels of their own.
+/// kernel computes an MR x NR tile by KC rank-1 updates, going on from the partial sums of
+/// earlier depth blocks; the bias and the ReLU are applied when the last block's tile is
+/// stored. Row and column tails are handled in the kernels (masks, a kernel per column count),
+/// so no work is padded but the row vectors. Products of one column (matvec(), skipping zero
+/// inputs) and of a few columns (skinny(), taller tiles) have kernels of their own.
+///
+/// Row independence: every kernel computes an element of C as one chain of FMAs from zero over
+/// the depth in increasing order, then adds the bias (a skipped zero input adds exactly
+/// nothing). So a column of C is the same, bit for bit, whichever kernel computed it and
+/// whatever the other columns of the product: a network's output for a state does not depend
+/// on the batch it is evaluated in (tests/nn/test_simd.cpp), which batched searches rely on.
 ///
 /// Training's Adam update on the same paths is detail/simd_adam.hpp.
 ///
@@ -111,15 +117,24 @@ LFMCTS_NN_TARGET_AVX512 inline __m512 max0(__m512 v) {
   return _mm512_maskz_max_ps(static_cast<__mmask16>(0xFFFF), v, _mm512_setzero_ps());
 }
 
-/// C tile (rows x N) = [C or bias] + sum_p a_p b_p^T; then ReLU. a: mr floats per depth (step
-/// `astep`), b: nr floats per depth (first N used). `bias` is used only when !accumulate.
+/// C tile (rows x N) = [C if accumulate, else 0] + sum_p a_p b_p^T, in one chain of FMAs per
+/// element in depth order; then + bias (given on the last depth block only), then ReLU. The
+/// sums are matvec()'s and skinny()'s, term for term: every kernel computes an element of C the
+/// same way. a: mr floats per depth (step `astep`), b: nr floats per depth (first N used).
 template <int N>
 LFMCTS_NN_TARGET_AVX512 inline void tile(SimdIndex depth, const float* a, SimdIndex astep,
                                          const float* b, float* c, SimdIndex ldc, SimdIndex rows,
                                          const float* bias, bool accumulate, bool relu) {
+  const __mmask16 m0 = lanes(rows), m1 = lanes(rows - 16);
+  const bool upper = rows > 16;
   __m512 c0[N], c1[N];
 #pragma GCC unroll 16
-  for (int j = 0; j < N; ++j) c0[j] = c1[j] = _mm512_setzero_ps();
+  for (int j = 0; j < N; ++j) {
+    // An earlier depth block's sums go on in the same chain: each element of C is one sum in
+    // depth order, whatever the blocking (so a column's result does not depend on the batch).
+    c0[j] = accumulate ? _mm512_maskz_loadu_ps(m0, c + j * ldc) : _mm512_setzero_ps();
+    c1[j] = accumulate && upper ? _mm512_maskz_loadu_ps(m1, c + j * ldc + 16) : _mm512_setzero_ps();
+  }
   for (SimdIndex p = 0; p < depth; ++p) {
     __m512 a0 = _mm512_loadu_ps(a);
     __m512 a1 = _mm512_loadu_ps(a + 16);
@@ -136,19 +151,17 @@ LFMCTS_NN_TARGET_AVX512 inline void tile(SimdIndex depth, const float* a, SimdIn
     b += nr;
   }
   const __m512 zero = _mm512_setzero_ps();
-  const __mmask16 m0 = lanes(rows), m1 = lanes(rows - 16);
-  const bool upper = rows > 16;
-  const bool with_bias = bias != nullptr && !accumulate;
+  const bool with_bias = bias != nullptr;
   const __m512 b0 = with_bias ? _mm512_maskz_loadu_ps(m0, bias) : zero;
   const __m512 b1 = with_bias && upper ? _mm512_maskz_loadu_ps(m1, bias + 16) : zero;
 #pragma GCC unroll 16
   for (int j = 0; j < N; ++j) {
     float* cj = c + j * ldc;
-    __m512 v0 = _mm512_add_ps(c0[j], accumulate ? _mm512_maskz_loadu_ps(m0, cj) : b0);
+    __m512 v0 = with_bias ? _mm512_add_ps(c0[j], b0) : c0[j];
     if (relu) v0 = max0(v0);
     _mm512_mask_storeu_ps(cj, m0, v0);
     if (upper) {
-      __m512 v1 = _mm512_add_ps(c1[j], accumulate ? _mm512_maskz_loadu_ps(m1, cj + 16) : b1);
+      __m512 v1 = with_bias ? _mm512_add_ps(c1[j], b1) : c1[j];
       if (relu) v1 = max0(v1);
       _mm512_mask_storeu_ps(cj + 16, m1, v1);
     }
@@ -470,9 +483,13 @@ template <int N>
 LFMCTS_NN_TARGET_AVX2 inline void tile(SimdIndex depth, const float* a, SimdIndex astep,
                                        const float* b, float* c, SimdIndex ldc, SimdIndex rows,
                                        const float* bias, bool accumulate, bool relu) {
+  const bool upper = rows > 8;
   __m256 c0[N], c1[N];
 #pragma GCC unroll 8
-  for (int j = 0; j < N; ++j) c0[j] = c1[j] = _mm256_setzero_ps();
+  for (int j = 0; j < N; ++j) {  // as in avx512::tile(): one chain per element across blocks
+    c0[j] = accumulate ? load_rows(c + j * ldc, rows) : _mm256_setzero_ps();
+    c1[j] = accumulate && upper ? load_rows(c + j * ldc + 8, rows - 8) : _mm256_setzero_ps();
+  }
   for (SimdIndex p = 0; p < depth; ++p) {
     __m256 a0 = _mm256_loadu_ps(a);
     __m256 a1 = _mm256_loadu_ps(a + 8);
@@ -487,18 +504,17 @@ LFMCTS_NN_TARGET_AVX2 inline void tile(SimdIndex depth, const float* a, SimdInde
     b += nr;
   }
   const __m256 zero = _mm256_setzero_ps();
-  const bool upper = rows > 8;
-  const bool with_bias = bias != nullptr && !accumulate;
+  const bool with_bias = bias != nullptr;
   const __m256 b0 = with_bias ? load_rows(bias, rows) : zero;
   const __m256 b1 = with_bias && upper ? load_rows(bias + 8, rows - 8) : zero;
 #pragma GCC unroll 8
   for (int j = 0; j < N; ++j) {
     float* cj = c + j * ldc;
-    __m256 v0 = _mm256_add_ps(c0[j], accumulate ? load_rows(cj, rows) : b0);
+    __m256 v0 = with_bias ? _mm256_add_ps(c0[j], b0) : c0[j];
     if (relu) v0 = _mm256_max_ps(v0, zero);
     store_rows(cj, rows, v0);
     if (upper) {
-      __m256 v1 = _mm256_add_ps(c1[j], accumulate ? load_rows(cj + 8, rows - 8) : b1);
+      __m256 v1 = with_bias ? _mm256_add_ps(c1[j], b1) : c1[j];
       if (relu) v1 = _mm256_max_ps(v1, zero);
       store_rows(cj + 8, rows - 8, v1);
     }
@@ -749,7 +765,7 @@ void gemm_blocked(SimdIndex m, SimdIndex n, SimdIndex k, const GemmOperand& a, c
         } else {
           Isa::pack(a.data + ir + pc * a.ld, a.ld, true, rows, depth, Isa::mr, a_pack);
         }
-        const float* bias_rows = bias != nullptr ? bias + ir : nullptr;
+        const float* bias_rows = bias != nullptr && last ? bias + ir : nullptr;
         for (SimdIndex jr = 0; jr < ncols; jr += Isa::nr) {
           const SimdIndex cols = std::min(Isa::nr, ncols - jr);
           Isa::kernel(cols, depth, panel, step, b_pack + jr * depth, c + ir + (jc + jr) * ldc, ldc,
