@@ -2,6 +2,11 @@
 add_executable(test_sumo_scenario scenario.cpp)
 target_link_libraries(test_sumo_scenario PRIVATE lfmcts_catch_main lfmcts::lfmcts lfmcts_dev_flags)
 catch_discover_tests(test_sumo_scenario TEST_PREFIX "sumo: ")
+# SUMO's collision output, read from a hand-written file: no SUMO needed either.
+add_executable(test_sumo_collision_output collision_output.cpp)
+target_link_libraries(test_sumo_collision_output PRIVATE lfmcts_catch_main lfmcts::lfmcts
+                                                         lfmcts_dev_flags)
+catch_discover_tests(test_sumo_collision_output TEST_PREFIX "sumo: ")
 
 # The bridge against real SUMO: needs the bridge (LFMCTS_WITH_SUMO) and SUMO on PATH.
 if(LFMCTS_WITH_SUMO AND LFMCTS_BUILD_APPS)

@@ -27,8 +27,9 @@
 ///
 /// The parts: SUMO's process and TraCI connection (connection.hpp), the run's files and their
 /// commit (run_files.hpp), the pair measures (highway/safety.hpp's SafetyMonitor), the
-/// generated scenario (scenario.hpp). This file is the run itself: it tracks the vehicles,
-/// plans and applies each step, counts SUMO's collisions, and writes the summary.
+/// generated scenario (scenario.hpp), the reading of SUMO's collision output
+/// (collision_output.hpp). This file is the run itself: it tracks the vehicles, plans and
+/// applies each step, and writes the summary.
 ///
 /// Thread safety: one Bridge per process at a time (libtraci keeps one current connection).
 
@@ -39,7 +40,6 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -59,6 +59,7 @@
 #include "../lanefree/geometry.hpp"
 #include "../lanefree/kinematics.hpp"
 #include "../version.hpp"
+#include "collision_output.hpp"
 #include "connection.hpp"
 #include "process.hpp"
 #include "run_files.hpp"
@@ -229,7 +230,9 @@ class Bridge {
           std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
       guarded(time_s(), [&] { call([&] { sumo_.close("lfmcts bridge: done"); }); });
       sumo_.wait_for_success(std::chrono::seconds(60));
-      sumo_collisions();
+      // SUMO's own collisions (the trips' counts are our own: count_pairs).
+      metrics_.collisions +=
+          count_collision_onsets(files_.output_path("collisions.xml"), all_ids_, T_);
     } catch (...) {
       abandon();
       throw;
@@ -786,7 +789,7 @@ class Bridge {
 
   /// Every safety measure of the state after a step, by the safety monitor (safety.hpp), as
   /// the simulator counts them, with the user's metrics.* thresholds. SUMO's own collisions
-  /// are read from its collision output at the end: sumo_collisions().
+  /// are read from its collision output at the end (collision_output.hpp).
   void count_pairs() {
     double max_length_m = 0.0;
     for (const TrackedVehicle* tv : road_order_)
@@ -795,54 +798,6 @@ class Bridge {
         road_order_.size(),
         [this](std::size_t i) -> const highway::AgentState& { return road_order_[i]->state; },
         max_length_m, metrics_.safety, std::span<highway::Trip>(trips_));
-  }
-
-  /// SUMO's collisions, from its collision output: libtraci 1.15 does not implement
-  /// Simulation::getCollisions() (it always returns an empty list; SUMO issue 12861), and the
-  /// output holds the same records (one per step and collider). A pair counts at its onset: at
-  /// a step whose previous step did not list it (in either order).
-  void sumo_collisions() {
-    const fs::path path = files_.output_path("collisions.xml");
-    std::ifstream in(path);
-    if (!in) throw SumoFailure("SUMO wrote no collision output " + path.string());
-    auto attribute = [](const std::string& line, const char* name) -> std::optional<std::string> {
-      const std::string key = std::string(" ") + name + "=\"";
-      const std::size_t at = line.find(key);
-      if (at == std::string::npos) return std::nullopt;
-      const std::size_t begin = at + key.size();
-      const std::size_t end = line.find('"', begin);
-      if (end == std::string::npos) return std::nullopt;
-      return line.substr(begin, end - begin);
-    };
-    std::map<std::int64_t, std::vector<std::uint64_t>> by_step;
-    std::string line;
-    while (std::getline(in, line)) {
-      if (line.find("<collision ") == std::string::npos) continue;
-      const auto time = attribute(line, "time");
-      const auto collider = attribute(line, "collider");
-      const auto victim = attribute(line, "victim");
-      if (!time || !collider || !victim)
-        throw SumoFailure("unreadable line in SUMO's collision output " + path.string() + ": " +
-                          line);
-      const auto a = all_ids_.find(*collider);
-      const auto b = all_ids_.find(*victim);
-      if (a == all_ids_.end() || b == all_ids_.end()) continue;  // e.g. a person
-      by_step[std::llround(std::stod(*time) / T_)].push_back(
-          highway::safety::pair_key(a->second, b->second));
-    }
-    std::vector<std::uint64_t> previous;
-    std::int64_t previous_step = -2;
-    for (auto& [step, keys] : by_step) {
-      std::sort(keys.begin(), keys.end());
-      keys.erase(std::unique(keys.begin(), keys.end()), keys.end());
-      for (std::uint64_t k : keys) {
-        if (step == previous_step + 1 && std::binary_search(previous.begin(), previous.end(), k))
-          continue;
-        ++metrics_.collisions;  // the trips' counts are our own (count_pairs)
-      }
-      previous = keys;
-      previous_step = step;
-    }
   }
 
   // ---------------------------------------------------------------------------------------

@@ -4,6 +4,7 @@
 /// (libtracicpp, headers libsumo/libtraci.h; Debian's sumo package): CMake target lfmcts::sumo
 /// in this project's build (LFMCTS_WITH_SUMO). docs/sumo.md describes it.
 #include "bridge.hpp"
+#include "collision_output.hpp"
 #include "connection.hpp"
 #include "process.hpp"
 #include "run_files.hpp"
