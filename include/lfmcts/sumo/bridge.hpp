@@ -25,11 +25,12 @@
 /// order) that was not listed at the previous step counts once. The same onset count from our
 /// own rectangles after every step is `collisions_from_positions`: the two must agree.
 ///
-/// The parts: SUMO's process and TraCI connection (connection.hpp), the run's files and their
-/// commit (run_files.hpp), the pair measures (highway/safety.hpp's SafetyMonitor), the
-/// generated scenario (scenario.hpp), the reading of SUMO's collision output
-/// (collision_output.hpp). This file is the run itself: it tracks the vehicles, plans and
-/// applies each step, and writes the summary.
+/// The parts: the run's options (options.hpp), SUMO's process and TraCI connection
+/// (connection.hpp), the run's files and their commit (run_files.hpp), the pair measures
+/// (highway/safety.hpp's SafetyMonitor), the generated scenario (scenario.hpp), the reading of
+/// SUMO's collision output (collision_output.hpp), the result and its summary.json
+/// (summary.hpp). This file is the run itself: it tracks the vehicles, plans and applies each
+/// step, and gathers the result.
 ///
 /// Thread safety: one Bridge per process at a time (libtraci keeps one current connection).
 
@@ -40,9 +41,9 @@
 #include <cstdint>
 #include <cstdio>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <memory>
-#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <type_traits>
@@ -58,79 +59,17 @@
 #include "../highway/writers.hpp"
 #include "../lanefree/geometry.hpp"
 #include "../lanefree/kinematics.hpp"
-#include "../version.hpp"
 #include "collision_output.hpp"
 #include "connection.hpp"
+#include "options.hpp"
 #include "process.hpp"
 #include "run_files.hpp"
 #include "scenario.hpp"
+#include "summary.hpp"
 
 namespace lfmcts::sumo {
 
 namespace fs = std::filesystem;
-
-/// How a planned acceleration reaches SUMO.
-enum class Actuation : std::uint8_t {
-  place,  ///< moveToXY + setSpeed: SUMO's position is our integrator's
-  accel,  ///< setAcceleration + changeSublane: SUMO integrates, within its lateral limits
-};
-
-inline const char* actuation_name(Actuation a) {
-  return a == Actuation::place ? "place" : "accel";
-}
-
-/// Who drives a vehicle on the road.
-enum class Driver : std::uint8_t {
-  planner,   ///< lfmcts (matches --control)
-  constant,  ///< a scripted vehicle at fixed speed (SUMO drives it, its safety checks off)
-  sumo,      ///< SUMO's own car-following and lane-changing models
-};
-
-inline const char* driver_name(Driver d) {
-  return d == Driver::planner ? "planner" : d == Driver::constant ? "constant" : "sumo";
-}
-
-/// Everything about a bridge run that the HighwayConfig does not say.
-struct BridgeOptions {
-  std::optional<fs::path> sumocfg{};  ///< the user's scenario; none = the generated highway
-  std::string sumo_binary{};          ///< "" = sumo (sumo-gui with gui)
-  bool gui = false;
-  std::string edge{};  ///< the road edge of a .sumocfg; "" = its network's only edge
-  std::optional<ControlFilter> control{};  ///< default type:lfmcts (generated) or all
-  Actuation actuation = Actuation::place;
-  ScenarioOptions scenario{};
-  bool lateral_resolution_given = false;  ///< pass scenario.lateral_resolution_m to a .sumocfg
-  std::optional<fs::path> out_dir{};
-  std::vector<std::string> sumo_args{};  ///< further options for SUMO, passed as they are
-  /// Per-step costs are recorded from this simulated time on (the benchmark skips the filling
-  /// road); the run's metrics always cover the whole run.
-  double cost_from_s = 0.0;
-  bool seed_given = false;  ///< pass the run seed to a .sumocfg's SUMO too (--seed)
-  double connect_timeout_s = 60.0;
-  std::FILE* progress = nullptr;  ///< progress line ("\r"-updated) here every ~0.5 s wall
-};
-
-/// What a bridge run measures besides the highway's RunMetrics.
-struct BridgeStats {
-  /// Onsets of strict overlaps of our own rectangles (the safety monitor's collisions; SUMO's
-  /// are RunMetrics::collisions). The other safety measures are RunMetrics::safety.
-  std::uint64_t collisions_from_positions = 0;
-  std::uint64_t controlled_vehicles = 0;
-  std::uint64_t sumo_vehicles = 0;  ///< SUMO-driven vehicles seen on the road (and constant)
-  // Deviation of SUMO's position after a step from our integrator's prediction.
-  std::uint64_t predictions = 0;
-  double dx_abs_sum_m = 0.0, dy_abs_sum_m = 0.0, dx_abs_max_m = 0.0, dy_abs_max_m = 0.0;
-  double dvx_abs_max_mps = 0.0, dvy_abs_max_mps = 0.0;
-  // Cost per step (us): SUMO's step call (its simulation and the subscribed state), the
-  // bridge (every other TraCI call and its bookkeeping), planning, the whole step.
-  highway::LatencyHistogram sumo_step_us, bridge_us, plan_us, step_us;
-  std::uint64_t traci_calls = 0;  ///< every libtraci call (a round trip each)
-  std::uint64_t measured_steps = 0, measured_traci_calls = 0, measured_vehicle_steps = 0,
-                measured_decisions = 0;
-  std::uint64_t vehicle_steps_controlled = 0;
-  double vx_sum_controlled = 0.0, vx_sum_sumo = 0.0;
-  std::uint64_t vehicle_steps_sumo = 0;
-};
 
 /// One vehicle the bridge knows (departed, not yet arrived).
 struct TrackedVehicle {
@@ -146,17 +85,6 @@ struct TrackedVehicle {
   // Raw SUMO state of the last step.
   std::string road_id;
   double lane_pos_m = 0.0, lat_pos_m = 0.0, speed_mps = 0.0, lat_speed_mps = 0.0;
-};
-
-/// A bridge run's result.
-struct BridgeResult {
-  highway::RunMetrics metrics{};
-  BridgeStats stats{};
-  std::vector<highway::Trip> trips{};
-  std::vector<Driver> trip_drivers{};
-  std::vector<std::string> trip_sumo_ids{};
-  std::string sumo_version{};
-  nlohmann::ordered_json summary{};
 };
 
 namespace detail {
@@ -641,32 +569,15 @@ class Bridge {
       v.px_m = tv.lane_pos_m - 0.5 * v.length_m;
       v.py_m = 0.5 * road_.width_m + tv.lat_pos_m;
     }
+    const bool placed = tv.predicted && o_.actuation == Actuation::place;
     if (tv.predicted) {
       tv.predicted = false;
-      const double dx = std::abs(v.px_m - tv.prediction.px_m);
-      const double dy = std::abs(v.py_m - tv.prediction.py_m);
-      ++stats_.predictions;
-      stats_.dx_abs_sum_m += dx;
-      stats_.dy_abs_sum_m += dy;
-      stats_.dx_abs_max_m = std::max(stats_.dx_abs_max_m, dx);
-      stats_.dy_abs_max_m = std::max(stats_.dy_abs_max_m, dy);
-      if (o_.actuation == Actuation::place) {
-        v.vx_mps = tv.prediction.vx_mps;  // SUMO reports no lateral speed for moved vehicles
-        v.vy_mps = tv.prediction.vy_mps;
-        stats_.dvx_abs_max_mps =
-            std::max(stats_.dvx_abs_max_mps, std::abs(tv.speed_mps - tv.prediction.vx_mps));
-      } else {
-        v.vx_mps = tv.speed_mps;
-        v.vy_mps = tv.lat_speed_mps;
-        stats_.dvx_abs_max_mps =
-            std::max(stats_.dvx_abs_max_mps, std::abs(v.vx_mps - tv.prediction.vx_mps));
-        stats_.dvy_abs_max_mps =
-            std::max(stats_.dvy_abs_max_mps, std::abs(v.vy_mps - tv.prediction.vy_mps));
-      }
-    } else {
-      v.vx_mps = tv.speed_mps;
-      v.vy_mps = tv.lat_speed_mps;
+      stats_.record_prediction(tv.prediction, v.px_m, v.py_m, tv.speed_mps,
+                               placed ? std::nullopt : std::optional<double>(tv.lat_speed_mps));
     }
+    // SUMO reports no lateral speed for moved vehicles: theirs are our integrator's.
+    v.vx_mps = placed ? tv.prediction.vx_mps : tv.speed_mps;
+    v.vy_mps = placed ? tv.prediction.vy_mps : tv.lat_speed_mps;
     if (tv.finished) return;
     if (was_on_road && (!on_edge || v.px_m >= road_.length_m)) {  // left the road
       const double exit = on_edge && v.px_m > x_prev
@@ -831,69 +742,10 @@ class Bridge {
     r.trip_drivers = trip_drivers_;
     r.trip_sumo_ids = trip_sumo_ids_;
     r.sumo_version = sumo_.version();
-    r.summary = summary_json(r);
+    r.summary = summary_json(r, c_, o_,
+                             {sumo_.binary_path(), edge_, road_.length_m, road_.width_m,
+                              lateral_resolution_m_, ballistic_});
     return r;
-  }
-
-  nlohmann::ordered_json summary_json(const BridgeResult& r) const {
-    using json = nlohmann::ordered_json;
-    auto number = [](double v) -> json {
-      if (std::isfinite(v)) return v;
-      return nullptr;
-    };
-    auto mean = [](double sum, std::uint64_t n) {
-      return n == 0 ? std::numeric_limits<double>::quiet_NaN() : sum / static_cast<double>(n);
-    };
-    const BridgeStats& s = r.stats;
-    json j = highway::metrics_json(r.metrics);
-    j["collisions_from_positions"] = s.collisions_from_positions;
-    // The safety measures are the simulator's (metrics_json), SUMO's collisions their
-    // "collisions" and ours every other count; SUMO inserts, so conflicts at birth are not
-    // measured (null).
-    j["safety"]["gap_threshold_m"] = c_.simulation.metrics.collision_gap_m;
-    j["safety"]["ttc_threshold_s"] = c_.simulation.metrics.ttc_threshold_s;
-    j["safety"]["conflicts_at_birth"] = nullptr;
-    j["mean_speed_controlled_mps"] = number(mean(s.vx_sum_controlled, s.vehicle_steps_controlled));
-    j["mean_speed_sumo_mps"] = number(mean(s.vx_sum_sumo, s.vehicle_steps_sumo));
-    j["controlled_vehicles"] = s.controlled_vehicles;
-    j["sumo_vehicles"] = s.sumo_vehicles;
-    j["prediction"] = {{"checked", s.predictions},
-                       {"mean_abs_dx_m", number(mean(s.dx_abs_sum_m, s.predictions))},
-                       {"max_abs_dx_m", s.dx_abs_max_m},
-                       {"mean_abs_dy_m", number(mean(s.dy_abs_sum_m, s.predictions))},
-                       {"max_abs_dy_m", s.dy_abs_max_m},
-                       {"max_abs_dvx_mps", s.dvx_abs_max_mps},
-                       {"max_abs_dvy_mps", s.dvy_abs_max_mps}};
-    auto cost = [](const highway::LatencyHistogram& h) {
-      return json{{"mean_us", h.mean_us()}, {"median_us", h.quantile_us(0.5)}};
-    };
-    const double steps = static_cast<double>(std::max<std::uint64_t>(s.measured_steps, 1));
-    j["cost_per_step"] = {
-        {"from_s", o_.cost_from_s},
-        {"steps", s.measured_steps},
-        {"vehicles_on_road", static_cast<double>(s.measured_vehicle_steps) / steps},
-        {"decisions", static_cast<double>(s.measured_decisions) / steps},
-        {"step", cost(s.step_us)},
-        {"planning", cost(s.plan_us)},
-        {"sumo_step", cost(s.sumo_step_us)},
-        {"bridge", cost(s.bridge_us)},
-        {"traci_calls", static_cast<double>(s.measured_traci_calls) / steps}};
-    j["planner"] = c_.planner.kind;
-    j["version"] = lfmcts::version_string;
-    j["sumo"] = {{"version", r.sumo_version},
-                 {"binary", sumo_.binary_path()},
-                 {"scenario", o_.sumocfg ? o_.sumocfg->string() : std::string("generated")},
-                 {"edge", edge_},
-                 {"road_length_m", road_.length_m},
-                 {"road_width_m", road_.width_m},
-                 {"lateral_resolution_m", lateral_resolution_m_},
-                 {"ballistic", ballistic_},
-                 {"actuation", actuation_name(o_.actuation)},
-                 {"control", o_.control->str()},
-                 {"runout_m", o_.sumocfg ? 0.0 : o_.scenario.runout_m},
-                 {"sumo_share", o_.scenario.sumo_share}};
-    j["config"] = highway::to_json(c_);
-    return j;
   }
 
   highway::HighwayConfig c_;

@@ -6,6 +6,8 @@
 #include "bridge.hpp"
 #include "collision_output.hpp"
 #include "connection.hpp"
+#include "options.hpp"
 #include "process.hpp"
 #include "run_files.hpp"
 #include "scenario.hpp"
+#include "summary.hpp"
