@@ -64,9 +64,7 @@ class SigpipeBlock {
 class SumoConnection {
  public:
   SumoConnection() = default;
-  /// `binary`: the SUMO executable (find_executable's result).
-  explicit SumoConnection(std::string binary) : binary_(std::move(binary)) {}
-  /// Sets the executable that open() starts.
+  /// Sets the executable that open() starts (find_executable's result).
   void set_binary(std::string binary) { binary_ = std::move(binary); }
   SumoConnection(const SumoConnection&) = delete;
   SumoConnection& operator=(const SumoConnection&) = delete;
