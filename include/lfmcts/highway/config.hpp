@@ -217,14 +217,16 @@ namespace detail {
 
 // ---------------------------------------------------------------------------------------------
 // The configuration keys, declared once. Each section is a table of keys in the order to_json
-// writes them: a key's name and where its value lives in a HighwayConfig (`at`, a generic
-// lambda that returns a reference to the field, const or not). The parser derives the
+// writes them: a key's name and where its value lives in the section's target, a HighwayConfig
+// (or, for the scripted vehicles' keys vehicles[].*, a ScriptedVehicle): `at`, a generic
+// lambda that returns a reference to the field, const or not. The parser derives the
 // section's allowed keys from the table and reads each key by its field's type (a number, an
 // unsigned integer, a bool, a string, or an enumeration with its name table); to_json writes
 // it back the same way. The few keys whose reading says more than their field (flags of what
-// was given, a pair of numbers, a bound) are `custom` entries with their own read and print.
-// Validation of ranges is resolve()'s; tests/highway/config.cpp checks that every key of the
-// tables is documented in docs/highway.md.
+// was given, a pair of numbers, a bound, null accepted) or that to_json writes only where they
+// differ from the default are `custom` entries with their own read and print. Validation of
+// ranges is resolve()'s; tests/highway/config.cpp checks that every key of the tables is
+// documented in docs/highway.md.
 
 template <class At>
 struct Key {
@@ -240,8 +242,8 @@ struct EnumKey {
 template <class Read, class Print>
 struct CustomKey {
   const char* name;
-  Read read;    // void(const json& section, const std::string& path, HighwayConfig&)
-  Print print;  // json(const HighwayConfig&)
+  Read read;    // void(const json& section, const std::string& path, Target&)
+  Print print;  // json(const Target&), omitted() for a key to_json leaves out
 };
 
 template <class At>
@@ -258,8 +260,13 @@ constexpr CustomKey<Read, Print> custom(const char* name, Read read, Print print
   return {name, read, print};
 }
 
-template <class At>
-void read_key(const json& obj, const std::string& path, const Key<At>& k, HighwayConfig& c) {
+/// What a custom key's print returns for a key that to_json leaves out (print_section skips it).
+inline json omitted() {
+  return json(json::value_t::discarded);
+}
+
+template <class At, class Target>
+void read_key(const json& obj, const std::string& path, const Key<At>& k, Target& c) {
   auto& field = k.at(c);
   using F = std::remove_cvref_t<decltype(field)>;
   if constexpr (std::is_same_v<F, double> || std::is_same_v<F, bool> ||
@@ -270,27 +277,26 @@ void read_key(const json& obj, const std::string& path, const Key<At>& k, Highwa
   else
     static_assert(std::is_same_v<F, double>, "a configuration key of an unsupported type");
 }
-template <class At, class Enum, std::size_t N>
-void read_key(const json& obj, const std::string& path, const EnumKey<At, Enum, N>& k,
-              HighwayConfig& c) {
+template <class At, class Enum, std::size_t N, class Target>
+void read_key(const json& obj, const std::string& path, const EnumKey<At, Enum, N>& k, Target& c) {
   read_enum(obj, path, k.name, k.at(c), k.names);
 }
-template <class Read, class Print>
+template <class Read, class Print, class Target>
 void read_key(const json& obj, const std::string& path, const CustomKey<Read, Print>& k,
-              HighwayConfig& c) {
+              Target& c) {
   k.read(obj, path, c);
 }
 
-template <class At>
-json print_key(const Key<At>& k, const HighwayConfig& c) {
+template <class At, class Target>
+json print_key(const Key<At>& k, const Target& c) {
   return json(k.at(c));
 }
-template <class At, class Enum, std::size_t N>
-json print_key(const EnumKey<At, Enum, N>& k, const HighwayConfig& c) {
+template <class At, class Enum, std::size_t N, class Target>
+json print_key(const EnumKey<At, Enum, N>& k, const Target& c) {
   return json(enum_name(k.at(c), k.names));
 }
-template <class Read, class Print>
-json print_key(const CustomKey<Read, Print>& k, const HighwayConfig& c) {
+template <class Read, class Print, class Target>
+json print_key(const CustomKey<Read, Print>& k, const Target& c) {
   return k.print(c);
 }
 
@@ -301,23 +307,40 @@ std::vector<std::string_view> key_names(const std::tuple<K...>& keys) {
                     keys);
 }
 
-/// Reads section `name` of `root` (if present) by its table: unknown keys and bad values are a
-/// ConfigError naming the key.
+/// Checks that `obj` (at `path`) is an object with no key outside the table (ConfigError).
 template <class... K>
-void read_section(const json& root, const char* name, const std::tuple<K...>& keys,
-                  HighwayConfig& c) {
-  const json* s = member(root, name);
-  if (s == nullptr) return;
+void check_keys(const json& obj, const std::string& path, const std::tuple<K...>& keys) {
   const std::vector<std::string_view> allowed = key_names(keys);
-  check_object(*s, name, std::span<const std::string_view>(allowed));
-  std::apply([&](const auto&... k) { (read_key(*s, name, k, c), ...); }, keys);
+  check_object(obj, path, std::span<const std::string_view>(allowed));
 }
 
-/// Section `keys` of `c` as JSON, every key, in the table's order.
-template <class... K>
-json print_section(const std::tuple<K...>& keys, const HighwayConfig& c) {
+/// Reads the table's keys present in `obj` (at `path`, checked by check_keys) into `c`: bad
+/// values are a ConfigError naming the key.
+template <class... K, class Target>
+void read_keys(const json& obj, const std::string& path, const std::tuple<K...>& keys, Target& c) {
+  std::apply([&](const auto&... k) { (read_key(obj, path, k, c), ...); }, keys);
+}
+
+/// Reads section `name` of `root` (if present) by its table: unknown keys and bad values are a
+/// ConfigError naming the key.
+template <class... K, class Target>
+void read_section(const json& root, const char* name, const std::tuple<K...>& keys, Target& c) {
+  const json* s = member(root, name);
+  if (s == nullptr) return;
+  check_keys(*s, name, keys);
+  read_keys(*s, name, keys, c);
+}
+
+/// The table's keys of `c` as JSON, in the table's order: every key but those a custom print
+/// leaves out (omitted()).
+template <class... K, class Target>
+json print_section(const std::tuple<K...>& keys, const Target& c) {
   json out = json::object();
-  std::apply([&](const auto&... k) { ((out[k.name] = print_key(k, c)), ...); }, keys);
+  auto put = [&](const auto& k) {
+    json v = print_key(k, c);
+    if (!v.is_discarded()) out[k.name] = std::move(v);
+  };
+  std::apply([&](const auto&... k) { (put(k), ...); }, keys);
   return out;
 }
 
