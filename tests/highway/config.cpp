@@ -365,13 +365,18 @@ TEST_CASE("config: tree reuse keys, and their errors", "[highway][config][reuse]
 TEST_CASE("config: the key tables are the keys to_json writes, and every one is documented",
           "[highway][config]") {
   // One declaration per key (config.hpp's tables): what the parser allows, what to_json writes
-  // and what docs/highway.md must list are the same set, in the same order.
+  // and what docs/highway.md must list are the same set, in the same order. One scripted
+  // vehicle with a schedule and a profile, so that every vehicles[] key is written too.
   const std::vector<std::string> keys = hw::config_keys();
-  const auto j = hw::to_json(resolved("{}"));
+  const auto j = hw::to_json(resolved(R"({"vehicles": [{"id": 1, "x_m": 10, "y_m": 3,
+      "vx_mps": 20, "controller": "scripted", "appear_s": 1, "leave_s": 5,
+      "profile": {"points": [{"at": 0, "vx_mps": 20}]}}]})"));
   std::vector<std::string> written;
   for (const auto& [section, value] : j.items())
     if (value.is_object())
       for (const auto& [k, v] : value.items()) written.push_back(section + "." + k);
+  REQUIRE(j["vehicles"].size() == 1);
+  for (const auto& [k, v] : j["vehicles"][0].items()) written.push_back("vehicles[]." + k);
   CHECK(written == keys);
   std::ifstream docs(std::string(LFMCTS_SOURCE_DIR) + "/docs/highway.md");
   REQUIRE(docs);

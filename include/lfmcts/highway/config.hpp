@@ -586,6 +586,95 @@ inline const auto output_keys = std::tuple{
     key(
         "compress", [](auto& c) -> auto& { return c.output.compress; }, compression_names)};
 
+/// Reads a scripted vehicle's `profile` (if present) into its schedule.
+inline void read_profile(const json& v, const std::string& path, Schedule& schedule) {
+  const json* pr = member(v, "profile");
+  if (pr == nullptr) return;
+  const std::string ppath = path + ".profile";
+  check_object(*pr, ppath, {"over", "points"});
+  read_enum(*pr, ppath, "over", schedule.over, profile_axis_names);
+  const json* pts = member(*pr, "points");
+  if (pts == nullptr || !pts->is_array())
+    config_fail(ppath + ".points", pts == nullptr ? "(missing)" : show(*pts),
+                "an array of points {at, vx_mps, vy_mps}");
+  for (std::size_t k = 0; k < pts->size(); ++k) {
+    const json& pt = (*pts)[k];
+    const std::string kpath = cat(ppath, ".points[", std::to_string(k), "]");
+    check_object(pt, kpath, {"at", "vx_mps", "vy_mps"});
+    if (!member(pt, "at")) config_fail(kpath + ".at", "(missing)", "a number (s or m)");
+    ProfilePoint point;
+    read(pt, kpath, "at", point.at);
+    for (const auto& [key, field] :
+         {std::pair{"vx_mps", &ProfilePoint::vx_mps}, std::pair{"vy_mps", &ProfilePoint::vy_mps}})
+      if (member(pt, key)) {
+        double x = 0.0;
+        read(pt, kpath, key, x);
+        point.*field = x;
+      }
+    schedule.points.push_back(point);
+  }
+}
+
+/// A schedule's profile as JSON; omitted() when it has no point.
+inline json print_profile(const Schedule& schedule) {
+  if (schedule.points.empty()) return omitted();
+  json points = json::array();
+  for (const ProfilePoint& point : schedule.points) {
+    json pt = {{"at", point.at}};
+    if (point.vx_mps) pt["vx_mps"] = *point.vx_mps;
+    if (point.vy_mps) pt["vy_mps"] = *point.vy_mps;
+    points.push_back(pt);
+  }
+  return {{"over", enum_name(schedule.over, profile_axis_names)}, {"points", points}};
+}
+
+/// The keys of one scripted vehicle, vehicles[i] (a ScriptedVehicle); id, x_m, y_m and vx_mps
+/// are required (parse_config). to_json writes the schedule's keys only where they differ from
+/// the defaults, so that a run without schedules prints the configuration it printed before
+/// they existed; leave_s may be null, never (its default).
+inline const auto vehicle_keys = std::tuple{
+    key(
+        "id", [](auto& s) -> auto& { return s.vehicle.id; }),
+    key(
+        "x_m", [](auto& s) -> auto& { return s.vehicle.px_m; }),
+    key(
+        "y_m", [](auto& s) -> auto& { return s.vehicle.py_m; }),
+    key(
+        "vx_mps", [](auto& s) -> auto& { return s.vehicle.vx_mps; }),
+    key(
+        "vy_mps", [](auto& s) -> auto& { return s.vehicle.vy_mps; }),
+    key(
+        "desired_speed_mps", [](auto& s) -> auto& { return s.vehicle.desired_speed_mps; }),
+    key(
+        "length_m", [](auto& s) -> auto& { return s.vehicle.length_m; }),
+    key(
+        "width_m", [](auto& s) -> auto& { return s.vehicle.width_m; }),
+    key(
+        "controller", [](auto& s) -> auto& { return s.controller; }, controller_names),
+    custom(
+        "appear_s",
+        [](const json& v, const std::string& path, ScriptedVehicle& s) {
+          read(v, path, "appear_s", s.schedule.appear_s);
+        },
+        [](const ScriptedVehicle& s) {
+          return s.schedule.appear_s != 0.0 ? json(s.schedule.appear_s) : omitted();
+        }),
+    custom(
+        "leave_s",
+        [](const json& v, const std::string& path, ScriptedVehicle& s) {
+          if (const json* l = member(v, "leave_s"); l != nullptr && !l->is_null())
+            read(v, path, "leave_s", s.schedule.leave_s);
+        },
+        [](const ScriptedVehicle& s) {
+          return std::isfinite(s.schedule.leave_s) ? json(s.schedule.leave_s) : omitted();
+        }),
+    custom(
+        "profile",
+        [](const json& v, const std::string& path, ScriptedVehicle& s) {
+          read_profile(v, path, s.schedule);
+        },
+        [](const ScriptedVehicle& s) { return print_profile(s.schedule); })};
+
 /// Rewrites a library validation message ("MdpParams.rollout_depth = ...") to the JSON key.
 inline std::string to_json_key(std::string message) {
   for (const char* prefix : {"MdpParams.", "SearchConfig.", "PlannerConfig."}) {
@@ -618,6 +707,7 @@ inline std::vector<std::string> config_keys() {
   add("reward", detail::reward_key_table);
   add("metrics", detail::metrics_keys);
   add("output", detail::output_keys);
+  add("vehicles[]", detail::vehicle_keys);
   return out;
 }
 
@@ -643,52 +733,14 @@ inline HighwayConfig parse_config(const nlohmann::ordered_json& root) {
     for (std::size_t i = 0; i < vs->size(); ++i) {
       const json& v = (*vs)[i];
       const std::string path = cat("vehicles[", std::to_string(i), "]");
-      check_object(v, path,
-                   {"id", "x_m", "y_m", "vx_mps", "vy_mps", "desired_speed_mps", "length_m",
-                    "width_m", "controller", "appear_s", "leave_s", "profile"});
+      check_keys(v, path, vehicle_keys);
       for (const char* required : {"id", "x_m", "y_m", "vx_mps"})
         if (!member(v, required))
           config_fail(path + "." + required, "(missing)",
                       "a value: id, x_m, y_m and vx_mps are required for every vehicle");
       ScriptedVehicle s;
       s.vehicle = default_vehicle();
-      read_unsigned(v, path, "id", s.vehicle.id);
-      read(v, path, "x_m", s.vehicle.px_m);
-      read(v, path, "y_m", s.vehicle.py_m);
-      read(v, path, "vx_mps", s.vehicle.vx_mps);
-      read(v, path, "vy_mps", s.vehicle.vy_mps);
-      read(v, path, "desired_speed_mps", s.vehicle.desired_speed_mps);
-      read(v, path, "length_m", s.vehicle.length_m);
-      read(v, path, "width_m", s.vehicle.width_m);
-      read_enum(v, path, "controller", s.controller, controller_names);
-      read(v, path, "appear_s", s.schedule.appear_s);
-      if (const json* l = member(v, "leave_s"); l != nullptr && !l->is_null())
-        read(v, path, "leave_s", s.schedule.leave_s);
-      if (const json* pr = member(v, "profile")) {
-        const std::string ppath = path + ".profile";
-        check_object(*pr, ppath, {"over", "points"});
-        read_enum(*pr, ppath, "over", s.schedule.over, profile_axis_names);
-        const json* pts = member(*pr, "points");
-        if (pts == nullptr || !pts->is_array())
-          config_fail(ppath + ".points", pts == nullptr ? "(missing)" : show(*pts),
-                      "an array of points {at, vx_mps, vy_mps}");
-        for (std::size_t k = 0; k < pts->size(); ++k) {
-          const json& pt = (*pts)[k];
-          const std::string kpath = cat(ppath, ".points[", std::to_string(k), "]");
-          check_object(pt, kpath, {"at", "vx_mps", "vy_mps"});
-          if (!member(pt, "at")) config_fail(kpath + ".at", "(missing)", "a number (s or m)");
-          ProfilePoint point;
-          read(pt, kpath, "at", point.at);
-          for (const auto& [key, field] : {std::pair{"vx_mps", &ProfilePoint::vx_mps},
-                                           std::pair{"vy_mps", &ProfilePoint::vy_mps}})
-            if (member(pt, key)) {
-              double x = 0.0;
-              read(pt, kpath, key, x);
-              point.*field = x;
-            }
-          s.schedule.points.push_back(point);
-        }
-      }
+      read_keys(v, path, vehicle_keys, s);
       sim.vehicles.push_back(s);
     }
   }
@@ -846,9 +898,7 @@ inline void resolve(HighwayConfig& c, const PlannerRegistry& registry) {
 
 /// The configuration as JSON, every key present (the effective configuration).
 inline nlohmann::ordered_json to_json(const HighwayConfig& c) {
-  using detail::enum_name;
   using json = nlohmann::ordered_json;
-  const SimulationConfig& s = c.simulation;
   json j;
   if (!c.description.empty()) j["description"] = c.description;
   j["road"] = detail::print_section(detail::road_keys, c);
@@ -859,34 +909,8 @@ inline nlohmann::ordered_json to_json(const HighwayConfig& c) {
   j["metrics"] = detail::print_section(detail::metrics_keys, c);
   j["output"] = detail::print_section(detail::output_keys, c);
   json vehicles = json::array();
-  for (const ScriptedVehicle& v : s.vehicles) {
-    json one = {{"id", v.vehicle.id},
-                {"x_m", v.vehicle.px_m},
-                {"y_m", v.vehicle.py_m},
-                {"vx_mps", v.vehicle.vx_mps},
-                {"vy_mps", v.vehicle.vy_mps},
-                {"desired_speed_mps", v.vehicle.desired_speed_mps},
-                {"length_m", v.vehicle.length_m},
-                {"width_m", v.vehicle.width_m},
-                {"controller", enum_name(v.controller, detail::controller_names)}};
-    // The schedule's keys only where they differ from the defaults, so that a run without
-    // schedules prints the configuration it printed before they existed.
-    const Schedule& sc = v.schedule;
-    if (sc.appear_s != 0.0) one["appear_s"] = sc.appear_s;
-    if (std::isfinite(sc.leave_s)) one["leave_s"] = sc.leave_s;
-    if (!sc.points.empty()) {
-      json points = json::array();
-      for (const ProfilePoint& point : sc.points) {
-        json pt = {{"at", point.at}};
-        if (point.vx_mps) pt["vx_mps"] = *point.vx_mps;
-        if (point.vy_mps) pt["vy_mps"] = *point.vy_mps;
-        points.push_back(pt);
-      }
-      one["profile"] = {{"over", enum_name(sc.over, detail::profile_axis_names)},
-                        {"points", points}};
-    }
-    vehicles.push_back(one);
-  }
+  for (const ScriptedVehicle& v : c.simulation.vehicles)
+    vehicles.push_back(detail::print_section(detail::vehicle_keys, v));
   j["vehicles"] = vehicles;
   return j;
 }
