@@ -217,14 +217,16 @@ namespace detail {
 
 // ---------------------------------------------------------------------------------------------
 // The configuration keys, declared once. Each section is a table of keys in the order to_json
-// writes them: a key's name and where its value lives in a HighwayConfig (`at`, a generic
-// lambda that returns a reference to the field, const or not). The parser derives the
+// writes them: a key's name and where its value lives in the section's target, a HighwayConfig
+// (or, for the scripted vehicles' keys vehicles[].*, a ScriptedVehicle): `at`, a generic
+// lambda that returns a reference to the field, const or not. The parser derives the
 // section's allowed keys from the table and reads each key by its field's type (a number, an
 // unsigned integer, a bool, a string, or an enumeration with its name table); to_json writes
 // it back the same way. The few keys whose reading says more than their field (flags of what
-// was given, a pair of numbers, a bound) are `custom` entries with their own read and print.
-// Validation of ranges is resolve()'s; tests/highway/config.cpp checks that every key of the
-// tables is documented in docs/highway.md.
+// was given, a pair of numbers, a bound, null accepted) or that to_json writes only where they
+// differ from the default are `custom` entries with their own read and print. Validation of
+// ranges is resolve()'s; tests/highway/config.cpp checks that every key of the tables is
+// documented in docs/highway.md.
 
 template <class At>
 struct Key {
@@ -240,8 +242,8 @@ struct EnumKey {
 template <class Read, class Print>
 struct CustomKey {
   const char* name;
-  Read read;    // void(const json& section, const std::string& path, HighwayConfig&)
-  Print print;  // json(const HighwayConfig&)
+  Read read;    // void(const json& section, const std::string& path, Target&)
+  Print print;  // json(const Target&), omitted() for a key to_json leaves out
 };
 
 template <class At>
@@ -258,8 +260,13 @@ constexpr CustomKey<Read, Print> custom(const char* name, Read read, Print print
   return {name, read, print};
 }
 
-template <class At>
-void read_key(const json& obj, const std::string& path, const Key<At>& k, HighwayConfig& c) {
+/// What a custom key's print returns for a key that to_json leaves out (print_section skips it).
+inline json omitted() {
+  return json(json::value_t::discarded);
+}
+
+template <class At, class Target>
+void read_key(const json& obj, const std::string& path, const Key<At>& k, Target& c) {
   auto& field = k.at(c);
   using F = std::remove_cvref_t<decltype(field)>;
   if constexpr (std::is_same_v<F, double> || std::is_same_v<F, bool> ||
@@ -270,27 +277,26 @@ void read_key(const json& obj, const std::string& path, const Key<At>& k, Highwa
   else
     static_assert(std::is_same_v<F, double>, "a configuration key of an unsupported type");
 }
-template <class At, class Enum, std::size_t N>
-void read_key(const json& obj, const std::string& path, const EnumKey<At, Enum, N>& k,
-              HighwayConfig& c) {
+template <class At, class Enum, std::size_t N, class Target>
+void read_key(const json& obj, const std::string& path, const EnumKey<At, Enum, N>& k, Target& c) {
   read_enum(obj, path, k.name, k.at(c), k.names);
 }
-template <class Read, class Print>
+template <class Read, class Print, class Target>
 void read_key(const json& obj, const std::string& path, const CustomKey<Read, Print>& k,
-              HighwayConfig& c) {
+              Target& c) {
   k.read(obj, path, c);
 }
 
-template <class At>
-json print_key(const Key<At>& k, const HighwayConfig& c) {
+template <class At, class Target>
+json print_key(const Key<At>& k, const Target& c) {
   return json(k.at(c));
 }
-template <class At, class Enum, std::size_t N>
-json print_key(const EnumKey<At, Enum, N>& k, const HighwayConfig& c) {
+template <class At, class Enum, std::size_t N, class Target>
+json print_key(const EnumKey<At, Enum, N>& k, const Target& c) {
   return json(enum_name(k.at(c), k.names));
 }
-template <class Read, class Print>
-json print_key(const CustomKey<Read, Print>& k, const HighwayConfig& c) {
+template <class Read, class Print, class Target>
+json print_key(const CustomKey<Read, Print>& k, const Target& c) {
   return k.print(c);
 }
 
@@ -301,23 +307,40 @@ std::vector<std::string_view> key_names(const std::tuple<K...>& keys) {
                     keys);
 }
 
-/// Reads section `name` of `root` (if present) by its table: unknown keys and bad values are a
-/// ConfigError naming the key.
+/// Checks that `obj` (at `path`) is an object with no key outside the table (ConfigError).
 template <class... K>
-void read_section(const json& root, const char* name, const std::tuple<K...>& keys,
-                  HighwayConfig& c) {
-  const json* s = member(root, name);
-  if (s == nullptr) return;
+void check_keys(const json& obj, const std::string& path, const std::tuple<K...>& keys) {
   const std::vector<std::string_view> allowed = key_names(keys);
-  check_object(*s, name, std::span<const std::string_view>(allowed));
-  std::apply([&](const auto&... k) { (read_key(*s, name, k, c), ...); }, keys);
+  check_object(obj, path, std::span<const std::string_view>(allowed));
 }
 
-/// Section `keys` of `c` as JSON, every key, in the table's order.
-template <class... K>
-json print_section(const std::tuple<K...>& keys, const HighwayConfig& c) {
+/// Reads the table's keys present in `obj` (at `path`, checked by check_keys) into `c`: bad
+/// values are a ConfigError naming the key.
+template <class... K, class Target>
+void read_keys(const json& obj, const std::string& path, const std::tuple<K...>& keys, Target& c) {
+  std::apply([&](const auto&... k) { (read_key(obj, path, k, c), ...); }, keys);
+}
+
+/// Reads section `name` of `root` (if present) by its table: unknown keys and bad values are a
+/// ConfigError naming the key.
+template <class... K, class Target>
+void read_section(const json& root, const char* name, const std::tuple<K...>& keys, Target& c) {
+  const json* s = member(root, name);
+  if (s == nullptr) return;
+  check_keys(*s, name, keys);
+  read_keys(*s, name, keys, c);
+}
+
+/// The table's keys of `c` as JSON, in the table's order: every key but those a custom print
+/// leaves out (omitted()).
+template <class... K, class Target>
+json print_section(const std::tuple<K...>& keys, const Target& c) {
   json out = json::object();
-  std::apply([&](const auto&... k) { ((out[k.name] = print_key(k, c)), ...); }, keys);
+  auto put = [&](const auto& k) {
+    json v = print_key(k, c);
+    if (!v.is_discarded()) out[k.name] = std::move(v);
+  };
+  std::apply([&](const auto&... k) { (put(k), ...); }, keys);
   return out;
 }
 
@@ -563,6 +586,95 @@ inline const auto output_keys = std::tuple{
     key(
         "compress", [](auto& c) -> auto& { return c.output.compress; }, compression_names)};
 
+/// Reads a scripted vehicle's `profile` (if present) into its schedule.
+inline void read_profile(const json& v, const std::string& path, Schedule& schedule) {
+  const json* pr = member(v, "profile");
+  if (pr == nullptr) return;
+  const std::string ppath = path + ".profile";
+  check_object(*pr, ppath, {"over", "points"});
+  read_enum(*pr, ppath, "over", schedule.over, profile_axis_names);
+  const json* pts = member(*pr, "points");
+  if (pts == nullptr || !pts->is_array())
+    config_fail(ppath + ".points", pts == nullptr ? "(missing)" : show(*pts),
+                "an array of points {at, vx_mps, vy_mps}");
+  for (std::size_t k = 0; k < pts->size(); ++k) {
+    const json& pt = (*pts)[k];
+    const std::string kpath = cat(ppath, ".points[", std::to_string(k), "]");
+    check_object(pt, kpath, {"at", "vx_mps", "vy_mps"});
+    if (!member(pt, "at")) config_fail(kpath + ".at", "(missing)", "a number (s or m)");
+    ProfilePoint point;
+    read(pt, kpath, "at", point.at);
+    for (const auto& [key, field] :
+         {std::pair{"vx_mps", &ProfilePoint::vx_mps}, std::pair{"vy_mps", &ProfilePoint::vy_mps}})
+      if (member(pt, key)) {
+        double x = 0.0;
+        read(pt, kpath, key, x);
+        point.*field = x;
+      }
+    schedule.points.push_back(point);
+  }
+}
+
+/// A schedule's profile as JSON; omitted() when it has no point.
+inline json print_profile(const Schedule& schedule) {
+  if (schedule.points.empty()) return omitted();
+  json points = json::array();
+  for (const ProfilePoint& point : schedule.points) {
+    json pt = {{"at", point.at}};
+    if (point.vx_mps) pt["vx_mps"] = *point.vx_mps;
+    if (point.vy_mps) pt["vy_mps"] = *point.vy_mps;
+    points.push_back(pt);
+  }
+  return {{"over", enum_name(schedule.over, profile_axis_names)}, {"points", points}};
+}
+
+/// The keys of one scripted vehicle, vehicles[i] (a ScriptedVehicle); id, x_m, y_m and vx_mps
+/// are required (parse_config). to_json writes the schedule's keys only where they differ from
+/// the defaults, so that a run without schedules prints the configuration it printed before
+/// they existed; leave_s may be null, never (its default).
+inline const auto vehicle_keys = std::tuple{
+    key(
+        "id", [](auto& s) -> auto& { return s.vehicle.id; }),
+    key(
+        "x_m", [](auto& s) -> auto& { return s.vehicle.px_m; }),
+    key(
+        "y_m", [](auto& s) -> auto& { return s.vehicle.py_m; }),
+    key(
+        "vx_mps", [](auto& s) -> auto& { return s.vehicle.vx_mps; }),
+    key(
+        "vy_mps", [](auto& s) -> auto& { return s.vehicle.vy_mps; }),
+    key(
+        "desired_speed_mps", [](auto& s) -> auto& { return s.vehicle.desired_speed_mps; }),
+    key(
+        "length_m", [](auto& s) -> auto& { return s.vehicle.length_m; }),
+    key(
+        "width_m", [](auto& s) -> auto& { return s.vehicle.width_m; }),
+    key(
+        "controller", [](auto& s) -> auto& { return s.controller; }, controller_names),
+    custom(
+        "appear_s",
+        [](const json& v, const std::string& path, ScriptedVehicle& s) {
+          read(v, path, "appear_s", s.schedule.appear_s);
+        },
+        [](const ScriptedVehicle& s) {
+          return s.schedule.appear_s != 0.0 ? json(s.schedule.appear_s) : omitted();
+        }),
+    custom(
+        "leave_s",
+        [](const json& v, const std::string& path, ScriptedVehicle& s) {
+          if (const json* l = member(v, "leave_s"); l != nullptr && !l->is_null())
+            read(v, path, "leave_s", s.schedule.leave_s);
+        },
+        [](const ScriptedVehicle& s) {
+          return std::isfinite(s.schedule.leave_s) ? json(s.schedule.leave_s) : omitted();
+        }),
+    custom(
+        "profile",
+        [](const json& v, const std::string& path, ScriptedVehicle& s) {
+          read_profile(v, path, s.schedule);
+        },
+        [](const ScriptedVehicle& s) { return print_profile(s.schedule); })};
+
 /// Rewrites a library validation message ("MdpParams.rollout_depth = ...") to the JSON key.
 inline std::string to_json_key(std::string message) {
   for (const char* prefix : {"MdpParams.", "SearchConfig.", "PlannerConfig."}) {
@@ -595,6 +707,7 @@ inline std::vector<std::string> config_keys() {
   add("reward", detail::reward_key_table);
   add("metrics", detail::metrics_keys);
   add("output", detail::output_keys);
+  add("vehicles[]", detail::vehicle_keys);
   return out;
 }
 
@@ -620,52 +733,14 @@ inline HighwayConfig parse_config(const nlohmann::ordered_json& root) {
     for (std::size_t i = 0; i < vs->size(); ++i) {
       const json& v = (*vs)[i];
       const std::string path = cat("vehicles[", std::to_string(i), "]");
-      check_object(v, path,
-                   {"id", "x_m", "y_m", "vx_mps", "vy_mps", "desired_speed_mps", "length_m",
-                    "width_m", "controller", "appear_s", "leave_s", "profile"});
+      check_keys(v, path, vehicle_keys);
       for (const char* required : {"id", "x_m", "y_m", "vx_mps"})
         if (!member(v, required))
           config_fail(path + "." + required, "(missing)",
                       "a value: id, x_m, y_m and vx_mps are required for every vehicle");
       ScriptedVehicle s;
       s.vehicle = default_vehicle();
-      read_unsigned(v, path, "id", s.vehicle.id);
-      read(v, path, "x_m", s.vehicle.px_m);
-      read(v, path, "y_m", s.vehicle.py_m);
-      read(v, path, "vx_mps", s.vehicle.vx_mps);
-      read(v, path, "vy_mps", s.vehicle.vy_mps);
-      read(v, path, "desired_speed_mps", s.vehicle.desired_speed_mps);
-      read(v, path, "length_m", s.vehicle.length_m);
-      read(v, path, "width_m", s.vehicle.width_m);
-      read_enum(v, path, "controller", s.controller, controller_names);
-      read(v, path, "appear_s", s.schedule.appear_s);
-      if (const json* l = member(v, "leave_s"); l != nullptr && !l->is_null())
-        read(v, path, "leave_s", s.schedule.leave_s);
-      if (const json* pr = member(v, "profile")) {
-        const std::string ppath = path + ".profile";
-        check_object(*pr, ppath, {"over", "points"});
-        read_enum(*pr, ppath, "over", s.schedule.over, profile_axis_names);
-        const json* pts = member(*pr, "points");
-        if (pts == nullptr || !pts->is_array())
-          config_fail(ppath + ".points", pts == nullptr ? "(missing)" : show(*pts),
-                      "an array of points {at, vx_mps, vy_mps}");
-        for (std::size_t k = 0; k < pts->size(); ++k) {
-          const json& pt = (*pts)[k];
-          const std::string kpath = cat(ppath, ".points[", std::to_string(k), "]");
-          check_object(pt, kpath, {"at", "vx_mps", "vy_mps"});
-          if (!member(pt, "at")) config_fail(kpath + ".at", "(missing)", "a number (s or m)");
-          ProfilePoint point;
-          read(pt, kpath, "at", point.at);
-          for (const auto& [key, field] : {std::pair{"vx_mps", &ProfilePoint::vx_mps},
-                                           std::pair{"vy_mps", &ProfilePoint::vy_mps}})
-            if (member(pt, key)) {
-              double x = 0.0;
-              read(pt, kpath, key, x);
-              point.*field = x;
-            }
-          s.schedule.points.push_back(point);
-        }
-      }
+      read_keys(v, path, vehicle_keys, s);
       sim.vehicles.push_back(s);
     }
   }
@@ -823,9 +898,7 @@ inline void resolve(HighwayConfig& c, const PlannerRegistry& registry) {
 
 /// The configuration as JSON, every key present (the effective configuration).
 inline nlohmann::ordered_json to_json(const HighwayConfig& c) {
-  using detail::enum_name;
   using json = nlohmann::ordered_json;
-  const SimulationConfig& s = c.simulation;
   json j;
   if (!c.description.empty()) j["description"] = c.description;
   j["road"] = detail::print_section(detail::road_keys, c);
@@ -836,34 +909,8 @@ inline nlohmann::ordered_json to_json(const HighwayConfig& c) {
   j["metrics"] = detail::print_section(detail::metrics_keys, c);
   j["output"] = detail::print_section(detail::output_keys, c);
   json vehicles = json::array();
-  for (const ScriptedVehicle& v : s.vehicles) {
-    json one = {{"id", v.vehicle.id},
-                {"x_m", v.vehicle.px_m},
-                {"y_m", v.vehicle.py_m},
-                {"vx_mps", v.vehicle.vx_mps},
-                {"vy_mps", v.vehicle.vy_mps},
-                {"desired_speed_mps", v.vehicle.desired_speed_mps},
-                {"length_m", v.vehicle.length_m},
-                {"width_m", v.vehicle.width_m},
-                {"controller", enum_name(v.controller, detail::controller_names)}};
-    // The schedule's keys only where they differ from the defaults, so that a run without
-    // schedules prints the configuration it printed before they existed.
-    const Schedule& sc = v.schedule;
-    if (sc.appear_s != 0.0) one["appear_s"] = sc.appear_s;
-    if (std::isfinite(sc.leave_s)) one["leave_s"] = sc.leave_s;
-    if (!sc.points.empty()) {
-      json points = json::array();
-      for (const ProfilePoint& point : sc.points) {
-        json pt = {{"at", point.at}};
-        if (point.vx_mps) pt["vx_mps"] = *point.vx_mps;
-        if (point.vy_mps) pt["vy_mps"] = *point.vy_mps;
-        points.push_back(pt);
-      }
-      one["profile"] = {{"over", enum_name(sc.over, detail::profile_axis_names)},
-                        {"points", points}};
-    }
-    vehicles.push_back(one);
-  }
+  for (const ScriptedVehicle& v : c.simulation.vehicles)
+    vehicles.push_back(detail::print_section(detail::vehicle_keys, v));
   j["vehicles"] = vehicles;
   return j;
 }
