@@ -324,6 +324,12 @@ TEST_CASE("model_io: a value head round-trips bit-exactly as version 2", "[nn][m
   back.predict(features, p, values, ws);
   CHECK(values[0] == v(0, 0));
   CHECK(values[1] == v(0, 1));
+  // predict() without a value buffer skips the value head: its probabilities are the same, and
+  // the workspace then has no values to give.
+  std::vector<float> p_only(6);
+  back.predict(features, p_only, ws);
+  CHECK(p_only == p);
+  CHECK_THROWS_WITH(back.last_values(ws), Catch::Contains("computed no values"));
 
   SECTION("bad value heads are named") {
     auto bad = doc;

@@ -107,6 +107,7 @@ class BasicWorkspace {
   detail::PackBuffer pack_;  // packing blocks of the SIMD paths (float)
   Eigen::Index capacity_ = 0;
   Eigen::Index last_batch_ = 0;  // batch of the last forward()
+  bool values_valid_ = false;    // the last forward() computed the value head's outputs
 };
 
 /// A dense MLP: input normalisation, ReLU hidden layers, softmax output.
@@ -183,6 +184,14 @@ class BasicMlp {
   /// networks run their products on simd::active() (which throws std::invalid_argument on a
   /// bad LFMCTS_NN_ISA); double ones on Eigen.
   ConstMatrixMap forward(const Eigen::Ref<const Matrix>& inputs, Workspace& workspace) const {
+    return forward(inputs, workspace, true);
+  }
+
+  /// forward(), computing the value head's outputs only when `values` (and the network has
+  /// one): predict() without a value buffer skips it. last_values() after a pass without
+  /// values throws.
+  ConstMatrixMap forward(const Eigen::Ref<const Matrix>& inputs, Workspace& workspace,
+                         bool values) const {
     if (inputs.rows() != input_size())
       throw std::invalid_argument("BasicMlp::forward: inputs have " +
                                   std::to_string(inputs.rows()) + " rows, the network expects " +
@@ -196,15 +205,16 @@ class BasicMlp {
       // last one, column 0 itself, last): a column's result does not depend on its batch.
       const std::size_t last = layers_.size();
       for (Eigen::Index j = batch - 1; j >= 0; --j) {
-        forward_columns(inputs.col(j), workspace, path);
+        forward_columns(inputs.col(j), workspace, path, values);
         if (j == 0) break;
         workspace.buffers_[last].col(j) = workspace.buffers_[last].col(0);
-        if (has_value_head_) workspace.values_(0, j) = workspace.values_(0, 0);
+        if (has_value_head_ && values) workspace.values_(0, j) = workspace.values_(0, 0);
       }
     } else {
-      forward_columns(inputs, workspace, path);
+      forward_columns(inputs, workspace, path, values);
     }
     workspace.last_batch_ = batch;
+    workspace.values_valid_ = values && has_value_head_;
     return ConstMatrixMap(workspace.buffers_[layers_.size()].data(), output_size(), batch);
   }
 
@@ -212,14 +222,40 @@ class BasicMlp {
   /// next use; throws std::logic_error when the network has no value head.
   ConstMatrixMap last_values(const Workspace& workspace) const {
     if (!has_value_head_) throw std::logic_error("BasicMlp::last_values: no value head");
+    if (!workspace.values_valid_)
+      throw std::logic_error(
+          "BasicMlp::last_values: the last forward pass on this workspace computed no values "
+          "(predict() without a value buffer skips the value head)");
     return ConstMatrixMap(workspace.values_.data(), 1, workspace.last_batch_);
   }
 
   /// Forward pass over a caller buffer: `features` holds B = features.size() / n_0 samples,
   /// sample after sample (n_0 values each); the probabilities are written to `probabilities`
   /// (B * n_L values, sample after sample). Throws std::invalid_argument on size mismatch.
+  /// The value head, if any, is not computed (use the overload with a value buffer).
   void predict(std::span<const Scalar> features, std::span<Scalar> probabilities,
                Workspace& workspace) const {
+    predict_impl(features, probabilities, workspace, false);
+  }
+
+  /// predict() that also writes the value head's output of every sample to `values` (B
+  /// values); std::invalid_argument without a value head or on a size mismatch.
+  void predict(std::span<const Scalar> features, std::span<Scalar> probabilities,
+               std::span<Scalar> values, Workspace& workspace) const {
+    if (!has_value_head_)
+      throw std::invalid_argument("BasicMlp::predict: the network has no value head");
+    predict_impl(features, probabilities, workspace, true);
+    const auto v = last_values(workspace);
+    if (values.size() != static_cast<std::size_t>(v.cols()))
+      throw std::invalid_argument("BasicMlp::predict: value buffer has " +
+                                  std::to_string(values.size()) + " values, expected " +
+                                  std::to_string(v.cols()));
+    std::copy(v.data(), v.data() + v.size(), values.data());
+  }
+
+ private:
+  void predict_impl(std::span<const Scalar> features, std::span<Scalar> probabilities,
+                    Workspace& workspace, bool values) const {
     const auto n_in = static_cast<std::size_t>(input_size());
     const auto n_out = static_cast<std::size_t>(output_size());
     if (n_in == 0 || features.size() % n_in != 0)
@@ -234,25 +270,11 @@ class BasicMlp {
                                   " samples x " + std::to_string(n_out) + ")");
     const Eigen::Map<const Matrix> x(features.data(), input_size(),
                                      static_cast<Eigen::Index>(batch));
-    const auto p = forward(x, workspace);
+    const auto p = forward(x, workspace, values);
     std::copy(p.data(), p.data() + p.size(), probabilities.data());
   }
 
-  /// predict() that also writes the value head's output of every sample to `values` (B
-  /// values); std::invalid_argument without a value head or on a size mismatch.
-  void predict(std::span<const Scalar> features, std::span<Scalar> probabilities,
-               std::span<Scalar> values, Workspace& workspace) const {
-    if (!has_value_head_)
-      throw std::invalid_argument("BasicMlp::predict: the network has no value head");
-    predict(features, probabilities, workspace);
-    const auto v = last_values(workspace);
-    if (values.size() != static_cast<std::size_t>(v.cols()))
-      throw std::invalid_argument("BasicMlp::predict: value buffer has " +
-                                  std::to_string(values.size()) + " values, expected " +
-                                  std::to_string(v.cols()));
-    std::copy(v.data(), v.data() + v.size(), values.data());
-  }
-
+ public:
   /// Softmax of every column of `z`, in place: exp(z - max) / sum, so no overflow.
   /// A column of at most 64 values is computed in an aligned copy: Eigen's vectorised exp, max
   /// and sum then take the same packets whatever the column's address, so a column's result
@@ -290,7 +312,7 @@ class BasicMlp {
   /// (reserved). Each column's result is the same whatever the other columns (on a SIMD path;
   /// forward() runs the generic one column at a time).
   void forward_columns(const Eigen::Ref<const Matrix>& inputs, Workspace& workspace,
-                       simd::Path path) const {
+                       simd::Path path, bool values) const {
     const Eigen::Index batch = inputs.cols();
     auto& buffers = workspace.buffers_;
 
@@ -327,7 +349,7 @@ class BasicMlp {
         softmax_columns(out);
       }
     }
-    if (!has_value_head_) return;
+    if (!has_value_head_ || !values) return;
     const auto hidden = buffers[layers_.size() - 1].leftCols(batch);
     auto v = workspace.values_.leftCols(batch);
     if (batch == 1) {
@@ -409,8 +431,10 @@ void BasicWorkspace<Scalar>::reserve(const BasicMlp<Scalar>& net, Eigen::Index m
   for (std::size_t l = 0; l < layers.size(); ++l)
     gemm_[l].reset(layers[l].outputs(), columns, layers[l].inputs());
   values_.resize(1, net.has_value_head() ? columns : 0);
-  column_.resize(net.has_value_head() ? layers.back().inputs() : 0, 1);
-  value_.resize(1, 1);
+  // The per-column value head's scratch, for batches only (batch 1 uses values_ directly).
+  const bool batch_values = net.has_value_head() && columns > 1;
+  column_.resize(batch_values ? layers.back().inputs() : 0, batch_values ? 1 : 0);
+  value_.resize(batch_values ? 1 : 0, batch_values ? 1 : 0);
   if constexpr (std::is_same_v<Scalar, float>) pack_.reserve(detail::simd_pack_floats(columns));
   capacity_ = columns;
 }
