@@ -54,7 +54,7 @@ TEST_CASE("nn prior: single and batched predictions agree for tree states", "[la
     predictor.predict(states[i], single);
     float sum = 0.0f;
     for (std::size_t a = 0; a < action_count; ++a) {
-      CHECK(single[a] == Approx(batch[i * action_count + a]).epsilon(1e-5).margin(1e-7));
+      CHECK(single[a] == batch[i * action_count + a]);  // row independence: the same bits
       sum += single[a];
     }
     CHECK(sum == Approx(1.0f).epsilon(1e-5));
@@ -104,9 +104,11 @@ TEST_CASE("nn prior: the three forms give the same search", "[lanefree][nn]") {
     REQUIRE(trees[f].size() == trees[0].size());
     CHECK(actions[f] == actions[0]);
     for (std::size_t i = 0; i < trees[0].size(); ++i) {
-      // Batched and single forward passes may differ in the last bits of a float.
-      REQUIRE(trees[f][i].prior == Approx(trees[0][i].prior).epsilon(1e-5).margin(1e-7));
+      // The network's rows are batch-independent (docs/nn.md): batched and single forward
+      // passes give the same bits, so the forms build the same tree exactly.
+      REQUIRE(trees[f][i].prior == trees[0][i].prior);
       REQUIRE(trees[f][i].visits == trees[0][i].visits);
+      REQUIRE(trees[f][i].value_sum == trees[0][i].value_sum);
     }
   }
 }

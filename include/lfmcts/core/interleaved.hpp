@@ -22,7 +22,10 @@
 ///
 ///   void priors(std::span<const ExpansionRequest<State>> requests, std::span<float> out);
 ///       out is row-major, requests.size() x the action count: row i takes request i's priors,
-///       one per action (as a prior provider's out);
+///       one per action (as a prior provider's out); or
+///   void priors(requests, std::span<const std::size_t> searches, std::span<float> out);
+///       the same, told which search (add() order) each request comes from, for an evaluator
+///       that needs the search's own domain;
 ///   void values(std::span<const LeafRequest<State>> leaves, std::span<double> out);
 ///       out[i] takes leaf i's value (as a leaf evaluator's return value); only for searches
 ///       started with LeafValues::caller.
@@ -35,6 +38,7 @@
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "search.hpp"
@@ -126,7 +130,13 @@ class Interleaved {
           requests_.push_back(search.pending_expansion());
         }
         prior_rows_.assign(requests_.size() * width, 0.0f);
-        priors(std::span<const ExpansionRequest<State>>(requests_), std::span<float>(prior_rows_));
+        const std::span<const ExpansionRequest<State>> rows(requests_);
+        const std::span<const std::size_t> which(want_priors_.data() + begin, end - begin);
+        if constexpr (std::is_invocable_v<PriorBatch&, std::span<const ExpansionRequest<State>>,
+                                          std::span<const std::size_t>, std::span<float>>)
+          priors(rows, which, std::span<float>(prior_rows_));
+        else
+          priors(rows, std::span<float>(prior_rows_));
         for (std::size_t k = begin; k < end; ++k) {
           const std::span<float> out = jobs_[want_priors_[k]].search->prior_output();
           const float* row = prior_rows_.data() + (k - begin) * width;

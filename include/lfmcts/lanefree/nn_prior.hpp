@@ -121,6 +121,41 @@ class NetworkPredictor {
   std::uint64_t single_calls_ = 0, batch_calls_ = 0, batch_states_ = 0;
 };
 
+/// The network for many searches at once, each over its own vehicle's domain: one forward pass
+/// for the expansions that many stepped searches wait for (core/interleaved.hpp). Row k of a
+/// batch gets the probabilities NetworkPredictor would give request k's state alone, bit for bit
+/// (the network's kernels are row-independent: docs/nn.md), so a batched search builds the tree
+/// of its unbatched memoized one. One per thread.
+class NetworkBatch {
+ public:
+  explicit NetworkBatch(const nn::Mlp& net) : net_(&net) { check_network_shape(net); }
+
+  /// Row k of `out` (15 values) gets the probabilities of requests[k].state, whose search is
+  /// over *domains[searches[k]] (the features of a tree state depend on its root's neighbours).
+  /// The signature of an Interleaved prior evaluator once `domains` is bound.
+  void predict(std::span<const LaneFreeDomain* const> domains,
+               std::span<const ExpansionRequest<NodeState>> requests,
+               std::span<const std::size_t> searches, std::span<float> out) {
+    const std::size_t n = requests.size();
+    features_.resize(n * feature_count);
+    for (std::size_t k = 0; k < n; ++k)
+      encode_features(*domains[searches[k]], requests[k].state,
+                      std::span<float>(features_).subspan(k * feature_count, feature_count));
+    net_->predict(features_, out, workspace_);
+    ++calls_;
+    rows_ += n;
+  }
+
+  std::uint64_t calls() const noexcept { return calls_; }
+  std::uint64_t rows() const noexcept { return rows_; }
+
+ private:
+  const nn::Mlp* net_;
+  nn::Workspace workspace_;
+  std::vector<float> features_;
+  std::uint64_t calls_ = 0, rows_ = 0;
+};
+
 namespace detail {
 /// Callables that forward to a NetworkPredictor held elsewhere (the core providers copy their
 /// callables; the predictor's buffers must not be copied).
@@ -295,18 +330,42 @@ class GreedyNetworkPolicy {
     net_->predict(features_, probabilities_, workspace_);
     if (!probabilities.empty())
       std::copy(probabilities_.begin(), probabilities_.end(), probabilities.begin());
-    Action best = 0;
-    for (Action a = 1; a < action_count; ++a)
-      if (probabilities_[a] > probabilities_[best]) best = a;
-    return best;
+    return most_probable(probabilities_);
+  }
+
+  /// decide() for many scenes in one forward pass: actions[i] for scenes[i], the same action
+  /// decide(scenes[i]) chooses (the network's rows are batch-independent).
+  void decide(std::span<const Scene> scenes, std::span<Action> actions) {
+    if (actions.size() != scenes.size())
+      throw std::invalid_argument("GreedyNetworkPolicy::decide: " + std::to_string(scenes.size()) +
+                                  " scenes but " + std::to_string(actions.size()) + " actions");
+    batch_features_.resize(scenes.size() * feature_count);
+    batch_probabilities_.resize(scenes.size() * action_count);
+    for (std::size_t i = 0; i < scenes.size(); ++i) {
+      const NodeState root = domain_.reset(scenes[i]);
+      encode_features(domain_, root,
+                      std::span<float>(batch_features_).subspan(i * feature_count, feature_count));
+    }
+    net_->predict(batch_features_, batch_probabilities_, workspace_);
+    for (std::size_t i = 0; i < scenes.size(); ++i)
+      actions[i] = most_probable(
+          std::span<const float>(batch_probabilities_).subspan(i * action_count, action_count));
   }
 
  private:
   const nn::Mlp* net_;
   LaneFreeDomain domain_;  // observes the scene: same neighbour choice as the search
   nn::Workspace workspace_;
+  static Action most_probable(std::span<const float> p) {
+    Action best = 0;
+    for (Action a = 1; a < action_count; ++a)
+      if (p[a] > p[best]) best = a;
+    return best;
+  }
+
   std::array<float, feature_count> features_{};
   std::array<float, action_count> probabilities_{};
+  std::vector<float> batch_features_, batch_probabilities_;
 };
 
 }  // namespace lfmcts::lanefree

@@ -174,23 +174,52 @@ class Planner {
                                std::forward<Evaluator>(evaluator));
         },
         search_);
-    Decision d = to_decision(r);
-    if (config_.avoid_dead_ends) {
-      const Action safe = safest_choice(r);
-      if (safe != r.action) {
-        d.action = safe;
-        d.ax_mps2 = action_table[safe].ax_mps2;
-        d.ay_mps2 = action_table[safe].ay_mps2;
-        d.q = r.children[safe].q;
-        d.visits = r.children[safe].visits;
-        d.overruled = true;
-      }
-    }
-    if (config_.tree_reuse.enabled) remember_prediction(d.action);
-    ++(reuse ? reuse_counts_.reused : reuse_counts_.fresh);
-    d.reused = reuse;
-    return d;
+    return conclude(r, reuse);
   }
+
+  // Stepped decisions, for a caller that batches the network calls of many vehicles'
+  // searches (core/interleaved.hpp; highway's nn-mcts plans a step's vehicles so):
+  //   planner.start(scene);  // then step the search (search()) to SearchStep::done
+  //   const Decision d = planner.finish();
+  // gives decide(scene, rng, prior)'s decision when the steps are answered with that prior's
+  // priors and the same engine. Tree reuse works as in decide(). The prior provider's begin()
+  // is not called.
+
+  /// Starts a decision for `scene`: the search is started in steps (Search::start, or with
+  /// tree reuse advance and start_resume) and waits in search().
+  void start(const Scene& scene, LeafValues leaves = LeafValues::domain) {
+    const NodeState root = domain_.reset(scene);
+    stepped_reuse_ = config_.tree_reuse.enabled && predicted_valid_ && matches_prediction(root);
+    std::visit(
+        [&](auto& search) {
+          if (!stepped_reuse_) {
+            search.start(domain_, root, leaves);
+            return;
+          }
+          search.advance(domain_, predicted_action_, root);
+          search.start_resume(domain_, leaves);
+        },
+        search_);
+  }
+
+  /// The decision of the stepped search started by start(), once it is done (as decide()).
+  /// Throws std::logic_error while the search still waits for an answer.
+  Decision finish() {
+    const SearchResult& r = std::visit(
+        [](const auto& search) -> const SearchResult& {
+          if (search.stepping())
+            throw std::logic_error(
+                "lanefree::Planner::finish: the search is not done (step it until "
+                "SearchStep::done)");
+          return search.result();
+        },
+        search_);
+    return conclude(r, stepped_reuse_);
+  }
+
+  /// The search engine, one of the three policies' (for stepping it: Interleaved).
+  AnySearch& search() noexcept { return search_; }
+  const AnySearch& search() const noexcept { return search_; }
 
   /// How many decisions went on from the previous tree (tree reuse) and how many did not.
   struct ReuseCounts {
@@ -211,6 +240,27 @@ class Planner {
   }
 
  private:
+  /// The decision from a finished search: the choice (checked with avoid_dead_ends), and the
+  /// tree reuse bookkeeping.
+  Decision conclude(const SearchResult& r, bool reuse) {
+    Decision d = to_decision(r);
+    if (config_.avoid_dead_ends) {
+      const Action safe = safest_choice(r);
+      if (safe != r.action) {
+        d.action = safe;
+        d.ax_mps2 = action_table[safe].ax_mps2;
+        d.ay_mps2 = action_table[safe].ay_mps2;
+        d.q = r.children[safe].q;
+        d.visits = r.children[safe].visits;
+        d.overruled = true;
+      }
+    }
+    if (config_.tree_reuse.enabled) remember_prediction(d.action);
+    ++(reuse ? reuse_counts_.reused : reuse_counts_.fresh);
+    d.reused = reuse;
+    return d;
+  }
+
   /// avoid_dead_ends: the search's choice unless it is a dead end (see PlannerConfig) and some
   /// root action is not; then the most visited of those (ties: higher Q, lower index).
   Action safest_choice(const SearchResult& r) {
@@ -318,6 +368,7 @@ class Planner {
   std::size_t predicted_count_ = 0;
   std::array<Vehicle, LaneFreeDomain::max_neighbours> predicted_{};
   ReuseCounts reuse_counts_{};
+  bool stepped_reuse_ = false;      // start(): the stepped search goes on from the old tree
   std::vector<std::uint8_t> dead_;  // safest_choice's dead-end flags, per node
 };
 
