@@ -15,8 +15,10 @@
 /// it leaves the road. What a vehicle's slot holds depends only on that vehicle's scenes and
 /// engines, so the run still gives the same result on any number of threads.
 
+#include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <span>
 
 #include "../core/random.hpp"
 #include "../core/search.hpp"
@@ -64,9 +66,25 @@ class AgentPlanner {
   /// Decides for scene.ego with that vehicle's memory slot, which the planner may fill or
   /// change. The default ignores the slot.
   virtual AgentDecision decide_with_memory(const lanefree::Scene& scene, DefaultRng& rng,
-                                           std::unique_ptr<AgentMemory>& memory) {
-    (void)memory;
+                                           [[maybe_unused]] std::unique_ptr<AgentMemory>& memory) {
     return decide(scene, rng);
+  }
+  /// Whether decide_group() shares work between the vehicles of a group (the network's forward
+  /// passes: nn-mcts and nn). The simulator then plans a step's vehicles in groups of up to
+  /// planner.vehicle_batch, one decide_group() call per group (never for planners that use
+  /// memory).
+  virtual bool plans_in_groups() const noexcept { return false; }
+  /// Decides for every scene of a group: out[i] for scenes[i], with rngs[i]. out[i] must be
+  /// what decide(scenes[i], rngs[i]) returns, whatever else is in the group, so that a run does
+  /// not depend on the grouping or the thread count; its `search` stays valid until the next
+  /// decide_group(). The default decides one by one (and, since one planner keeps one search
+  /// result, leaves `search` null).
+  virtual void decide_group(std::span<const lanefree::Scene> scenes, std::span<DefaultRng> rngs,
+                            std::span<AgentDecision> out) {
+    for (std::size_t i = 0; i < scenes.size(); ++i) {
+      out[i] = decide(scenes[i], rngs[i]);
+      out[i].search = nullptr;
+    }
   }
 };
 

@@ -517,7 +517,9 @@ inline const auto planner_keys = std::tuple{
         "tree_reuse_speed_mps",
         [](auto& c) -> auto& { return c.planner.config.tree_reuse.speed_tolerance_mps; }),
     key(
-        "avoid_dead_ends", [](auto& c) -> auto& { return c.planner.config.avoid_dead_ends; })};
+        "avoid_dead_ends", [](auto& c) -> auto& { return c.planner.config.avoid_dead_ends; }),
+    key(
+        "vehicle_batch", [](auto& c) -> auto& { return c.simulation.vehicle_batch; })};
 
 inline const auto reward_key_table = std::tuple{
     key(

@@ -13,7 +13,10 @@
 ///   desired speed, (t_exit - t_entry) - (L - x_entry) / v_d; t_exit is interpolated within the
 ///   step in which the centre passes x = L.
 /// - decision times: steady_clock around each planner call; p99 from a log histogram (bins 1%
-///   wide, so p99 is exact to within 1%).
+///   wide, so p99 is exact to within 1%). When the vehicles plan in groups
+///   (planner.vehicle_batch), a call decides many vehicles, so each decision gets the amortised
+///   time instead: the step's planning wall time times the threads over the step's decisions
+///   (amortised_decision_times).
 /// - search trees (TreeMetrics): over the decisions that came with a search (not the NN-only
 ///   planner's), the tree's nodes (root included) and its deepest node's depth (root = 0) when
 ///   the decision was taken: their means over those decisions and the deepest over the run.
@@ -360,8 +363,11 @@ struct RunMetrics {
   std::uint64_t max_insertion_backlog = 0;  ///< its maximum over the run
   double vx_sum_mps = 0.0;                  ///< over vehicle-steps
   std::uint64_t vehicle_steps = 0;
-  double delay_sum_s = 0.0;            ///< over exited trips
-  LatencyHistogram decision_us;        ///< one sample per planner call
+  double delay_sum_s = 0.0;      ///< over exited trips
+  LatencyHistogram decision_us;  ///< one sample per decision
+  /// The samples are amortised (planning in groups: the step's planning wall time times the
+  /// threads over its decisions), not the time of each planner call.
+  bool amortised_decision_times = false;
   std::uint64_t reused_decisions = 0;  ///< decisions that went on from a kept tree (tree reuse)
   /// Decisions whose search chose a dead end, overruled (planner.avoid_dead_ends).
   std::uint64_t overruled_decisions = 0;

@@ -27,9 +27,13 @@
 #include <optional>
 #include <string>
 #include <string_view>
+#include <tuple>
+#include <type_traits>
 #include <utility>
+#include <variant>
 #include <vector>
 
+#include "../core/interleaved.hpp"
 #include "../lanefree/nn_prior.hpp"
 #include "../lanefree/planner.hpp"
 #include "../nn/model_io.hpp"
@@ -199,12 +203,27 @@ class MctsAgentPlanner final : public AgentPlanner {
   lanefree::Planner planner_;
 };
 
+namespace detail {
+/// The Interleaved driver of a lane-free search type.
+template <class S>
+struct DriverOf;
+template <class D, class P, class R>
+struct DriverOf<Search<D, P, R>> {
+  using type = Interleaved<D, P, R>;
+};
+}  // namespace detail
+
 /// NN-MCTS: the lane-free planner (PUCT variant 4) with the network as its prior, and with
 /// leaf_evaluation network or mixed its value head as the leaf evaluator (NetworkGuide).
+///
+/// With the memoized prior and rollouts (the defaults), a group of vehicles (decide_group) is
+/// searched together: one lanefree::Planner per vehicle, stepped by one core Interleaved
+/// driver, whose waiting expansions go through the network in one forward pass per round
+/// (lanefree::NetworkBatch). Each vehicle's tree is the one decide() builds for it, bit for bit.
 class NnMctsAgentPlanner final : public AgentPlanner {
  public:
   NnMctsAgentPlanner(const PlannerSettings& s, std::shared_ptr<const nn::Mlp> model)
-      : model_(std::move(model)), planner_(s.config) {
+      : model_(std::move(model)), config_(s.config), planner_(s.config), batch_(*model_) {
     if (s.leaf_evaluation == lanefree::LeafEvaluation::rollout)
       prior_.emplace(*model_, planner_.domain(), s.prior_form, s.prior_depth);
     else
@@ -216,11 +235,60 @@ class NnMctsAgentPlanner final : public AgentPlanner {
     return to_agent_decision(d);
   }
 
+  /// The memoized prior with rollouts: the batched form gives the same trees. (The batched and
+  /// precomputed prior forms and the value head plan vehicle by vehicle.)
+  bool plans_in_groups() const noexcept override {
+    return prior_ && prior_->form() == lanefree::PriorForm::memoized;
+  }
+  void decide_group(std::span<const lanefree::Scene> scenes, std::span<DefaultRng> rngs,
+                    std::span<AgentDecision> out) override {
+    if (!plans_in_groups()) {
+      AgentPlanner::decide_group(scenes, rngs, out);
+      return;
+    }
+    while (members_.size() < scenes.size())
+      members_.push_back(std::make_unique<lanefree::Planner>(config_));
+    domains_.clear();
+    for (std::size_t i = 0; i < scenes.size(); ++i) {
+      members_[i]->start(scenes[i]);
+      domains_.push_back(&members_[i]->domain());
+    }
+    std::visit([&](auto& first) { run_group<std::remove_cvref_t<decltype(first)>>(rngs); },
+               members_.front()->search());
+    for (std::size_t i = 0; i < scenes.size(); ++i)
+      out[i] = to_agent_decision(members_[i]->finish());
+  }
+
+  /// Forward passes and rows of the group planning so far (NetworkBatch).
+  const lanefree::NetworkBatch& network_batch() const noexcept { return batch_; }
+
  private:
+  template <class S>
+  void run_group(std::span<DefaultRng> rngs) {
+    auto& driver = std::get<typename detail::DriverOf<S>::type>(drivers_);
+    driver.clear();
+    for (std::size_t i = 0; i < rngs.size(); ++i)
+      driver.add(std::get<S>(members_[i]->search()), members_[i]->domain(), rngs[i]);
+    driver.run([this](std::span<const ExpansionRequest<lanefree::NodeState>> requests,
+                      std::span<const std::size_t> searches, std::span<float> priors) {
+      batch_.predict(domains_, requests, searches, priors);
+    });
+  }
+
   std::shared_ptr<const nn::Mlp> model_;
+  lanefree::PlannerConfig config_;
   lanefree::Planner planner_;
   std::optional<lanefree::NetworkPrior> prior_;
   std::optional<lanefree::NetworkGuide> guide_;
+  // Group planning: one planner per vehicle of the largest group so far, the drivers (one per
+  // policy type) and the batched network.
+  std::vector<std::unique_ptr<lanefree::Planner>> members_;
+  std::vector<const lanefree::LaneFreeDomain*> domains_;
+  std::tuple<Interleaved<lanefree::LaneFreeDomain, Uct>,
+             Interleaved<lanefree::LaneFreeDomain, PuctVariant4>,
+             Interleaved<lanefree::LaneFreeDomain, PuctAlphaZero>>
+      drivers_;
+  lanefree::NetworkBatch batch_;
 };
 
 /// NN: the network's most probable action for the scene, no search (ignores the engine).
@@ -229,14 +297,26 @@ class NnAgentPlanner final : public AgentPlanner {
   NnAgentPlanner(const PlannerSettings& s, std::shared_ptr<const nn::Mlp> model)
       : model_(std::move(model)), policy_(*model_, s.config.mdp) {}
   AgentDecision decide(const lanefree::Scene& scene, DefaultRng&) override {
-    const Action a = policy_.decide(scene);
+    return decision(policy_.decide(scene));
+  }
+  /// A group's scenes in one forward pass (the same actions as one by one).
+  bool plans_in_groups() const noexcept override { return true; }
+  void decide_group(std::span<const lanefree::Scene> scenes, std::span<DefaultRng>,
+                    std::span<AgentDecision> out) override {
+    actions_.resize(scenes.size());
+    policy_.decide(scenes, actions_);
+    for (std::size_t i = 0; i < scenes.size(); ++i) out[i] = decision(actions_[i]);
+  }
+
+ private:
+  static AgentDecision decision(Action a) {
     const lanefree::Acceleration acc = lanefree::acceleration(a);
     return {acc.ax_mps2, acc.ay_mps2, static_cast<std::int32_t>(a), nullptr};
   }
 
- private:
   std::shared_ptr<const nn::Mlp> model_;
   lanefree::GreedyNetworkPolicy policy_;
+  std::vector<Action> actions_;
 };
 
 /// Registers "mcts" and "mcts-nudging".

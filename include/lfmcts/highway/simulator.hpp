@@ -148,6 +148,11 @@ struct SimulationConfig {
   std::uint64_t seed = 1;                                  ///< run seed
   std::size_t capacity = 1024;                             ///< most vehicles on the road at once
   std::size_t threads = 1;  ///< planning threads (results do not depend on it)
+  /// Most vehicles of a step whose decisions one planner makes together (JSON
+  /// planner.vehicle_batch): planners that share work between vehicles (AgentPlanner::
+  /// plans_in_groups: nn-mcts, nn) batch their network calls across them. 1 plans vehicle by
+  /// vehicle. Results do not depend on it; the decision times become amortised ones.
+  std::size_t vehicle_batch = 64;
   /// Neighbours with |dx| <= this go into each vehicle's Scene (the planner's visibility).
   double view_range_m = lanefree::MdpParams{}.visibility_m;
   DemandConfig demand{};
@@ -244,6 +249,9 @@ inline void SimulationConfig::validate() const {
     config_fail("simulation.capacity", std::to_string(capacity), "1 .. 16777216 vehicles");
   if (threads == 0 || threads > 1024)
     config_fail("simulation.threads", std::to_string(threads), "1 .. 1024");
+  if (vehicle_batch == 0 || vehicle_batch > 4096)
+    config_fail("planner.vehicle_batch", std::to_string(vehicle_batch),
+                "1 .. 4096 vehicles (1: every vehicle decides alone)");
   detail::require_positive("planner.visibility_m", view_range_m, " m");
   if (!(std::isfinite(metrics.collision_gap_m) && metrics.collision_gap_m >= 0.0 &&
         metrics.collision_gap_m <= 100.0))
@@ -433,7 +441,9 @@ class Simulator {
       if (!make_planner) throw std::invalid_argument("Simulator: vehicles plan but no planner");
       for (std::size_t w = 0; w < pool_.size(); ++w) planners_.push_back(make_planner());
       uses_memory_ = planners_.front()->uses_memory();
+      grouped_ = config_.vehicle_batch > 1 && !uses_memory_ && planners_.front()->plans_in_groups();
     }
+    if (grouped_) groups_.resize(pool_.size());
     scratch_.resize(pool_.size());
     for (auto& s : scratch_) s.reserve(config_.capacity);
     worker_metrics_.resize(pool_.size());
@@ -510,6 +520,7 @@ class Simulator {
       m.trees.merge(w.trees);
     }
     m.wall_time_s = wall_time_s_;
+    m.amortised_decision_times = grouped_;
     return m;
   }
 
@@ -722,6 +733,10 @@ class Simulator {
   }
 
   void plan() {
+    if (grouped_) {
+      plan_groups();
+      return;
+    }
     // Longest decisions first (by each vehicle's previous decision time): the step ends when
     // the last worker finishes, so the short ones fill the gaps at the end. Only the order of
     // work changes, never a result.
@@ -734,6 +749,83 @@ class Simulator {
       });
     pool_.parallel_for(n,
                        [this](std::size_t worker, std::size_t k) { plan_one(worker, order_[k]); });
+  }
+
+  /// Planning in groups (plans_in_groups): the planner-controlled vehicles, in road order, are
+  /// cut into `chunks` groups of consecutive vehicles, at most vehicle_batch each and at least
+  /// one per worker; each group is one decide_group() call on a worker. The decisions do not
+  /// depend on the grouping (AgentPlanner's contract), so neither does the run. Each decision's
+  /// time is the amortised one: the step's planning wall time times the workers, over the
+  /// step's decisions.
+  void plan_groups() {
+    const auto start = std::chrono::steady_clock::now();
+    const std::size_t n = agents_.size();
+    order_.clear();
+    for (std::size_t i = 0; i < n; ++i) {
+      if (agents_[i].controller == Controller::planner)
+        order_.push_back(static_cast<std::uint32_t>(i));
+      else
+        plan_one(0, i);  // scripted: no search
+    }
+    const std::size_t planned = order_.size();
+    if (planned == 0) return;
+    const std::size_t batch = config_.vehicle_batch;
+    const std::size_t chunks =
+        std::max((planned + batch - 1) / batch, std::min(pool_.size(), planned));
+    pool_.parallel_for(chunks, [&](std::size_t worker, std::size_t c) {
+      plan_group(worker, planned * c / chunks, planned * (c + 1) / chunks);
+    });
+    const double us =
+        std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - start)
+            .count() *
+        static_cast<double>(pool_.size()) / static_cast<double>(planned);
+    for (std::size_t k = 0; k < planned; ++k) worker_metrics_[0].decision_us.add(us);
+  }
+
+  /// One group: the vehicles order_[begin .. end) decide together on `worker`.
+  void plan_group(std::size_t worker, std::size_t begin, std::size_t end) {
+    Group& g = groups_[worker];
+    const std::size_t size = end - begin;
+    if (g.views.size() < size) g.views.resize(size);
+    g.scenes.clear();
+    g.rngs.clear();
+    for (std::size_t k = 0; k < size; ++k) {
+      const std::size_t i = order_[begin + k];
+      g.scenes.push_back(scene_of(i, g.views[k]));
+      g.rngs.emplace_back(derive_seed(config_.seed, agents_[i].vehicle.id, step_));
+    }
+    g.decisions.assign(size, AgentDecision{});
+    planners_[worker]->decide_group(g.scenes, g.rngs, g.decisions);
+    WorkerMetrics& wm = worker_metrics_[worker];
+    for (std::size_t k = 0; k < size; ++k) {
+      const AgentDecision& d = g.decisions[k];
+      AgentState& a = agents_[order_[begin + k]];
+      wm.reused_decisions += d.reused ? 1 : 0;
+      wm.overruled_decisions += d.overruled ? 1 : 0;
+      if (d.search) wm.trees.add(d.search->nodes, d.search->max_depth);
+      a.ax_mps2 = d.ax_mps2;
+      a.ay_mps2 = d.ay_mps2;
+      a.action = d.action;
+      if (decision_observer_) decision_observer_->on_decision(worker, step_, g.scenes[k], d);
+    }
+  }
+
+  /// Vehicle i's Scene: itself and the vehicles within the view range, in `view`.
+  lanefree::Scene scene_of(std::size_t i, std::vector<lanefree::Vehicle>& view) const {
+    // The buffer is ordered by x, front first: scan outwards from i while in range.
+    view.clear();
+    const AgentState& a = agents_[i];
+    const double x = a.vehicle.px_m;
+    const double range = config_.view_range_m;
+    for (std::size_t j = i; j-- > 0;) {
+      if (agents_[j].vehicle.px_m - x > range) break;
+      view.push_back(agents_[j].vehicle);
+    }
+    for (std::size_t j = i + 1; j < agents_.size(); ++j) {
+      if (x - agents_[j].vehicle.px_m > range) break;
+      view.push_back(agents_[j].vehicle);
+    }
+    return lanefree::Scene{a.vehicle, std::span<const lanefree::Vehicle>(view), config_.road};
   }
 
   void plan_one(std::size_t worker, std::size_t i) {
@@ -751,20 +843,7 @@ class Simulator {
       }
       return;
     }
-    // The buffer is ordered by x, front first: scan outwards from i while in range.
-    std::vector<lanefree::Vehicle>& view = scratch_[worker];
-    view.clear();
-    const double x = a.vehicle.px_m;
-    const double range = config_.view_range_m;
-    for (std::size_t j = i; j-- > 0;) {
-      if (agents_[j].vehicle.px_m - x > range) break;
-      view.push_back(agents_[j].vehicle);
-    }
-    for (std::size_t j = i + 1; j < agents_.size(); ++j) {
-      if (x - agents_[j].vehicle.px_m > range) break;
-      view.push_back(agents_[j].vehicle);
-    }
-    const lanefree::Scene scene{a.vehicle, std::span<const lanefree::Vehicle>(view), config_.road};
+    const lanefree::Scene scene = scene_of(i, scratch_[worker]);
     DefaultRng rng(derive_seed(config_.seed, a.vehicle.id, step_));
     const auto start = std::chrono::steady_clock::now();
     const AgentDecision d =
@@ -866,6 +945,15 @@ class Simulator {
   bool uses_memory_ = false;                             // planners_ keep per-vehicle memory
   std::vector<std::unique_ptr<AgentMemory>> memories_;   // per trip, while it is on the road
   std::vector<std::vector<lanefree::Vehicle>> scratch_;  // one Scene buffer per worker
+  bool grouped_ = false;                                 // planning in groups (plan_groups)
+  /// One worker's group: its vehicles' neighbour buffers, scenes, engines and decisions.
+  struct Group {
+    std::vector<std::vector<lanefree::Vehicle>> views;
+    std::vector<lanefree::Scene> scenes;
+    std::vector<DefaultRng> rngs;
+    std::vector<AgentDecision> decisions;
+  };
+  std::vector<Group> groups_;  // one per worker
   /// What one worker's decisions add to the run's metrics; merged by metrics().
   struct WorkerMetrics {
     LatencyHistogram decision_us;           // decision times

@@ -410,6 +410,7 @@ inline nlohmann::ordered_json metrics_json(const RunMetrics& m) {
             {"max_depth", m.trees.max_depth}}},
           {"mean_decision_us", m.decision_us.mean_us()},
           {"p99_decision_us", m.decision_us.quantile_us(0.99)},
+          {"decision_timing", m.amortised_decision_times ? "amortised" : "per_call"},
           {"wall_time_s", m.wall_time_s},
           {"realtime_factor", m.realtime_factor()},
           {"safety", safety}};
