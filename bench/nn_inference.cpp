@@ -4,7 +4,9 @@
 // smaller network (62 -> 128 -> 64 -> 15) and a square float GEMM for the achieved peak.
 //   names: BM_NnForward/<path>/<batch>, BM_NnForwardSmall/<path>/<batch>,
 //          BM_SquareGemm/<path>/1024 (generic = Eigen's product)
-//   counters: items_per_second = samples/s; GFLOPS = 2 * sum(in*out) * samples / s / 1e9
+//   counters: items_per_second = samples/s; GFLOPS = 2 * sum(in*out) * samples / s / 1e9;
+//             us_per_row = the time of one sample (row) of the batch, in us
+//   batches of the paper's network: 1 to 241 as a batched search's rounds have them, and 3616
 // The path the program uses without being told (the widest, or LFMCTS_NN_ISA) is labelled
 // "default".
 // GCC 12 with -march=native on AVX-512 machines reports -Wmaybe-uninitialized inside its own
@@ -63,6 +65,10 @@ void forward(benchmark::State& state, const nn::Mlp& net, nn::simd::Path path) {
   state.counters["GFLOPS"] =
       benchmark::Counter(samples * net.flops_per_sample() / 1e9, benchmark::Counter::kIsRate);
   state.counters["batch"] = double(batch);
+  // The cost of one row (state) of the batch, in microseconds: what a batched search pays per
+  // evaluation.
+  state.counters["us_per_row"] =
+      benchmark::Counter(samples / 1e6, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
 }
 
 void square_gemm(benchmark::State& state, nn::simd::Path path) {
@@ -96,7 +102,13 @@ int main(int argc, char** argv) {
                                    state.SetLabel(label);
                                  })
         ->Arg(1)
+        ->Arg(2)
+        ->Arg(4)
+        ->Arg(8)
         ->Arg(16)
+        ->Arg(32)
+        ->Arg(64)
+        ->Arg(150)
         ->Arg(241)
         ->Arg(3616)
         ->Unit(benchmark::kMicrosecond);

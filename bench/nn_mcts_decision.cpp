@@ -10,6 +10,12 @@
 // `guided` measures the highway's configurations of the planners at 30, 100 and 200
 // iterations: first-play urgency and leaf evaluation (rollout, network, mixed).
 //
+// `batched` measures the highway's nn-mcts (its defaults as resolve() sets them) deciding N
+// vehicles together (AgentPlanner::decide_group: N searches interleaved, one forward pass per
+// round for the expansions that wait), N = 1, 16, 64 and 150, at 30, 100 and 200 iterations;
+// `us_per_decision` is the time of the group over N, the amortised cost of one decision. Next
+// to it, `mcts-nudging` decides the same scenes one by one through the same interface.
+//
 // Run: build/release/bench/bench_nn_mcts_decision --benchmark_repetitions=5
 //      --benchmark_report_aggregates_only=true
 #if defined(__GNUC__) && !defined(__clang__) && __GNUC__ == 12
@@ -18,6 +24,8 @@
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
+#include <lfmcts/highway/config.hpp>
+#include <lfmcts/highway/planners.hpp>
 #include <lfmcts/lanefree/nn_prior.hpp>
 #include <lfmcts/lanefree/planner.hpp>
 #include <lfmcts/nn/model_io.hpp>
@@ -136,8 +144,57 @@ void guided(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(decisions), benchmark::Counter::kIsRate);
 }
 
+/// `n` scenes: the shared neighbours with the ego at other lateral positions and speeds, so
+/// that the searches differ.
+std::vector<Scene> scenes_of(std::size_t n, const std::vector<Vehicle>& others) {
+  static std::vector<Vehicle> egos;
+  egos.clear();
+  for (std::size_t i = 0; i < n; ++i) {
+    Vehicle e = bench::ego();
+    e.py_m = 2.0 + 0.7 * static_cast<double>(i % 10);
+    e.vx_mps = 24.0 + 0.5 * static_cast<double>(i % 13);
+    egos.push_back(e);
+  }
+  std::vector<Scene> scenes;
+  for (std::size_t i = 0; i < n; ++i) scenes.push_back(Scene{egos[i], others, Road{}});
+  return scenes;
+}
+
+/// kind 0 = mcts-nudging, 1 = nn-mcts (the highway's defaults), N scenes per group.
+void batched(benchmark::State& state) {
+  namespace hw = lfmcts::highway;
+  const auto iterations = static_cast<std::uint64_t>(state.range(0));
+  const auto n = static_cast<std::size_t>(state.range(1));
+  const bool nn = state.range(2) == 1;
+  hw::HighwayConfig c;
+  c.planner.kind = nn ? "nn-mcts" : "mcts-nudging";
+  c.planner.config.search.iterations = iterations;
+  hw::resolve(c, hw::planner_registry());
+  const std::unique_ptr<hw::AgentPlanner> planner =
+      hw::planner_maker(hw::planner_registry(), c.planner)();
+  const std::vector<Vehicle> others = bench::neighbours(8);
+  const std::vector<Scene> scenes = scenes_of(n, others);
+  std::vector<lfmcts::DefaultRng> rngs(n, lfmcts::DefaultRng(1));
+  std::vector<hw::AgentDecision> out(n);
+  planner->decide_group(scenes, rngs, out);  // warm
+  for (auto _ : state) {
+    for (std::size_t i = 0; i < n; ++i) rngs[i] = lfmcts::DefaultRng(i + 1);
+    planner->decide_group(scenes, rngs, out);
+    benchmark::DoNotOptimize(out.data());
+  }
+  const double decisions = static_cast<double>(state.iterations()) * static_cast<double>(n);
+  state.counters["us_per_decision"] = benchmark::Counter(
+      decisions / 1e6, benchmark::Counter::kIsRate | benchmark::Counter::kInvert);
+  state.SetLabel(nn ? (planner->plans_in_groups() ? "nn-mcts, group" : "nn-mcts, one by one")
+                    : "mcts-nudging, one by one");
+}
+
 }  // namespace
 
+BENCHMARK(batched)
+    ->ArgNames({"iterations", "vehicles", "nn"})
+    ->ArgsProduct({{30, 100, 200}, {1, 16, 64, 150}, {0, 1}})
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK(decision)
     ->ArgNames({"iterations", "form"})
     ->ArgsProduct({{100, 200}, {0, 1, 2, 3}})

@@ -6,14 +6,18 @@
 // search finds the block in the puzzle "x blocks o's column" over 50 seeds, at small budgets,
 // for several selection policies and first-play urgencies: the table of docs/core.md "Tuning".
 // With --reuse-match, plays games between a player that reuses its tree and one that does not.
+// With --batched, runs many searches at once through lfmcts::Interleaved (docs/core.md,
+// "Stepped search and batched evaluations").
 //
 // Run: connect_four [--iterations N] [--seed N] [--policy uct|puct|alphazero]
 //      connect_four --fpu-table [--seeds 50] [--fpu-reduction 0.25]
 //      connect_four --reuse-match GAMES [--iterations N]   (tree reuse against none)
+//      connect_four --batched N [--iterations N]   (N searches, their prior calls batched)
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <functional>
 #include <lfmcts/core/core.hpp>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -166,6 +170,66 @@ int reuse_match(int games, std::uint64_t iterations) {
   return 0;
 }
 
+/// --batched N: N searches (PUCT variant 4, relative first-play urgency, the heuristic prior
+/// as a stand-in for a network) from N openings, stepped together by lfmcts::Interleaved with
+/// one prior call per round; each checked against its own unbatched run().
+int batched(int n, std::uint64_t iterations, std::uint64_t seed) {
+  using Searcher = lfmcts::Search<Game, lfmcts::PuctVariant4>;
+  const lfmcts::SearchConfig config{.iterations = iterations, .fpu = lfmcts::Fpu::relative(0.1)};
+  const Game game;
+  // Openings: a few random legal moves from the empty board, one position per search.
+  std::vector<Game::State> roots;
+  lfmcts::DefaultRng opening_rng(seed);
+  for (int i = 0; i < n; ++i) {
+    Game::State s;
+    for (int m = 0; m < 4 && !game.is_terminal(s); ++m) {
+      int column;
+      do column = static_cast<int>(lfmcts::uniform_index(opening_rng, connect_four::width));
+      while (s.all & connect_four::top_bit(column));
+      s = game.step(s, static_cast<lfmcts::Action>(column));
+    }
+    roots.push_back(s);
+  }
+  std::vector<Searcher> searches;
+  std::vector<lfmcts::DefaultRng> rngs;
+  searches.reserve(roots.size());
+  rngs.reserve(roots.size());
+  lfmcts::Interleaved<Game, lfmcts::PuctVariant4> driver;
+  for (std::size_t i = 0; i < roots.size(); ++i) {
+    searches.emplace_back(config);
+    rngs.emplace_back(seed + i);
+    searches[i].start(game, roots[i]);
+    driver.add(searches[i], game, rngs[i]);
+  }
+  // The toy evaluator: the heuristic prior, row by row (an evaluator would run one batch).
+  const lfmcts::InterleavedStats& stats = driver.run(
+      [](std::span<const lfmcts::ExpansionRequest<Game::State>> requests, std::span<float> out) {
+        for (std::size_t r = 0; r < requests.size(); ++r)
+          connect_four::heuristic_prior(requests[r].state,
+                                        out.subspan(r * connect_four::width, connect_four::width));
+      });
+  int differ = 0;
+  for (std::size_t i = 0; i < roots.size(); ++i) {
+    Searcher alone(config);
+    lfmcts::DefaultRng rng(seed + i);
+    const lfmcts::SearchResult& r =
+        alone.run(game, roots[i], rng, lfmcts::CallablePrior(connect_four::heuristic_prior));
+    const bool same = r.action == searches[i].result().action &&
+                      r.root_value == searches[i].result().root_value &&
+                      alone.nodes().size() == searches[i].nodes().size();
+    differ += same ? 0 : 1;
+  }
+  std::printf(
+      "%d searches of %llu iterations: %llu rounds, %llu prior calls for %llu expansions "
+      "(%.1f per call, widest %zu); %d of %d differ from their unbatched run\n",
+      n, static_cast<unsigned long long>(iterations), static_cast<unsigned long long>(stats.rounds),
+      static_cast<unsigned long long>(stats.prior_batches),
+      static_cast<unsigned long long>(stats.prior_rows),
+      static_cast<double>(stats.prior_rows) / static_cast<double>(stats.prior_batches),
+      stats.widest_batch, differ, n);
+  return differ == 0 ? 0 : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -188,7 +252,13 @@ int main(int argc, char** argv) {
   app.add_option("--reuse-match", match,
                  "play this many games, tree reuse against none, at --iterations per move")
       ->check(CLI::Range(1, 100000));
+  int batch = 0;
+  app.add_option("--batched", batch,
+                 "run this many searches interleaved, their prior calls batched "
+                 "(lfmcts::Interleaved), and check each against its unbatched run")
+      ->check(CLI::Range(1, 100000));
   CLI11_PARSE(app, argc, argv);
+  if (batch > 0) return batched(batch, iterations, seed);
   if (table) return fpu_table(seeds, reduction);
   if (match > 0) return reuse_match(match, iterations);
 

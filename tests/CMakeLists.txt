@@ -136,3 +136,9 @@ if(LFMCTS_BUILD_APPS)
   add_test(NAME "apps: the old path <build>/examples/highway of pinned sweep plans still runs it"
            COMMAND ${PROJECT_BINARY_DIR}/examples/highway --planner mcts --print-config)
 endif()
+# The batched Connect Four example checks each interleaved search against its unbatched run and
+# exits 1 when one differs.
+if(LFMCTS_BUILD_EXAMPLES)
+  add_test(NAME "examples: connect_four --batched 24 gives every search its unbatched tree"
+           COMMAND connect_four --batched 24 --iterations 300)
+endif()
