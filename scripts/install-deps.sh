@@ -14,6 +14,7 @@ packages=(
   sumo sumo-tools        # SUMO 1.15 and its C++ TraCI client (libtracicpp): the SUMO bridge
   clang-14 libclang-rt-14-dev  # libFuzzer for scripts/fuzz.sh (tests/fuzz/)
   python3 python3-matplotlib  # the plot scripts only; nothing in the pipeline needs Python
+  pybind11-dev python3-dev python3-numpy python3-pytest  # the Python module lfmcts, its tests
   jq parallel            # scripts/sweep: grids and summaries, local shard runs (GNU parallel)
   slurm-wlm munge        # scripts/sweep submit, and its test on a throwaway one-node Slurm
   chromium python3-pil   # the replay tests: headless Chromium opens replays, PIL reads screenshots
