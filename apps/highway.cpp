@@ -226,15 +226,7 @@ int main(int argc, char** argv) {
       return 0;
     }
     // Make one planner up front so that a bad model file is bad input, not a failed run.
-    const hw::PlannerEntry& entry = registry.at(config.planner.kind);
-    try {
-      (void)entry.make(config.planner);
-    } catch (const std::exception& e) {
-      if (!entry.needs_model) throw;
-      throw std::runtime_error("planner.model (--model) = " + config.planner.model_path + ": " +
-                               e.what() + "; allowed: an lfmcts-mlp model file of 62 inputs and " +
-                               "15 outputs");
-    }
+    (void)hw::make_checked_planner(registry, config.planner);
     // The output paths, before any work.
     if (!out_dir.empty())
       if (const std::string p = out_dir_problem(out_dir); !p.empty())

@@ -20,6 +20,7 @@
 /// Thread safety: register at start-up, before any simulation runs; lookups are read-only.
 
 #include <cstdint>
+#include <exception>
 #include <functional>
 #include <map>
 #include <memory>
@@ -395,6 +396,20 @@ inline Simulator::PlannerMaker planner_maker(const PlannerRegistry& registry,
                                              const PlannerSettings& settings) {
   const PlannerEntry& entry = registry.at(settings.kind);
   return [make = entry.make, settings] { return make(settings); };
+}
+
+/// Makes one planner for the given (prepared, validated) settings, as a check that they work:
+/// a model file that cannot be loaded is a ConfigError naming planner.model.
+inline std::unique_ptr<AgentPlanner> make_checked_planner(const PlannerRegistry& registry,
+                                                          const PlannerSettings& settings) {
+  const PlannerEntry& entry = registry.at(settings.kind);
+  try {
+    return entry.make(settings);
+  } catch (const std::exception& e) {
+    if (!entry.needs_model) throw;
+    throw ConfigError("planner.model (--model) = " + settings.model_path + ": " + e.what() +
+                      "; allowed: an lfmcts-mlp model file of 62 inputs and 15 outputs");
+  }
 }
 
 }  // namespace lfmcts::highway
