@@ -120,6 +120,36 @@ else()
                  ".gz files are refused")
 endif()
 
+# The Python module lfmcts (python/, docs/python.md): pybind11 for Debian's /usr/bin/python3
+# (FindPython; another interpreter with -DPython_EXECUTABLE=...). On by default when pybind11
+# and the interpreter's headers are found, and never in a sanitizer tree: an ASan module does not
+# load in a plain interpreter.
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The interpreter of the lfmcts module")
+endif()
+find_package(Python 3 QUIET COMPONENTS Interpreter Development.Module)
+if(Python_FOUND)
+  find_package(pybind11 2.10 CONFIG QUIET)
+endif()
+if(Python_FOUND AND pybind11_FOUND AND NOT LFMCTS_SANITIZE)
+  set(_lfmcts_python_found ON)
+else()
+  set(_lfmcts_python_found OFF)
+endif()
+option(LFMCTS_PYTHON "Build the Python module lfmcts (needs pybind11 and Python's headers)"
+       ${_lfmcts_python_found})
+if(LFMCTS_PYTHON AND LFMCTS_SANITIZE)
+  message(STATUS "lfmcts: Python module off: a sanitizer build (LFMCTS_SANITIZE) cannot load it")
+  set(LFMCTS_PYTHON OFF)
+elseif(LFMCTS_PYTHON AND NOT (Python_FOUND AND pybind11_FOUND))
+  message(FATAL_ERROR "LFMCTS_PYTHON=ON but pybind11 or Python's headers were not found "
+                      "(install Debian's pybind11-dev and python3-dev: scripts/install-deps.sh)")
+elseif(LFMCTS_PYTHON)
+  message(STATUS "lfmcts: Python module on (${Python_EXECUTABLE}, pybind11 ${pybind11_VERSION})")
+else()
+  message(STATUS "lfmcts: Python module off (LFMCTS_PYTHON=OFF or pybind11 not found)")
+endif()
+
 # ---------------------------------------------------------------------------------------------
 # The replay viewer: its page (assets/replay/) embedded into a header at build time
 # (cmake/EmbedReplayViewer.cmake). The header is committed (include/lfmcts/replay/viewer.hpp), so
@@ -192,6 +222,9 @@ if(LFMCTS_BUILD_APPS)
 endif()
 if(LFMCTS_BUILD_EXAMPLES)
   add_subdirectory(examples)
+endif()
+if(LFMCTS_PYTHON)
+  add_subdirectory(python)
 endif()
 if(LFMCTS_BUILD_BENCHMARKS)
   add_subdirectory(bench)
