@@ -119,6 +119,28 @@ add_test(NAME "package: find_package(lfmcts) from an installed tree"
                  -P ${CMAKE_CURRENT_SOURCE_DIR}/package/check.cmake)
 set_tests_properties("package: find_package(lfmcts) from an installed tree" PROPERTIES TIMEOUT 600)
 
+# The Python module (python/, LFMCTS_PYTHON): tests/python/test_*.py under pytest, with the
+# package from the build tree and the highway binary whose results the module must match.
+if(LFMCTS_PYTHON)
+  set(_python_test "python: pytest tests/python")
+  execute_process(COMMAND ${Python_EXECUTABLE} -c "import pytest, numpy"
+                  RESULT_VARIABLE _no_pytest OUTPUT_QUIET ERROR_QUIET)
+  if(_no_pytest)
+    add_test(NAME "${_python_test}" COMMAND ${CMAKE_COMMAND} -E echo
+             "skipped: ${Python_EXECUTABLE} has no pytest or numpy (python3-pytest, python3-numpy)")
+    set_tests_properties("${_python_test}" PROPERTIES SKIP_REGULAR_EXPRESSION "^skipped:")
+  else()
+    add_test(NAME "${_python_test}"
+             COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider
+                     ${CMAKE_CURRENT_SOURCE_DIR}/python)
+    set(_python_env PYTHONPATH=${PROJECT_BINARY_DIR}/python PYTHONDONTWRITEBYTECODE=1)
+    if(LFMCTS_BUILD_APPS)
+      list(APPEND _python_env LFMCTS_HIGHWAY=$<TARGET_FILE:highway>)
+    endif()
+    set_tests_properties("${_python_test}" PROPERTIES ENVIRONMENT "${_python_env}" TIMEOUT 300)
+  endif()
+endif()
+
 # The SUMO bridge (its real-SUMO tests report themselves skipped without SUMO).
 add_subdirectory(sumo)
 # Tests of scripts/sweep, which drives the highway binary.
