@@ -138,7 +138,7 @@ else()
 endif()
 option(LFMCTS_PYTHON "Build the Python module lfmcts (needs pybind11 and Python's headers)"
        ${_lfmcts_python_found})
-if(LFMCTS_PYTHON AND LFMCTS_SANITIZE)
+if(LFMCTS_SANITIZE)
   message(STATUS "lfmcts: Python module off: a sanitizer build (LFMCTS_SANITIZE) cannot load it")
   set(LFMCTS_PYTHON OFF)
 elseif(LFMCTS_PYTHON AND NOT (Python_FOUND AND pybind11_FOUND))
