@@ -122,8 +122,9 @@ endif()
 
 # The Python module lfmcts (python/, docs/python.md): pybind11 for Debian's /usr/bin/python3
 # (FindPython; another interpreter with -DPython_EXECUTABLE=...). On by default when pybind11
-# and the interpreter's headers are found, and never in a sanitizer tree: an ASan module does not
-# load in a plain interpreter.
+# and the interpreter's headers are found and this is the top-level project (a project that
+# vendors lfmcts with add_subdirectory builds no module unless it asks), and never in a
+# sanitizer tree: an ASan module does not load in a plain interpreter.
 if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
   set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The interpreter of the lfmcts module")
 endif()
@@ -131,7 +132,7 @@ find_package(Python 3 QUIET COMPONENTS Interpreter Development.Module)
 if(Python_FOUND)
   find_package(pybind11 2.10 CONFIG QUIET)
 endif()
-if(Python_FOUND AND pybind11_FOUND AND NOT LFMCTS_SANITIZE)
+if(Python_FOUND AND pybind11_FOUND AND NOT LFMCTS_SANITIZE AND PROJECT_IS_TOP_LEVEL)
   set(_lfmcts_python_found ON)
 else()
   set(_lfmcts_python_found OFF)
