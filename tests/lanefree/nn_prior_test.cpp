@@ -1,6 +1,7 @@
 // Tests of lanefree/nn_prior.hpp: the network as the search's prior in its three forms, and the
 // greedy network policy. The network is a small randomly initialised one (62 -> 32 -> 15):
 // these tests are about the plumbing, not about a trained model.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <lfmcts/lanefree/nn_prior.hpp>
 #include <lfmcts/lanefree/planner.hpp>
@@ -64,6 +65,42 @@ TEST_CASE("nn prior: single and batched predictions agree for tree states", "[la
   predictor.predict(states[1], a);
   predictor.predict(states.back(), b);
   CHECK(a != b);
+}
+
+TEST_CASE("nn prior: a NetworkBatch row is its state's prediction in its own domain",
+          "[lanefree][nn]") {
+  const auto net = small_network();
+  // Two searches over different scenes: the same tree state reads different neighbours.
+  static const std::vector<Vehicle> other{car(112.0, 6.0, 20.0, 22.0, 7)};
+  const Scene second{car(100.0, 5.0, 27.0, 30.0, 0), other, Road{}};
+  LaneFreeDomain first_domain(MdpParams{}), second_domain(MdpParams{});
+  const NodeState a = first_domain.reset(scene);
+  const NodeState b = second_domain.reset(second);
+  const NodeState a_child = first_domain.step(a, 3);
+  using Request = lfmcts::ExpansionRequest<NodeState>;
+  auto request = [](const NodeState& s) { return Request{s, 0, {}, 0, {}, 0}; };
+  // Row 3 is row 0's state read in the second domain.
+  const std::vector<Request> requests{request(a), request(b), request(a_child), request(a)};
+  const std::vector<const LaneFreeDomain*> domains{&first_domain, &second_domain};
+  const std::vector<std::size_t> searches{0, 1, 0, 1};
+  std::vector<float> out(4 * action_count);
+  NetworkBatch batch(net);
+  batch.predict(domains, requests, searches, out);
+  CHECK(batch.calls() == 1);
+  CHECK(batch.rows() == 4);
+  NetworkPredictor first(net, first_domain), second_predictor(net, second_domain);
+  for (std::size_t k = 0; k < 4; ++k) {
+    std::array<float, action_count> alone{};
+    (searches[k] == 0 ? first : second_predictor).predict(requests[k].state, alone);
+    for (std::size_t i = 0; i < action_count; ++i)
+      CHECK(out[k * action_count + i] == alone[i]);  // row independence: the same bits
+  }
+  CHECK(!std::equal(out.begin(), out.begin() + action_count, out.begin() + 3 * action_count));
+  batch.predict(domains, std::span<const Request>(requests).first(1),
+                std::span<const std::size_t>(searches).first(1),
+                std::span<float>(out).first(action_count));
+  CHECK(batch.calls() == 2);
+  CHECK(batch.rows() == 5);
 }
 
 TEST_CASE("nn prior: the three forms give the same search", "[lanefree][nn]") {

@@ -260,9 +260,6 @@ class NnMctsAgentPlanner final : public AgentPlanner {
       out[i] = to_agent_decision(members_[i]->finish());
   }
 
-  /// Forward passes and rows of the group planning so far (NetworkBatch).
-  const lanefree::NetworkBatch& network_batch() const noexcept { return batch_; }
-
  private:
   template <class S>
   void run_group(std::span<DefaultRng> rngs) {

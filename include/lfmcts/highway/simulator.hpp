@@ -796,18 +796,8 @@ class Simulator {
     }
     g.decisions.assign(size, AgentDecision{});
     planners_[worker]->decide_group(g.scenes, g.rngs, g.decisions);
-    WorkerMetrics& wm = worker_metrics_[worker];
-    for (std::size_t k = 0; k < size; ++k) {
-      const AgentDecision& d = g.decisions[k];
-      AgentState& a = agents_[order_[begin + k]];
-      wm.reused_decisions += d.reused ? 1 : 0;
-      wm.overruled_decisions += d.overruled ? 1 : 0;
-      if (d.search) wm.trees.add(d.search->nodes, d.search->max_depth);
-      a.ax_mps2 = d.ax_mps2;
-      a.ay_mps2 = d.ay_mps2;
-      a.action = d.action;
-      if (decision_observer_) decision_observer_->on_decision(worker, step_, g.scenes[k], d);
-    }
+    for (std::size_t k = 0; k < size; ++k)
+      apply_decision(worker, agents_[order_[begin + k]], g.scenes[k], g.decisions[k]);
   }
 
   /// Vehicle i's Scene: itself and the vehicles within the view range, in `view`.
@@ -851,12 +841,19 @@ class Simulator {
                      : planners_[worker]->decide(scene, rng);
     const auto stop = std::chrono::steady_clock::now();
     const double us = std::chrono::duration<double, std::micro>(stop - start).count();
+    worker_metrics_[worker].decision_us.add(us);
+    a.last_decision_us = static_cast<float>(us);
+    apply_decision(worker, a, scene, d);
+  }
+
+  /// Vehicle a takes decision d (made on `worker` for `scene`): its accelerations and action,
+  /// the worker's counts of reused and overruled decisions and tree sizes, the observer.
+  void apply_decision(std::size_t worker, AgentState& a, const lanefree::Scene& scene,
+                      const AgentDecision& d) {
     WorkerMetrics& wm = worker_metrics_[worker];
-    wm.decision_us.add(us);
     wm.reused_decisions += d.reused ? 1 : 0;
     wm.overruled_decisions += d.overruled ? 1 : 0;
     if (d.search) wm.trees.add(d.search->nodes, d.search->max_depth);
-    a.last_decision_us = static_cast<float>(us);
     a.ax_mps2 = d.ax_mps2;
     a.ay_mps2 = d.ay_mps2;
     a.action = d.action;
