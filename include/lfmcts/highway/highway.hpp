@@ -3,6 +3,7 @@
 /// Umbrella header of the open-highway simulator: everything in lfmcts/highway/.
 #include "agent_planner.hpp"
 #include "config.hpp"
+#include "environment.hpp"
 #include "insertion.hpp"
 #include "metrics.hpp"
 #include "planners.hpp"

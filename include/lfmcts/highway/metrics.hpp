@@ -355,8 +355,11 @@ struct RunMetrics {
   std::uint64_t scripted_vehicles = 0;
   std::uint64_t vehicles_exited = 0;  ///< all vehicles, scripted or inserted, that left the road
   std::uint64_t vehicles_on_road = 0;
-  std::uint64_t vehicles_removed = 0;   ///< taken off after a collision (on_collision = remove)
-  std::uint64_t vehicles_left = 0;      ///< scripted vehicles taken off at their leave time
+  std::uint64_t vehicles_removed = 0;  ///< taken off after a collision (on_collision = remove)
+  /// Scripted vehicles taken off at their leave time, and vehicles cleared off the road for one
+  /// that Simulator::place() put there.
+  std::uint64_t vehicles_left = 0;
+  std::uint64_t vehicles_placed = 0;    ///< put on the road between steps (Simulator::place)
   std::uint64_t vehicles_pending = 0;   ///< scripted vehicles whose appear time is still to come
   std::uint64_t arrivals = 0;           ///< demand arrivals so far
   std::uint64_t insertion_backlog = 0;  ///< arrivals waiting at the entrance now
@@ -389,10 +392,10 @@ struct RunMetrics {
                          : static_cast<double>(vehicles_entered) / static_cast<double>(arrivals);
   }
 
-  /// entered + scripted = exited + on the road + removed + left + pending: every vehicle is
-  /// accounted for.
+  /// entered + scripted + placed = exited + on the road + removed + left + pending: every
+  /// vehicle is accounted for.
   [[nodiscard]] bool vehicles_balance() const noexcept {
-    return vehicles_entered + scripted_vehicles ==
+    return vehicles_entered + scripted_vehicles + vehicles_placed ==
            vehicles_exited + vehicles_on_road + vehicles_removed + vehicles_left + vehicles_pending;
   }
 

@@ -20,6 +20,11 @@
 ///      previous step counts; with on_collision = remove, both vehicles of such a pair leave;
 ///   7. exits: vehicles whose centre reached x >= L leave, t_exit interpolated in the step.
 /// The state at t = 0 is measured too (scripted vehicles may start close together).
+///
+/// A step can also be driven in two halves (the Python environments do): begin_step() does
+/// step 1 (with the scripted vehicles' appearances and departures), after which set_action()
+/// may give some vehicles their accelerations from outside, so that they skip step 3; then
+/// finish_step() does steps 2-7. StepObserver::on_moved sees the state right after step 5.
 /// Vehicles live in a RingBuffer ordered by x (front first), so neighbour queries and the
 /// collision sweep only look at vehicles within range; no allocation per step once warm.
 ///
@@ -181,6 +186,7 @@ struct AgentState {
   float last_decision_us = 0.0f;  ///< duration of its last decision (scheduling only)
   Controller controller = Controller::planner;
   bool clamped = false;      ///< was clamped back onto the road in the last step
+  bool external = false;     ///< its accelerations this step came from set_action()
   std::int32_t script = -1;  ///< index into SimulationConfig::vehicles, -1 if inserted
 };
 
@@ -195,7 +201,11 @@ struct StepView {
 class StepObserver {
  public:
   virtual ~StepObserver() = default;
+  /// The state at time_s and the accelerations chosen for the step (before the motion).
   virtual void on_step(const StepView& view) = 0;
+  /// The state after the motion (clamped back onto the road, ordered by x), before collisions
+  /// are measured and before vehicles exit; view.time_s is the step's start.
+  virtual void on_moved(const StepView& /*view*/) {}
 };
 
 namespace detail {
@@ -207,6 +217,25 @@ std::string cat(const Parts&... parts) {
   return s;
 }
 using lfmcts::detail::num;  // core/detail/format.hpp
+
+/// Vehicle i's Scene: itself and the vehicles within `range` of it on both sides (in `view`).
+/// `agents` (a RingBuffer or vector of AgentState) is ordered by x, front first, so the scan
+/// goes outwards from i while in range.
+template <class Agents>
+lanefree::Scene scene_at(const Agents& agents, std::size_t i, double range,
+                         const lanefree::Road& road, std::vector<lanefree::Vehicle>& view) {
+  view.clear();
+  const double x = agents[i].vehicle.px_m;
+  for (std::size_t j = i; j-- > 0;) {
+    if (agents[j].vehicle.px_m - x > range) break;
+    view.push_back(agents[j].vehicle);
+  }
+  for (std::size_t j = i + 1; j < agents.size(); ++j) {
+    if (x - agents[j].vehicle.px_m > range) break;
+    view.push_back(agents[j].vehicle);
+  }
+  return lanefree::Scene{agents[i].vehicle, std::span<const lanefree::Vehicle>(view), road};
+}
 [[noreturn]] inline void config_fail(const std::string& key, const std::string& value,
                                      const std::string& allowed) {
   throw ConfigError(cat(key, " = ", value, ": allowed ", allowed));
@@ -524,25 +553,113 @@ class Simulator {
     return m;
   }
 
-  /// Advances by one time step (formulas in the file comment).
+  /// Advances by one time step (formulas in the file comment): begin_step(), finish_step().
   void step() {
+    begin_step();
+    finish_step();
+  }
+
+  /// The first half of a step: scripted vehicles leave and appear, due vehicles enter. After
+  /// it, agents() are the vehicles that act in this step. Does nothing when called again before
+  /// finish_step(); throws std::logic_error once done().
+  void begin_step() {
+    if (begun_) return;
+    if (done()) throw std::logic_error("Simulator::begin_step: the run is over (done())");
     const auto wall_start = std::chrono::steady_clock::now();
     const double t = time_s();
     follow_schedules(t);
     insert(t);
+    begun_ = true;
+    add_wall_time(wall_start);
+  }
+
+  /// Between begin_step() and finish_step(): vehicle agents()[index] takes the accelerations
+  /// (ax, ay) (m/s^2) in this step instead of its controller's (planner or script), and records
+  /// `action` (an index of lanefree::action_table, or -1). Throws std::out_of_range for an
+  /// index past agents().size(), std::invalid_argument for a non-finite acceleration and
+  /// std::logic_error outside a begun step.
+  void set_action(std::size_t index, double ax_mps2, double ay_mps2, std::int32_t action) {
+    if (!begun_) throw std::logic_error("Simulator::set_action: call begin_step() first");
+    if (index >= agents_.size())
+      throw std::out_of_range(detail::cat("Simulator::set_action: index ", std::to_string(index),
+                                          ", allowed < ", std::to_string(agents_.size()),
+                                          " (the vehicles on the road)"));
+    if (!std::isfinite(ax_mps2) || !std::isfinite(ay_mps2))
+      throw std::invalid_argument(detail::cat("Simulator::set_action: accelerations (",
+                                              detail::num(ax_mps2), ", ", detail::num(ay_mps2),
+                                              "): allowed finite numbers (m/s^2)"));
+    AgentState& a = agents_[index];
+    a.ax_mps2 = ax_mps2;
+    a.ay_mps2 = ay_mps2;
+    a.action = action;
+    a.external = true;
+  }
+
+  /// The rest of a step (begin_step() first if it was not called): the others plan, the
+  /// observers see the step, everyone moves, collisions are measured, vehicles exit.
+  void finish_step() {
+    begin_step();
+    const auto wall_start = std::chrono::steady_clock::now();
+    const double t = time_s();
     sample_speeds();
     plan();
     const StepView view{t, step_, &agents_};
     for (StepObserver* o : observers_) o->on_step(view);
     move(t);
+    for (StepObserver* o : observers_) o->on_moved(view);
     measure_pairs(t + config_.time_step_s);
     exit_vehicles();
     ++step_;
+    begun_ = false;
     metrics_.steps = step_;
     metrics_.simulated_time_s = time_s();
     metrics_.vehicles_on_road = agents_.size();
-    wall_time_s_ +=
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - wall_start).count();
+    add_wall_time(wall_start);
+  }
+
+  /// Puts a vehicle on the road between steps (not inside a begun one), with a new id (the
+  /// next free one, returned) and `controller` (constant: it keeps its velocity unless
+  /// set_action() drives it). Vehicles whose rectangles, grown by `clearance_m` at each end
+  /// and by half of it at each side, overlap v's are taken off the road first, as if they had
+  /// left (Trip::left_time_s, vehicles_left). Throws std::invalid_argument for a vehicle that
+  /// is not on the road or has a non-finite or negative field, std::logic_error inside a begun
+  /// step, and CapacityError or false (on_full) as an entering vehicle would.
+  std::uint32_t place(lanefree::Vehicle v, Controller controller, double clearance_m = 0.0) {
+    if (begun_) throw std::logic_error("Simulator::place: not inside a begun step");
+    const double half_w = 0.5 * v.width_m;
+    const auto bad = [](const char* field, double value, const char* allowed) {
+      throw std::invalid_argument(detail::cat("Simulator::place: ", field, " = ",
+                                              detail::num(value), ": allowed ", allowed));
+    };
+    if (!(v.length_m > 0.0 && std::isfinite(v.length_m))) bad("length_m", v.length_m, "> 0");
+    if (!(v.width_m > 0.0 && v.width_m <= config_.road.width_m))
+      bad("width_m", v.width_m, "> 0 and at most the road's width");
+    if (!(v.px_m >= 0.0 && v.px_m < config_.road.length_m))
+      bad("px_m", v.px_m, "on the road, 0 <= x < road.length_m");
+    if (!(v.py_m >= half_w && v.py_m <= config_.road.width_m - half_w))
+      bad("py_m", v.py_m, "w/2 <= y <= road.width_m - w/2 (the whole vehicle on the road)");
+    if (!(v.vx_mps >= 0.0 && std::isfinite(v.vx_mps))) bad("vx_mps", v.vx_mps, ">= 0");
+    if (!std::isfinite(v.vy_mps)) bad("vy_mps", v.vy_mps, "a finite number");
+    if (!(v.desired_speed_mps >= 0.0 && std::isfinite(v.desired_speed_mps)))
+      bad("desired_speed_mps", v.desired_speed_mps, ">= 0");
+    if (!(clearance_m >= 0.0 && std::isfinite(clearance_m)))
+      bad("clearance_m", clearance_m, ">= 0");
+    if (next_id_ > std::numeric_limits<std::uint32_t>::max())
+      throw std::runtime_error("vehicle ids exhausted (2^32 vehicles in one run)");
+    v.id = static_cast<std::uint32_t>(next_id_++);
+    const double t = time_s();
+    take_off_if(t, [&](const AgentState& a) {
+      const lanefree::Vehicle& o = a.vehicle;
+      return lanefree::rectangles_overlap(o.px_m - v.px_m, o.py_m - v.py_m,
+                                          0.5 * (o.length_m + v.length_m) + clearance_m,
+                                          0.5 * (o.width_m + v.width_m + clearance_m));
+    });
+    if (!add_vehicle(v, controller, t)) return v.id;  // full, on_full = stop: the run ends
+    ++metrics_.vehicles_placed;
+    agents_.sort_by(
+        [](const AgentState& p, const AgentState& q) { return p.vehicle.px_m > q.vehicle.px_m; });
+    metrics_.vehicles_on_road = agents_.size();
+    return v.id;
   }
 
   /// Steps until done(); `on_progress` (if any) is called after every step.
@@ -588,23 +705,30 @@ class Simulator {
     return true;
   }
 
+  /// Takes the vehicles for which `leaves` holds off the road at time t, as having left
+  /// (Trip::left_time_s, vehicles_left).
+  template <class Leaves>
+  void take_off_if(double t, Leaves leaves) {
+    std::size_t left = 0;
+    agents_.remove_if([&](std::size_t, const AgentState& a) {
+      if (!leaves(a)) return false;
+      trips_[a.trip].left_time_s = t;
+      if (uses_memory_) memories_[a.trip].reset();
+      ++left;
+      return true;
+    });
+    metrics_.vehicles_left += left;
+  }
+
   /// Scripted vehicles due to leave (leave_s) go, those due to appear (appear_s) are placed,
   /// at the first step starting at or after their time (within a millionth of a step).
   void follow_schedules(double t) {
     const double due = t + 1e-6 * config_.time_step_s;
-    if (has_leave_times_) {
-      std::size_t left = 0;
-      agents_.remove_if([&](std::size_t, const AgentState& a) {
-        if (a.script < 0 ||
-            !(config_.vehicles[static_cast<std::size_t>(a.script)].schedule.leave_s <= due))
-          return false;
-        trips_[a.trip].left_time_s = t;
-        if (uses_memory_) memories_[a.trip].reset();
-        ++left;
-        return true;
+    if (has_leave_times_)
+      take_off_if(t, [&](const AgentState& a) {
+        return a.script >= 0 &&
+               config_.vehicles[static_cast<std::size_t>(a.script)].schedule.leave_s <= due;
       });
-      metrics_.vehicles_left += left;
-    }
     bool placed = false;
     while (next_pending_ < pending_.size() &&
            config_.vehicles[static_cast<std::size_t>(pending_[next_pending_])].schedule.appear_s <=
@@ -762,6 +886,7 @@ class Simulator {
     const std::size_t n = agents_.size();
     order_.clear();
     for (std::size_t i = 0; i < n; ++i) {
+      if (agents_[i].external) continue;  // set_action() chose for it
       if (agents_[i].controller == Controller::planner)
         order_.push_back(static_cast<std::uint32_t>(i));
       else
@@ -802,24 +927,12 @@ class Simulator {
 
   /// Vehicle i's Scene: itself and the vehicles within the view range, in `view`.
   lanefree::Scene scene_of(std::size_t i, std::vector<lanefree::Vehicle>& view) const {
-    // The buffer is ordered by x, front first: scan outwards from i while in range.
-    view.clear();
-    const AgentState& a = agents_[i];
-    const double x = a.vehicle.px_m;
-    const double range = config_.view_range_m;
-    for (std::size_t j = i; j-- > 0;) {
-      if (agents_[j].vehicle.px_m - x > range) break;
-      view.push_back(agents_[j].vehicle);
-    }
-    for (std::size_t j = i + 1; j < agents_.size(); ++j) {
-      if (x - agents_[j].vehicle.px_m > range) break;
-      view.push_back(agents_[j].vehicle);
-    }
-    return lanefree::Scene{a.vehicle, std::span<const lanefree::Vehicle>(view), config_.road};
+    return detail::scene_at(agents_, i, config_.view_range_m, config_.road, view);
   }
 
   void plan_one(std::size_t worker, std::size_t i) {
     AgentState& a = agents_[i];
+    if (a.external) return;  // set_action() chose for it
     if (a.controller != Controller::planner) {
       a.ax_mps2 = 0.0;
       a.ay_mps2 = 0.0;
@@ -869,6 +982,7 @@ class Simulator {
       lanefree::Vehicle& v = a.vehicle;
       const double x0 = v.px_m;
       lanefree::advance(v, a.ax_mps2, a.ay_mps2, dt);
+      a.external = false;
       if (x0 < length_m && v.px_m >= length_m)
         a.exit_time_s = t + dt * (length_m - x0) / (v.px_m - x0);
       const bool off = lanefree::leaves_road(v, config_.road);
@@ -980,6 +1094,11 @@ class Simulator {
   std::uint64_t next_id_ = 0;
   double max_length_m_ = 0.0;
   double wall_time_s_ = 0.0;
+  bool begun_ = false;  // begin_step() done, finish_step() not yet
+
+  void add_wall_time(std::chrono::steady_clock::time_point start) {
+    wall_time_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
 };
 
 }  // namespace lfmcts::highway

@@ -388,6 +388,7 @@ inline nlohmann::ordered_json metrics_json(const RunMetrics& m) {
           {"vehicles_on_road", m.vehicles_on_road},
           {"vehicles_removed", m.vehicles_removed},
           {"vehicles_left", m.vehicles_left},
+          {"vehicles_placed", m.vehicles_placed},
           {"vehicles_pending", m.vehicles_pending},
           {"vehicles_balance", m.vehicles_balance()},
           {"arrivals", m.arrivals},
