@@ -23,6 +23,8 @@
 #include <string>
 #include <vector>
 
+#include "common.hpp"
+
 #ifndef LFMCTS_HAVE_ZLIB
 #define LFMCTS_HAVE_ZLIB 0
 #endif
@@ -34,31 +36,10 @@
 namespace py = pybind11;
 namespace hw = lfmcts::highway;
 namespace lf = lfmcts::lanefree;
+using lfmcts::python::resolve_config;
+using lfmcts::python::to_python;
 
 namespace {
-
-/// A Python configuration (a dict, or None for the defaults) as a JSON document, by Python's
-/// json module; then checked as the binary checks a --config file.
-hw::HighwayConfig resolve_config(const py::object& config) {
-  nlohmann::ordered_json document = nlohmann::ordered_json::object();
-  if (!config.is_none()) {
-    if (!py::isinstance<py::dict>(config))
-      throw py::type_error(
-          "config: expected a dict (the highway binary's JSON configuration) "
-          "or None, got " +
-          std::string(py::str(py::type::of(config).attr("__name__"))));
-    const std::string text = py::str(py::module_::import("json").attr("dumps")(config));
-    document = hw::parse_config_json(text, "config");
-  }
-  hw::HighwayConfig c = hw::parse_config(document);
-  hw::resolve(c, hw::planner_registry());
-  return c;
-}
-
-/// A JSON document as Python objects, by Python's json module.
-py::object to_python(const nlohmann::ordered_json& j) {
-  return py::module_::import("json").attr("loads")(j.dump());
-}
 
 py::dict run(const py::object& config, const std::optional<std::string>& out_dir) {
   const hw::HighwayConfig c = resolve_config(config);
@@ -201,6 +182,7 @@ py::dict load_dataset(const std::string& path) {
 }  // namespace
 
 PYBIND11_MODULE(_lfmcts, m) {
+  lfmcts::python::bind_environments(m);
   m.doc() = "lane-free MCTS and the open-highway simulator (docs/python.md)";
   m.attr("__version__") = lfmcts::version_string;
   m.attr("feature_count") = lf::feature_count;
