@@ -8,7 +8,8 @@ Each CSV is named after its grid (scripts/grids/<grid>.json), which says what it
 are: robust (MCTS (nudging), the default NN-MCTS, NN alone), robust-fpu (NN-MCTS under the
 earlier first-play rules), robust-alphazero, robust-mix (the default with planner.prior_mix), robust-dead-ends (the default
 with planner.avoid_dead_ends), robust-front, robust-holdout and
-robust-holdout-before (the hold-out scenes). Counts are per run (300 s): overlaps (rectangles
+robust-holdout-before (the hold-out scenes), robust-seeds (seeds 4-13 of MCTS (nudging) and the
+default at 100 iterations in three cells, merged into those cells with seeds 1-3). Counts are per run (300 s): overlaps (rectangles
 that touch) with the seeds' values in brackets, gap collisions (bumper gap below 2.5 m in
 lateral overlap) and the mean speed, means over the seeds.
 """
@@ -78,7 +79,9 @@ def main(argv):
              "Made by `scripts/robust_tables.py` from " + ", ".join(
                  "`" + os.path.basename(p) + "`" for p in paths) + ". Overlaps per 300 s run "
              "(the seeds' counts in brackets), gap collisions and mean speed (m/s), means over "
-             "the seeds; `-`: not run yet.", ""]
+             "the seeds; `-`: not run yet. A cell lists as many seeds as ran (robust-seeds.csv adds seeds "
+             "4-13 to a few cells at 100 iterations; a sum over scenes then mixes 13-seed and "
+             "3-seed means).", ""]
     # Targets at 100 iterations against MCTS (nudging) at 100.
     lines += ["## The default NN-MCTS against MCTS (nudging), 100 iterations", "",
               "| scene | veh/h | MCTS (nudging) | NN-MCTS (default) | NN-MCTS, earlier default | "
