@@ -210,6 +210,15 @@ struct SearchConfig {
   /// first), so that no action's prior is below prior_mix / n however confident the provider.
   /// 0 (the default) leaves the prior as the provider gives it. In [0, 1].
   double prior_mix = 0.0;
+  /// A solver for proven losses, for single-agent domains whose terminal states are failures
+  /// (the lane-free domain's collisions and road exits): a node is proven lost when its state
+  /// is terminal, or when it is expanded and every child is proven lost (settled when the
+  /// children are created, and up the tree from there). Selection never moves to a proven-lost
+  /// child while a sibling is not, and the root's action is chosen by root_action among the
+  /// root's children that are not proven lost, when there is one. Off by default. Search only:
+  /// TreeParallelSearch and RootParallelSearch refuse it, and so does a Search of a two-player
+  /// (player()) or stochastic (open-loop) domain (std::invalid_argument).
+  bool avoid_proven_losses = false;
   /// Normalised Q (as MuZero does): selection sees (Q - Q_min) / (Q_max - Q_min), with Q_min and
   /// Q_max the smallest and largest mean value of any non-root node of the current tree, so
   /// that the exploration constant is relative to the spread of values, whatever the reward's

@@ -133,12 +133,16 @@ class RootParallelSearch {
 
   /// `parallel.threads` trees, searched on as many threads. Throws std::invalid_argument on a
   /// bad configuration field (as Search does), on threads outside 1 .. max_threads, on an
-  /// iteration budget below the thread count (every tree needs an iteration), and on a
-  /// virtual loss other than 0 (the trees are independent).
+  /// iteration budget below the thread count (every tree needs an iteration), on a
+  /// virtual loss other than 0 (the trees are independent), and on avoid_proven_losses.
   RootParallelSearch(SearchConfig config, ParallelConfig parallel, P policy = {})
       : config_(std::move(config)) {
     config_.validate();
     const std::size_t threads = parallel.threads;
+    if (config_.avoid_proven_losses)
+      throw std::invalid_argument(
+          "lfmcts::RootParallelSearch: SearchConfig.avoid_proven_losses = true: allowed false "
+          "(the solver for proven losses is Search's only; the merged choice would not see it)");
     if (threads < 1 || threads > max_threads)
       throw std::invalid_argument(
           "lfmcts::RootParallelSearch: ParallelConfig.threads = " + std::to_string(threads) +

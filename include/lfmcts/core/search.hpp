@@ -130,6 +130,13 @@ class Search {
     validate_policy(policy_);
     fpu_ = config_.effective_fpu();
     if constexpr (policy_rises_with_prior<P>) sparse_ = fpu_.mode() != FpuMode::unvisited_first;
+    avoid_losses_ = config_.avoid_proven_losses;
+    if (avoid_losses_ && (HasPlayer<D> || open_loop))
+      throw std::invalid_argument(
+          std::string("SearchConfig.avoid_proven_losses = true: allowed false for a ") +
+          (HasPlayer<D>
+               ? "two-player domain (player()), whose terminal states are not all losses"
+               : "stochastic domain (open-loop search), whose terminal flags are samples"));
   }
 
   const SearchConfig& config() const noexcept { return config_; }
@@ -145,6 +152,10 @@ class Search {
     if constexpr (screened) r_.reserve(nodes);
     unvisited_.reserve(nodes);
     if (fpu_.mode() == FpuMode::relative) visited_prior_.reserve(nodes);
+    if (avoid_losses_) {
+      lost_.reserve(nodes);
+      lost_children_.reserve(nodes);
+    }
     if (sparse_) {
       visited_mask_.reserve(nodes);
       prior_order_.reserve(nodes);
@@ -163,7 +174,8 @@ class Search {
   /// Bytes the tree holds per node: its state, its NodeStats, and the selection's cached mean,
   /// visit count as a double, prior and unvisited-children count (and, when `screened`, the
   /// cached 1 / sqrt of the visit count). Relative first-play urgency adds 8 (the visited prior
-  /// mass), and PUCT variant 4 with first-play urgency 9 more (select_sparse's mask and order).
+  /// mass), PUCT variant 4 with first-play urgency 9 more (select_sparse's mask and order), and
+  /// avoid_proven_losses 3 more (the proven-lost flag and the count of proven-lost children).
   static constexpr std::size_t bytes_per_node = sizeof(State) + sizeof(NodeStats) +
                                                 (screened ? 3 : 2) * sizeof(double) +
                                                 sizeof(float) + sizeof(std::uint16_t);
@@ -650,6 +662,8 @@ class Search {
     visited_prior_.clear();
     visited_mask_.clear();
     prior_order_.clear();
+    lost_.clear();
+    lost_children_.clear();
     path_.clear();
     max_depth_ = 0;
     q_min_ = std::numeric_limits<double>::infinity();
@@ -670,6 +684,10 @@ class Search {
     if (sparse_) {
       visited_mask_.push_back(0);
       prior_order_.push_back(0);
+    }
+    if (avoid_losses_) {
+      lost_.push_back(0);
+      lost_children_.push_back(0);
     }
   }
 
@@ -896,6 +914,32 @@ class Search {
     stats_[node].first_child = first;
     stats_[node].child_count = static_cast<std::uint16_t>(count);
     if (depth > max_depth_) max_depth_ = depth;
+    if (avoid_losses_) {
+      // A terminal child is proven lost; a node all of whose children are is proven lost too,
+      // and so on up the tree.
+      lost_.resize(size, 0);
+      lost_children_.resize(size, 0);
+      std::uint16_t lost = 0;
+      for (std::size_t i = 0; i < count; ++i)
+        if (stats_[first + i].terminal != 0) {
+          lost_[first + i] = 1;
+          ++lost;
+        }
+      lost_children_[node] = lost;
+      if (count != 0 && lost == count) mark_lost(node);
+    }
+  }
+
+  /// avoid_proven_losses: `node`, every child of which is proven lost, is proven lost; so is
+  /// each ancestor that then has only proven-lost children.
+  void mark_lost(std::uint32_t node) {
+    for (;;) {
+      lost_[node] = 1;
+      if (node == 0) return;
+      const std::uint32_t parent = stats_[node].parent;
+      if (++lost_children_[parent] < stats_[parent].child_count) return;
+      node = parent;
+    }
   }
 
   /// What the prior provider is asked for node, whose children add_children made.
@@ -992,6 +1036,10 @@ class Search {
         q_.data() + first,   parent,
         stats_[first].mover, fpu_.mode() == FpuMode::relative ? visited_prior_[node] : 0.0,
         parent.child_count};
+    // avoid_proven_losses: a node with some proven-lost children, not all, chooses among the
+    // others (the general scan below, without the fast paths).
+    if (avoid_losses_ && lost_children_[node] != 0 && lost_children_[node] < parent.child_count)
+      return select_not_lost(node, view);
     // Unvisited children first (highest prior first, lowest index among equals) under the
     // unvisited-first rule or full widening; unvisited_ counts them, so once all are visited
     // the scan is skipped.
@@ -1081,6 +1129,32 @@ class Search {
       if (sparse_ && parent.child_count <= sparse_max_children && std::isfinite(fpu))
         return select_sparse(node, fpu, scale, offset, s);
     return first + detail::argmax_score(view, policy_, fpu, detail::ScaledQ{scale, offset}, s);
+  }
+
+  /// avoid_proven_losses: select_child's choice among node's children that are not proven
+  /// lost (some are, not all): the same rules (unvisited first or full widening, then the
+  /// policy's scores with first-play urgency), the proven-lost children left out.
+  std::uint32_t select_not_lost(std::uint32_t node, const ChildView& view) const {
+    const NodeStats& parent = stats_[node];
+    const std::uint32_t first = parent.first_child;
+    const auto lost = [this, first](std::uint32_t i) { return lost_[first + i] != 0; };
+    if (detail::unvisited_first_at(fpu_, config_, parent.visits)) {
+      const std::uint32_t i = detail::unvisited_by_prior(view, lost);
+      if (i != view.count()) return first + i;
+    }
+    double scale = 1.0, offset = 0.0;
+    if (config_.normalize_q && q_max_ > q_min_) {
+      scale = 1.0 / (q_max_ - q_min_);
+      offset = -q_min_ * scale;
+    }
+    SelectionStats s;
+    s.parent_visits = parent.visits;
+    s.log_parent_visits = detail::log_visits(parent.visits);
+    const double fpu = fpu_.mode() == FpuMode::unvisited_first
+                           ? 0.0
+                           : detail::first_play_value(view, fpu_, detail::ScaledQ{scale, offset});
+    return first +
+           detail::argmax_score(view, policy_, fpu, detail::ScaledQ{scale, offset}, s, lost);
   }
 
   /// PUCT variant 4's choice with first-play urgency (fixed or relative), scoring only the
@@ -1267,6 +1341,19 @@ class Search {
     } else {
       visited_prior_.clear();
     }
+    if (avoid_losses_) {
+      // Children come after their parent: from the last node up, each node is settled after
+      // all of its children. The root is never counted as lost by a parent.
+      lost_.assign(stats_.size(), 0);
+      lost_children_.assign(stats_.size(), 0);
+      for (std::size_t i = stats_.size(); i-- > 0;) {
+        const NodeStats& n = stats_[i];
+        const bool lost = (i != 0 && n.terminal != 0) ||
+                          (n.child_count != 0 && lost_children_[i] == n.child_count);
+        lost_[i] = lost ? 1 : 0;
+        if (lost && i != 0) ++lost_children_[n.parent];
+      }
+    }
   }
 
   void fill_result(std::size_t actions, std::uint64_t done, StopReason reason,
@@ -1277,6 +1364,31 @@ class Search {
         [&](std::uint32_t i) -> const NodeStats& { return stats_[root.first_child + i]; });
     detail::finish_result<HasPlayer<D>>(result_, root, total, config_.root_action, done,
                                         states_.size(), max_depth_, reason, started);
+    if (avoid_losses_ && root.child_count != 0 && lost_children_[0] != 0 &&
+        lost_children_[0] < root.child_count)
+      choose_not_lost(root);
+  }
+
+  /// avoid_proven_losses: when the root's action leads to a proven-lost child and another
+  /// child is not proven lost, the action by root_action among those (the proven-lost ones
+  /// counted as illegal, with no visits).
+  void choose_not_lost(const NodeStats& root) {
+    bool chosen_lost = false;
+    for (std::uint32_t i = 0; i < root.child_count; ++i)
+      if (stats_[root.first_child + i].action == result_.action)
+        chosen_lost = lost_[root.first_child + i] != 0;
+    if (!chosen_lost) return;
+    scratch_children_.assign(result_.children.begin(), result_.children.end());
+    std::uint64_t total = 0;
+    for (std::uint32_t i = 0; i < root.child_count; ++i) {
+      ChildStatistics& c = scratch_children_[stats_[root.first_child + i].action];
+      if (lost_[root.first_child + i] != 0) {
+        c.legal = false;
+        c.visits = 0;
+      }
+      total += c.visits;
+    }
+    result_.action = choose_root_action(scratch_children_, total, config_.root_action);
   }
 
   SearchConfig config_;
@@ -1301,9 +1413,15 @@ class Search {
   static constexpr std::size_t sparse_max_children = 64;  // the bits of a visited_mask_ entry
   std::vector<std::uint64_t> visited_mask_;
   std::vector<std::uint8_t> prior_order_;
-  mutable std::vector<double> scratch_scores_;  // select_uct_screened's screening scores
-  std::unique_ptr<bool[]> legal_mask_;          // legal_actions() output (HasLegalActions domains)
-  std::vector<Action> legal_actions_;           // the legal actions of the node being expanded
+  // avoid_proven_losses (avoid_losses_): per node, whether it is proven lost, and how many of
+  // its children are.
+  bool avoid_losses_ = false;
+  std::vector<std::uint8_t> lost_;
+  std::vector<std::uint16_t> lost_children_;
+  std::vector<ChildStatistics> scratch_children_;  // choose_not_lost's copy of the root's
+  mutable std::vector<double> scratch_scores_;     // select_uct_screened's screening scores
+  std::unique_ptr<bool[]> legal_mask_;  // legal_actions() output (HasLegalActions domains)
+  std::vector<Action> legal_actions_;   // the legal actions of the node being expanded
   std::size_t legal_capacity_ = 0;
   std::vector<State> reuse_states_;  // advance(): the kept subtree, swapped in
   std::vector<NodeStats> reuse_stats_;

@@ -83,7 +83,7 @@ class TreeParallelSearch {
 
   /// Throws std::invalid_argument on a bad configuration field (as Search does), on
   /// parallel.threads outside 1 .. max_threads, on an iteration budget below the thread count,
-  /// on normalize_q, and on a virtual loss that is not finite.
+  /// on normalize_q, on avoid_proven_losses, and on a virtual loss that is not finite.
   TreeParallelSearch(SearchConfig config, ParallelConfig parallel, P policy = {})
       : config_(std::move(config)),
         policy_(std::move(policy)),
@@ -93,6 +93,10 @@ class TreeParallelSearch {
     validate_policy(policy_);
     fpu_ = config_.effective_fpu();
     const std::string who = "lfmcts::TreeParallelSearch: ";
+    if (config_.avoid_proven_losses)
+      throw std::invalid_argument(who +
+                                  "SearchConfig.avoid_proven_losses = true: allowed false "
+                                  "(the solver for proven losses is Search's only)");
     if (threads_ < 1 || threads_ > max_threads)
       throw std::invalid_argument(who + "ParallelConfig.threads = " + std::to_string(threads_) +
                                   ": allowed 1 .. " + std::to_string(max_threads));

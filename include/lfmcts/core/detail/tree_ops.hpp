@@ -153,15 +153,21 @@ void set_child_priors(std::span<const float> out, std::span<const Action> legal,
 ///   for the player to move at the parent; only called with parent_visits() > 0),
 ///   visited_prior() (the prior mass of the visited children, summed in index order).
 
+/// Selection's default: no child is left out.
+struct KeepAll {
+  constexpr bool operator()(std::uint32_t) const noexcept { return false; }
+};
+
 /// The unvisited child of highest prior (the lowest index among equals), or count() when every
-/// child has visits: the paper's unvisited-first rule, and full widening.
-template <class View>
-std::uint32_t unvisited_by_prior(const View& v) {
+/// child has visits: the paper's unvisited-first rule, and full widening. Children for which
+/// `skip(i)` is true are left out (SearchConfig::avoid_proven_losses).
+template <class View, class Skip = KeepAll>
+std::uint32_t unvisited_by_prior(const View& v, Skip skip = {}) {
   const std::uint32_t count = v.count();
   std::uint32_t best = count;
   float best_prior = -1.0f;  // priors are finite and >= 0: any unvisited child beats it
   for (std::uint32_t i = 0; i < count; ++i)
-    if (v.visits(i) == 0 && v.prior(i) > best_prior) {
+    if (v.visits(i) == 0 && !skip(i) && v.prior(i) > best_prior) {
       best = i;
       best_prior = v.prior(i);
     }
@@ -202,13 +208,17 @@ double first_play_value(const View& v, const Fpu& fpu, QMap map) {
 
 /// The child of highest score under `policy` (the first among equals): visited children score
 /// policy.score with Q = map(mean), unvisited ones policy.unvisited_score(fpu). `s` carries the
-/// parent's visits and their logarithm.
-template <class View, class P, class QMap>
-std::uint32_t argmax_score(const View& v, const P& policy, double fpu, QMap map, SelectionStats s) {
+/// parent's visits and their logarithm. Children for which `skip(i)` is true are left out (at
+/// least one must not be).
+template <class View, class P, class QMap, class Skip = KeepAll>
+std::uint32_t argmax_score(const View& v, const P& policy, double fpu, QMap map, SelectionStats s,
+                           Skip skip = {}) {
   const std::uint32_t count = v.count();
   std::uint32_t best = 0;
+  while (best + 1 < count && skip(best)) ++best;  // the first child not left out
   double best_score = -std::numeric_limits<double>::infinity();
   for (std::uint32_t i = 0; i < count; ++i) {
+    if (skip(i)) continue;
     const std::uint32_t visits = v.visits(i);
     s.child_visits = visits;
     s.prior = v.prior(i);
