@@ -471,6 +471,9 @@ inline const auto planner_keys = std::tuple{
     key(
         "prior_mix", [](auto& c) -> auto& { return c.planner.config.search.prior_mix; }),
     key(
+        "avoid_proven_losses",
+        [](auto& c) -> auto& { return c.planner.config.search.avoid_proven_losses; }),
+    key(
         "policy", [](auto& c) -> auto& { return c.planner.config.policy; }, policy_names),
     key(
         "uct_c", [](auto& c) -> auto& { return c.planner.config.uct_c; }),
