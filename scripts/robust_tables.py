@@ -9,7 +9,8 @@ are: robust (MCTS (nudging), the default NN-MCTS, NN alone), robust-fpu (NN-MCTS
 earlier first-play rules), robust-alphazero, robust-mix (the default with planner.prior_mix), robust-dead-ends (the default
 with planner.avoid_dead_ends), robust-front, robust-holdout and
 robust-holdout-before (the hold-out scenes), robust-seeds (seeds 4-13 of MCTS (nudging) and the
-default at 100 iterations in three cells, merged into those cells with seeds 1-3). Counts are per run (300 s): overlaps (rectangles
+default at 100 iterations in three cells, merged into those cells with seeds 1-3), robust-proven
+(the default with planner.avoid_proven_losses, those three cells, seeds 1-13). Counts are per run (300 s): overlaps (rectangles
 that touch) with the seeds' values in brackets, gap collisions (bumper gap below 2.5 m in
 lateral overlap) and the mean speed, means over the seeds.
 """
@@ -25,6 +26,7 @@ SCENES = ["stopped-mid", "stopped-right", "stopped-left", "slow5", "slow12", "tw
 ORDER = ["MCTS (nudging)", "NN-MCTS (default)", "NN-MCTS, earlier default",
          "NN-MCTS, unvisited first", "NN-MCTS, AlphaZero PUCT", "NN-MCTS, prior mix 0.1",
          "NN-MCTS, prior mix 0.25", "NN-MCTS, prior mix 0.5", "NN-MCTS, dead-end check",
+         "NN-MCTS, proven-loss solver",
          "NN alone", "MCTS (front only)"]
 REFERENCE = "MCTS (nudging)"
 DEFAULT = "NN-MCTS (default)"
@@ -48,6 +50,8 @@ def label(grid, row):
         return f"NN-MCTS, prior mix {row['planner.prior_mix']}"
     if grid == "robust-dead-ends":
         return "NN-MCTS, dead-end check"
+    if grid == "robust-proven":
+        return "NN-MCTS, proven-loss solver"
     return DEFAULT
 
 
