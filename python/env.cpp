@@ -9,12 +9,21 @@
 
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
 #include <lfmcts/highway/environment.hpp>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
 
 #include "common.hpp"
+
+#ifndef LFMCTS_HAVE_ZLIB
+#define LFMCTS_HAVE_ZLIB 0
+#endif
+#if LFMCTS_HAVE_ZLIB
+#include <lfmcts/highway/gzip_stream.hpp>
+#endif
 
 namespace lfmcts::python {
 namespace {
@@ -39,12 +48,35 @@ void write_vehicle(const lf::Vehicle& v, double* out) {
 
 class PyEnvironment {
  public:
-  explicit PyEnvironment(const py::object& config)
-      : env_(checked(resolve_config(config)), hw::planner_registry()) {}
+  PyEnvironment(const py::object& config, const std::optional<std::string>& out_dir)
+      : env_(checked(resolve_config(config)), hw::planner_registry()), out_dir_(out_dir) {
+    if (out_dir_)
+      hw::RunOutputs::check(env_.config(), outputs_in(*out_dir_));  // gzip without zlib: here
+    else if (env_.config().output.dataset)
+      throw py::value_error(
+          "output.dataset = true needs out_dir (the environments write files only into a "
+          "folder: out_dir/episode_<k>/dataset.csv)");
+  }
 
+  /// A new run; with an output folder, its files go to <out_dir>/episode_<k>, k = 0, 1, ...
+  /// the runs of this environment.
   void reset(std::uint64_t seed) {
-    py::gil_scoped_release release;
-    env_.reset(seed);
+    std::optional<hw::RunOptions> outputs;
+    if (out_dir_)
+      outputs =
+          outputs_in(std::filesystem::path(*out_dir_) / ("episode_" + std::to_string(episodes_)));
+    {
+      py::gil_scoped_release release;
+      env_.reset(seed, outputs);
+    }
+    ++episodes_;
+  }
+
+  /// Ends the current run: with an output folder, a run cut short leaves its incomplete
+  /// summary.json (as the next reset would).
+  void close() {
+    env_.close();
+    names_.clear();
   }
   void warm_up(double t_s) {
     py::gil_scoped_release release;
@@ -269,7 +301,18 @@ class PyEnvironment {
     return out;
   }
 
+  static hw::RunOptions outputs_in(const std::filesystem::path& folder) {
+    hw::RunOptions o;
+    o.out_dir = folder;
+#if LFMCTS_HAVE_ZLIB
+    o.gzip_sink = hw::gzip_sink;
+#endif
+    return o;
+  }
+
   hw::Environment env_;
+  std::optional<std::string> out_dir_;
+  std::uint64_t episodes_ = 0;
   std::vector<py::str> names_;
   bool neighbours_ = false;
   std::vector<lf::Vehicle> view_;
@@ -281,8 +324,10 @@ void bind_environments(py::module_& m) {
   py::class_<PyEnvironment>(m, "_Environment",
                             "The compiled core of HighwayParallelEnv and HighwayEnv "
                             "(lfmcts/env.py): the simulator a step at a time.")
-      .def(py::init<const py::object&>(), py::arg("config") = py::none())
+      .def(py::init<const py::object&, const std::optional<std::string>&>(),
+           py::arg("config") = py::none(), py::arg("out_dir") = py::none())
       .def("reset", &PyEnvironment::reset, py::arg("seed"))
+      .def("close", &PyEnvironment::close)
       .def("warm_up", &PyEnvironment::warm_up, py::arg("t_s"))
       .def("place", &PyEnvironment::place, py::arg("x_m"), py::arg("y_m"), py::arg("vx_mps"),
            py::arg("desired_speed_mps"), py::arg("length_m"), py::arg("width_m"),

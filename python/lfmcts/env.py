@@ -75,6 +75,12 @@ class HighwayParallelEnv:
     config: the highway binary's JSON configuration as a dict (docs/highway.md), or None for
     the defaults; a bad key or value raises ValueError with the binary's message.
 
+    out_dir: None (the default) writes no files. A folder: each run (each reset) writes into
+    out_dir/episode_<k> (k = 0, 1, ...) what `highway --out` writes, as the configuration's
+    output section asks (summary.json, trips.csv, trajectories.csv, fcd.xml, dataset.csv),
+    committed when the run ends; a run cut short by the next reset or close() leaves only a
+    summary.json with "complete": false.
+
     Agents appear at the entrance (and scripted vehicles at their appear time) and end when
     they leave the road: at its end, taken off after a collision with simulation.on_collision
     = "remove", or a scripted vehicle at its leave time (terminated); the run's end
@@ -85,8 +91,8 @@ class HighwayParallelEnv:
 
     metadata = {"name": "lfmcts_highway_parallel_v0", "render_modes": [], "is_parallelizable": True}
 
-    def __init__(self, config=None):
-        self._core = _lfmcts._Environment(config)
+    def __init__(self, config=None, out_dir=None):
+        self._core = _lfmcts._Environment(config, None if out_dir is None else str(out_dir))
         self._seeds = _Seeds(self._core.config()["simulation"]["seed"])
         self._observation_space = _observation_space()
         self._action_space = _action_space()
@@ -147,7 +153,9 @@ class HighwayParallelEnv:
         return None
 
     def close(self):
-        pass
+        """Ends the current run (its files, with out_dir: incomplete); reset() starts another."""
+        self._core.close()
+        self._started = False
 
     def state(self):
         """Every vehicle on the road: an (n, 8) float64 array [id, px, py, vx, vy,
@@ -192,12 +200,13 @@ class HighwayEnv(_GymBase):
     demand's departure speed), with desired_speed_mps (the middle of the demand's range);
     vehicles in its way (within clearance_m, 5 m, ahead of or behind it) are taken off the
     road. The episode terminates when the ego leaves the road and is truncated at the run's
-    end (simulation.duration_s)."""
+    end (simulation.duration_s). out_dir: as HighwayParallelEnv's (the warm-up is part of each
+    run's files)."""
 
     metadata = {"render_modes": []}
 
-    def __init__(self, config=None):
-        self._core = _lfmcts._Environment(config)
+    def __init__(self, config=None, out_dir=None):
+        self._core = _lfmcts._Environment(config, None if out_dir is None else str(out_dir))
         effective = self._core.config()
         self._seeds = _Seeds(effective["simulation"]["seed"])
         self._road = effective["road"]
@@ -269,7 +278,9 @@ class HighwayEnv(_GymBase):
         return None
 
     def close(self):
-        pass
+        """Ends the current run (its files, with out_dir: incomplete)."""
+        self._core.close()
+        self._over = True
 
 
 if _gymnasium is not None:  # pragma: no cover - not on Debian 12

@@ -1,9 +1,14 @@
 // A step in two halves (Simulator::begin_step, set_action, finish_step), placing a vehicle
 // between steps (Simulator::place), and the multi-agent Environment over them
 // (environment.hpp): what the Python environments are made of.
+#include <unistd.h>
+
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <lfmcts/lanefree/field.hpp>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -260,4 +265,58 @@ TEST_CASE("environment: agents end at the end of the road and when the run ends"
   env.reset(2);
   env.begin();
   CHECK_THROWS_WITH(env.step(bad), Contains("action 15 for vehicle 1: allowed 0 .. 14"));
+}
+
+namespace {
+std::string file_text(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+std::filesystem::path empty_dir(const std::string& name) {
+  const auto d = std::filesystem::temp_directory_path() /
+                 ("lfmcts_environment_" + std::to_string(getpid()) + "_" + name);
+  std::filesystem::remove_all(d);
+  return d;
+}
+}  // namespace
+
+TEST_CASE("environment: with outputs a run writes run_highway's files, and a cut run says so",
+          "[highway][environment]") {
+  const hw::HighwayConfig c = resolved(busy_road);
+  const auto binary_dir = empty_dir("run"), env_dir = empty_dir("env");
+  const hw::RunResult r = hw::run_highway(c, hw::planner_registry(), {.out_dir = binary_dir});
+  hw::Environment env(c, hw::planner_registry());
+  env.reset(c.simulation.seed, hw::RunOptions{.out_dir = env_dir});
+  env.begin();
+  CHECK_FALSE(std::filesystem::exists(env_dir / "summary.json"));  // not before the end
+  while (!env.done()) env.step({});
+  for (const char* name : {"trajectories.csv", "fcd.xml", "trips.csv"}) {
+    INFO(name);
+    CHECK(file_text(env_dir / name) == file_text(binary_dir / name));
+  }
+  const auto summary = nlohmann::json::parse(file_text(env_dir / "summary.json"));
+  CHECK(summary["complete"] == true);
+  CHECK(summary["collisions"] == r.metrics.collisions);
+  CHECK(summary["vehicles_exited"] == r.metrics.vehicles_exited);
+
+  // A run cut short by the next reset: only an incomplete summary.json.
+  const auto cut_dir = empty_dir("cut");
+  env.reset(5, hw::RunOptions{.out_dir = cut_dir});
+  env.begin();
+  for (int k = 0; k < 10; ++k) env.step({});
+  env.reset(6);
+  const auto cut = nlohmann::json::parse(file_text(cut_dir / "summary.json"));
+  CHECK(cut["complete"] == false);
+  CHECK_THAT(cut["reason"].get<std::string>(), Contains("after 10 of 48 steps"));
+  CHECK(cut["config"]["simulation"]["seed"] == 5);
+  CHECK_FALSE(std::filesystem::exists(cut_dir / "trajectories.csv"));
+  CHECK_FALSE(std::filesystem::exists(cut_dir / "trips.csv"));
+  // Outputs the configuration cannot make are refused before anything is written.
+  hw::HighwayConfig dataset = c;
+  dataset.output.dataset = true;
+  hw::Environment needs_folder(dataset, hw::planner_registry());
+  CHECK_THROWS_WITH(needs_folder.reset(1, hw::RunOptions{}), Contains("needs an output folder"));
+  for (const auto& d : {binary_dir, env_dir, cut_dir}) std::filesystem::remove_all(d);
 }

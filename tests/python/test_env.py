@@ -1,6 +1,7 @@
 """lfmcts.HighwayParallelEnv and lfmcts.HighwayEnv: the simulator step by step from Python."""
 
 import csv
+import json
 import math
 import os
 import subprocess
@@ -239,3 +240,28 @@ def test_the_examples_run(script):
     )
     assert done.returncode == 0, done.stderr
     assert "collisions" in done.stdout
+
+
+def test_with_out_dir_each_episode_writes_the_binarys_files(highway, config_file, tmp_path):
+    config = dict(CONFIG, simulation={"duration_s": 10, "seed": 9})
+    done = highway("--config", config_file(config), "--out", str(tmp_path / "binary"))
+    assert done.returncode == 0, done.stderr
+    env = lfmcts.HighwayParallelEnv(config, out_dir=tmp_path / "env")
+    env.reset(seed=9)
+    while env.agents:
+        env.step({})
+    first = tmp_path / "env" / "episode_0"
+    for name in ("trajectories.csv", "fcd.xml", "trips.csv"):
+        assert (first / name).read_bytes() == (tmp_path / "binary" / name).read_bytes(), name
+    assert json.loads((first / "summary.json").read_text())["complete"] is True
+    env.reset(seed=3)  # episode 1, cut short by close()
+    env.step({})
+    env.close()
+    cut = json.loads((tmp_path / "env" / "episode_1" / "summary.json").read_text())
+    assert cut["complete"] is False and "closed before the run's end" in cut["reason"]
+    assert not (tmp_path / "env" / "episode_1" / "trajectories.csv").exists()
+    assert env.agents == []
+    with pytest.raises(RuntimeError, match="call reset"):
+        env.step({})
+    with pytest.raises(ValueError, match="output.dataset = true needs out_dir"):
+        lfmcts.HighwayParallelEnv(dict(config, output={"dataset": True}))

@@ -21,6 +21,12 @@
 ///     `terminated`); the run's end (its duration, or a full road with on_full = "stop")
 ///     truncates every agent still on the road.
 ///
+/// Files: none, unless reset() is given RunOptions; then the run writes what run_highway()
+/// writes with them (RunOutputs: summary.json, trips.csv, and per the configuration's output
+/// section trajectories.csv, fcd.xml, dataset.csv), committed when the run ends; a run that
+/// the next reset() or the destructor cuts short leaves only a summary.json saying
+/// "complete": false.
+///
 /// Thread safety: one thread drives an Environment; its planners run on the simulator's pool.
 
 #include <algorithm>
@@ -28,6 +34,7 @@
 #include <cmath>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <span>
 #include <stdexcept>
 #include <string>
@@ -40,6 +47,7 @@
 #include "../lanefree/reward.hpp"
 #include "config.hpp"
 #include "planners.hpp"
+#include "runner.hpp"
 #include "simulator.hpp"
 
 namespace lfmcts::highway {
@@ -80,17 +88,40 @@ class Environment {
     config_.simulation.validate();
   }
 
+  Environment(const Environment&) = delete;
+  Environment& operator=(const Environment&) = delete;
+  ~Environment() { cut_short("the environment was closed before the run's end"); }
+
+  /// The configuration; simulation.seed is the current run's once reset() was called.
   const HighwayConfig& config() const noexcept { return config_; }
 
-  /// A new run with this seed (simulation.seed): the state at t = 0, no step begun.
-  void reset(std::uint64_t seed) {
-    SimulationConfig sc = config_.simulation;
-    sc.seed = seed;
-    sim_ = std::make_unique<Simulator>(std::move(sc), maker_);
+  /// A new run with this seed (simulation.seed): the state at t = 0, no step begun. With
+  /// `outputs`, the run writes its files (see the file comment); an earlier run's files in
+  /// that folder are removed first. Throws std::invalid_argument for outputs the configuration
+  /// cannot make (RunOutputs::check).
+  void reset(std::uint64_t seed, const std::optional<RunOptions>& outputs = std::nullopt) {
+    if (outputs) RunOutputs::check(config_, *outputs);
+    cut_short("the next episode began before this run's end");
+    config_.simulation.seed = seed;
+    sim_ = std::make_unique<Simulator>(config_.simulation, maker_);
     sim_->add_observer(&snapshot_);
+    if (outputs) outputs_ = std::make_unique<RunOutputs>(config_, *outputs, *sim_);
     agents_.clear();
     outcomes_.clear();
     observations_.clear();
+    final_observations_.clear();
+    begun_ = false;
+  }
+
+  /// Ends the current run before its end (its files: see the file comment); reset() starts
+  /// the next. Does nothing without a run.
+  void close() {
+    cut_short("the environment was closed before the run's end");
+    sim_.reset();
+    agents_.clear();
+    agent_trips_.clear();
+    observations_.clear();
+    outcomes_.clear();
     final_observations_.clear();
     begun_ = false;
   }
@@ -101,6 +132,7 @@ class Environment {
     require_run("warm_up");
     if (begun_) throw std::logic_error("Environment::warm_up: only before begin()");
     while (!sim_->done() && sim_->time_s() + 1e-9 < t_s) sim_->step();
+    finish_outputs();
   }
 
   /// Puts a vehicle on the road before begin() (Simulator::place); returns its id.
@@ -159,6 +191,7 @@ class Environment {
     acted_trips_ = agent_trips_;
     sim_->finish_step();
     if (!sim_->done()) sim_->begin_step();
+    finish_outputs();
     list_agents();
     settle_outcomes();
     encode_observations();
@@ -191,6 +224,25 @@ class Environment {
       for (std::size_t i = 0; i < view.agents->size(); ++i) moved.push_back((*view.agents)[i]);
     }
   };
+
+  /// The run's files, once it is over.
+  void finish_outputs() {
+    if (!outputs_ || !sim_->done()) return;
+    RunResult result;
+    outputs_->finish(*sim_, result);
+    outputs_.reset();
+  }
+
+  /// The run's files when it did not reach its end: only summary.json, incomplete.
+  void cut_short(const char* why) noexcept {
+    if (!outputs_) return;
+    try {
+      outputs_->abandon(*sim_, detail::cat(why, " (after ", std::to_string(sim_->steps_done()),
+                                           " of ", std::to_string(sim_->total_steps()), " steps)"));
+    } catch (...) {  // a summary that cannot be written: nothing that looks complete is left
+    }
+    outputs_.reset();
+  }
 
   void require_run(const char* what) const {
     if (!sim_) throw std::logic_error(std::string("Environment::") + what + ": call reset() first");
@@ -326,6 +378,7 @@ class Environment {
   lanefree::LaneFreeDomain domain_;
   std::unique_ptr<Simulator> sim_;
   Snapshot snapshot_;
+  std::unique_ptr<RunOutputs> outputs_;  // the current run's files, until it ends
   bool begun_ = false;
   std::vector<std::uint32_t> agents_, agent_trips_;
   std::vector<std::uint32_t> acted_, acted_trips_;

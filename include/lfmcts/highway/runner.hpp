@@ -13,6 +13,7 @@
 #include <string>
 #include <string_view>
 #include <system_error>
+#include <utility>
 #include <vector>
 
 #include "../replay/replay.hpp"
@@ -99,74 +100,153 @@ inline nlohmann::ordered_json summary_json(const RunMetrics& m, const HighwayCon
   return j;
 }
 
+/// The output files of one run (RunOptions' out_dir, record_dataset and replay_file), attached
+/// to its simulator as observers before the first step and committed after the last. What
+/// run_highway() writes; the Python environments write the same for each episode.
+class RunOutputs {
+ public:
+  /// Throws std::invalid_argument, before anything is touched, for outputs this configuration
+  /// and these options cannot make: output.dataset without a folder or file, gzip without
+  /// RunOptions::gzip_sink.
+  static void check(const HighwayConfig& c, const RunOptions& options) {
+    (void)dataset_target(c, options);
+  }
+
+  /// check()s, removes an earlier run's files from out_dir (removed_files()), opens the
+  /// streams and attaches them to `sim` (which must outlive this object's use of it).
+  RunOutputs(const HighwayConfig& c, const RunOptions& options, Simulator& sim)
+      : config_(&c), out_dir_(options.out_dir) {
+    const auto [dataset_path, dataset_gzip] = dataset_target(c, options);
+    if (out_dir_) {
+      std::filesystem::create_directories(*out_dir_);
+      removed_ = remove_previous_outputs(*out_dir_);
+      const SinkMaker& open =
+          c.output.compress == Compression::gzip ? options.gzip_sink : SinkMaker(plain_sink);
+      if (c.output.trajectories) {
+        csv_ = std::make_unique<TrajectoryCsvWriter>(
+            open(*out_dir_, output_name("trajectories.csv", c.output.compress)), c.output.every);
+        sim.add_observer(csv_.get());
+      }
+      if (c.output.fcd) {
+        fcd_ =
+            std::make_unique<FcdWriter>(open(*out_dir_, output_name("fcd.xml", c.output.compress)),
+                                        c.planner.kind, c.output.every);
+        sim.add_observer(fcd_.get());
+      }
+    }
+    if (dataset_path) {
+      if (dataset_gzip) {
+        const std::filesystem::path dir =
+            dataset_path->has_parent_path() ? dataset_path->parent_path() : ".";
+        recorder_ = std::make_unique<DatasetRecorder>(
+            options.gzip_sink(dir, dataset_path->filename().string()), c.planner.config.mdp,
+            sim.workers(), to_json(c).dump());
+      } else {
+        recorder_ = std::make_unique<DatasetRecorder>(*dataset_path, c.planner.config.mdp,
+                                                      sim.workers(), to_json(c).dump());
+      }
+      sim.set_decision_observer(recorder_.get());
+      sim.add_observer(recorder_.get());
+    }
+    if (options.replay_file) {
+      replay_file_ = options.replay_file;
+      replay_ = std::make_unique<ReplayRecorder>(c, options.replay_every);
+      sim.add_observer(replay_.get());
+    }
+  }
+
+  /// The final files of an earlier run that the constructor removed from out_dir.
+  std::vector<std::filesystem::path>& removed_files() noexcept { return removed_; }
+
+  /// After the run's last step: commits the streams, the dataset and the replay, writes
+  /// trips.csv and summary.json ("complete": true) into result (metrics and trips from sim).
+  void finish(const Simulator& sim, RunResult& result) {
+    result.metrics = sim.metrics();
+    result.trips.assign(sim.trips().begin(), sim.trips().end());
+    if (recorder_) {
+      recorder_->commit();
+      result.recorded_decisions = recorder_->records();
+    }
+    // The summary as written to summary.json; the replay embeds the same one.
+    nlohmann::ordered_json j = summary_json(result.metrics, *config_);
+    j["complete"] = true;
+    if (replay_)
+      result.replay_bytes = write_replay_html(*replay_file_, {replay_->builder().to_json(j)});
+    if (out_dir_) {
+      if (csv_) csv_->commit();
+      if (fcd_) fcd_->commit();
+      AtomicFile trips(*out_dir_, "trips.csv");
+      write_trips_csv(trips, result.trips, config_->simulation.road.length_m);
+      trips.commit();
+      write_summary(j);
+    }
+  }
+
+  /// A run stopped before its end: the streamed files and the dataset are incomplete, so they
+  /// are not committed (their temporaries go with their writers); summary.json says so, with
+  /// "complete": false and `reason`.
+  void abandon(const Simulator& sim, const std::string& reason) {
+    if (!out_dir_) return;
+    nlohmann::ordered_json j = summary_json(sim.metrics(), *config_);
+    j["complete"] = false;
+    j["reason"] = reason;
+    write_summary(j);
+  }
+
+ private:
+  /// Where the dataset goes (RunOptions::record_dataset, or out_dir/dataset.csv for
+  /// output.dataset) and whether it is gzip-compressed; the checks of check().
+  static std::pair<std::optional<std::filesystem::path>, bool> dataset_target(
+      const HighwayConfig& c, const RunOptions& options) {
+    std::optional<std::filesystem::path> dataset_path = options.record_dataset;
+    bool dataset_gzip = dataset_path && is_gzip_name(*dataset_path);
+    if (!dataset_path && c.output.dataset) {
+      if (!options.out_dir)
+        throw std::invalid_argument(
+            "output.dataset = true needs an output folder (--out DIR: it writes "
+            "DIR/dataset.csv) or a dataset file (--record FILE)");
+      dataset_path = *options.out_dir / output_name("dataset.csv", c.output.compress);
+      dataset_gzip = c.output.compress == Compression::gzip;
+    }
+    const bool streams_gzip = options.out_dir && c.output.compress == Compression::gzip &&
+                              (c.output.trajectories || c.output.fcd);
+    if ((streams_gzip || dataset_gzip) && !options.gzip_sink)
+      throw std::invalid_argument(
+          dataset_gzip && !streams_gzip
+              ? detail::cat("--record = ", dataset_path->string(),
+                            ": a .gz file needs gzip compression, which this program was built "
+                            "without (RunOptions::gzip_sink unset); allowed a name without .gz")
+              : "output.compress = \"gzip\": this program was built without gzip compression "
+                "(RunOptions::gzip_sink unset); allowed \"none\"");
+    return {dataset_path, dataset_gzip};
+  }
+
+  void write_summary(const nlohmann::ordered_json& j) {
+    AtomicFile summary(*out_dir_, "summary.json");
+    summary.write(j.dump(2));
+    summary.write("\n");
+    summary.commit();
+  }
+
+  const HighwayConfig* config_;
+  std::optional<std::filesystem::path> out_dir_;
+  std::optional<std::filesystem::path> replay_file_;
+  std::vector<std::filesystem::path> removed_;
+  std::unique_ptr<TrajectoryCsvWriter> csv_;
+  std::unique_ptr<FcdWriter> fcd_;
+  std::unique_ptr<DatasetRecorder> recorder_;
+  std::unique_ptr<ReplayRecorder> replay_;
+};
+
 /// Runs a resolved configuration (see resolve()) to its end. Throws on failure, and then leaves
 /// no output file that looks complete: every file of an earlier run in out_dir (summary.json,
 /// trips.csv, trajectories.csv, fcd.xml, dataset.csv, their .gz forms and their temporaries)
 /// is removed first.
 inline RunResult run_highway(const HighwayConfig& c, const PlannerRegistry& registry,
                              const RunOptions& options = {}) {
-  std::optional<std::filesystem::path> dataset_path = options.record_dataset;
-  bool dataset_gzip = dataset_path && is_gzip_name(*dataset_path);
-  if (!dataset_path && c.output.dataset) {
-    if (!options.out_dir)
-      throw std::invalid_argument(
-          "output.dataset = true needs an output folder (--out DIR: it writes DIR/dataset.csv) "
-          "or a dataset file (--record FILE)");
-    dataset_path = *options.out_dir / output_name("dataset.csv", c.output.compress);
-    dataset_gzip = c.output.compress == Compression::gzip;
-  }
-  const bool streams_gzip = options.out_dir && c.output.compress == Compression::gzip &&
-                            (c.output.trajectories || c.output.fcd);
-  if ((streams_gzip || dataset_gzip) && !options.gzip_sink)
-    throw std::invalid_argument(
-        dataset_gzip && !streams_gzip
-            ? detail::cat("--record = ", dataset_path->string(),
-                          ": a .gz file needs gzip compression, which this program was built "
-                          "without (RunOptions::gzip_sink unset); allowed a name without .gz")
-            : "output.compress = \"gzip\": this program was built without gzip compression "
-              "(RunOptions::gzip_sink unset); allowed \"none\"");
+  RunOutputs::check(c, options);
   Simulator sim(c.simulation, planner_maker(registry, c.planner));
-  std::unique_ptr<TrajectoryCsvWriter> csv;
-  std::unique_ptr<FcdWriter> fcd;
-  std::vector<std::filesystem::path> removed;
-  if (options.out_dir) {
-    std::filesystem::create_directories(*options.out_dir);
-    removed = remove_previous_outputs(*options.out_dir);
-    const SinkMaker& open =
-        c.output.compress == Compression::gzip ? options.gzip_sink : SinkMaker(plain_sink);
-    if (c.output.trajectories) {
-      csv = std::make_unique<TrajectoryCsvWriter>(
-          open(*options.out_dir, output_name("trajectories.csv", c.output.compress)),
-          c.output.every);
-      sim.add_observer(csv.get());
-    }
-    if (c.output.fcd) {
-      fcd = std::make_unique<FcdWriter>(
-          open(*options.out_dir, output_name("fcd.xml", c.output.compress)), c.planner.kind,
-          c.output.every);
-      sim.add_observer(fcd.get());
-    }
-  }
-  std::unique_ptr<DatasetRecorder> recorder;
-  if (dataset_path) {
-    if (dataset_gzip) {
-      const std::filesystem::path dir =
-          dataset_path->has_parent_path() ? dataset_path->parent_path() : ".";
-      recorder = std::make_unique<DatasetRecorder>(
-          options.gzip_sink(dir, dataset_path->filename().string()), c.planner.config.mdp,
-          sim.workers(), to_json(c).dump());
-    } else {
-      recorder = std::make_unique<DatasetRecorder>(*dataset_path, c.planner.config.mdp,
-                                                   sim.workers(), to_json(c).dump());
-    }
-    sim.set_decision_observer(recorder.get());
-    sim.add_observer(recorder.get());
-  }
-  std::unique_ptr<ReplayRecorder> replay;
-  if (options.replay_file) {
-    replay = std::make_unique<ReplayRecorder>(c, options.replay_every);
-    sim.add_observer(replay.get());
-  }
+  RunOutputs outputs(c, options, sim);
   using clock = std::chrono::steady_clock;
   const auto start = clock::now();
   auto last_report = start;
@@ -197,46 +277,17 @@ inline RunResult run_highway(const HighwayConfig& c, const PlannerRegistry& regi
   }
   RunResult result;
   result.interrupted_by = interrupted_by;
-  result.removed_files = std::move(removed);
-  result.metrics = sim.metrics();
-  result.trips.assign(sim.trips().begin(), sim.trips().end());
+  result.removed_files = std::move(outputs.removed_files());
   if (interrupted_by != 0) {
-    // Interrupted: the streamed files and the dataset are incomplete, so they are not
-    // committed (their temporaries go with their writers); summary.json says what happened.
-    if (options.out_dir) {
-      if (options.progress) std::fputc('\n', options.progress);
-      nlohmann::ordered_json j = summary_json(result.metrics, c);
-      j["complete"] = false;
-      j["reason"] = detail::cat("interrupted by signal ", std::to_string(interrupted_by), " after ",
-                                std::to_string(sim.steps_done()), " of ",
-                                std::to_string(sim.total_steps()), " steps");
-      AtomicFile summary(*options.out_dir, "summary.json");
-      summary.write(j.dump(2));
-      summary.write("\n");
-      summary.commit();
-    }
+    result.metrics = sim.metrics();
+    result.trips.assign(sim.trips().begin(), sim.trips().end());
+    if (options.out_dir && options.progress) std::fputc('\n', options.progress);
+    outputs.abandon(sim, detail::cat("interrupted by signal ", std::to_string(interrupted_by),
+                                     " after ", std::to_string(sim.steps_done()), " of ",
+                                     std::to_string(sim.total_steps()), " steps"));
     return result;
   }
-  if (recorder) {
-    recorder->commit();
-    result.recorded_decisions = recorder->records();
-  }
-  // The summary as written to summary.json; the replay embeds the same one.
-  nlohmann::ordered_json j = summary_json(result.metrics, c);
-  j["complete"] = true;
-  if (replay)
-    result.replay_bytes = write_replay_html(*options.replay_file, {replay->builder().to_json(j)});
-  if (options.out_dir) {
-    if (csv) csv->commit();
-    if (fcd) fcd->commit();
-    AtomicFile trips(*options.out_dir, "trips.csv");
-    write_trips_csv(trips, result.trips, c.simulation.road.length_m);
-    trips.commit();
-    AtomicFile summary(*options.out_dir, "summary.json");
-    summary.write(j.dump(2));
-    summary.write("\n");
-    summary.commit();
-  }
+  outputs.finish(sim, result);
   return result;
 }
 
