@@ -1047,15 +1047,9 @@ class Search {
       const std::uint32_t i = detail::unvisited_by_prior(view);
       if (i != view.count()) return first + i;
     }
-    // Normalised Q (config_.normalize_q): q' = (q - q_min) * scale + offset maps onto [0, 1].
-    double scale = 1.0, offset = 0.0;
-    if (config_.normalize_q && q_max_ > q_min_) {
-      scale = 1.0 / (q_max_ - q_min_);
-      offset = -q_min_ * scale;
-    }
-    SelectionStats s;
-    s.parent_visits = parent.visits;
-    s.log_parent_visits = detail::log_visits(parent.visits);
+    const detail::ScaledQ map = q_map();
+    const double scale = map.scale, offset = map.offset;
+    SelectionStats s = selection_stats(parent);
 #if defined(__SSE2__)
     if constexpr (screened) {
       if (unvisited_[node] == 0) {
@@ -1142,19 +1136,26 @@ class Search {
       const std::uint32_t i = detail::unvisited_by_prior(view, lost);
       if (i != view.count()) return first + i;
     }
-    double scale = 1.0, offset = 0.0;
-    if (config_.normalize_q && q_max_ > q_min_) {
-      scale = 1.0 / (q_max_ - q_min_);
-      offset = -q_min_ * scale;
-    }
+    const detail::ScaledQ map = q_map();
+    const double fpu =
+        fpu_.mode() == FpuMode::unvisited_first ? 0.0 : detail::first_play_value(view, fpu_, map);
+    return first + detail::argmax_score(view, policy_, fpu, map, selection_stats(parent), lost);
+  }
+
+  /// Normalised Q (config_.normalize_q): q' = (q - q_min) * scale + offset maps onto [0, 1];
+  /// the identity otherwise, or before two different values were seen.
+  detail::ScaledQ q_map() const noexcept {
+    if (!(config_.normalize_q && q_max_ > q_min_)) return detail::ScaledQ{1.0, 0.0};
+    const double scale = 1.0 / (q_max_ - q_min_);
+    return detail::ScaledQ{scale, -q_min_ * scale};
+  }
+
+  /// The parent's share of a selection's statistics: its visits and their logarithm.
+  static SelectionStats selection_stats(const NodeStats& parent) noexcept {
     SelectionStats s;
     s.parent_visits = parent.visits;
     s.log_parent_visits = detail::log_visits(parent.visits);
-    const double fpu = fpu_.mode() == FpuMode::unvisited_first
-                           ? 0.0
-                           : detail::first_play_value(view, fpu_, detail::ScaledQ{scale, offset});
-    return first +
-           detail::argmax_score(view, policy_, fpu, detail::ScaledQ{scale, offset}, s, lost);
+    return s;
   }
 
   /// PUCT variant 4's choice with first-play urgency (fixed or relative), scoring only the

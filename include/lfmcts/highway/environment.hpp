@@ -106,11 +106,7 @@ class Environment {
     sim_ = std::make_unique<Simulator>(config_.simulation, maker_);
     sim_->add_observer(&snapshot_);
     if (outputs) outputs_ = std::make_unique<RunOutputs>(config_, *outputs, *sim_);
-    agents_.clear();
-    outcomes_.clear();
-    observations_.clear();
-    final_observations_.clear();
-    begun_ = false;
+    forget_step();
   }
 
   /// Ends the current run before its end (its files: see the file comment); reset() starts
@@ -118,12 +114,7 @@ class Environment {
   void close() {
     cut_short("the environment was closed before the run's end");
     sim_.reset();
-    agents_.clear();
-    agent_trips_.clear();
-    observations_.clear();
-    outcomes_.clear();
-    final_observations_.clear();
-    begun_ = false;
+    forget_step();
   }
 
   /// Steps with every vehicle driven by its own controller until the simulated time reaches
@@ -225,6 +216,16 @@ class Environment {
     }
   };
 
+  /// No agents, outcomes or observations, no step begun: a run's start or end.
+  void forget_step() {
+    agents_.clear();
+    agent_trips_.clear();
+    observations_.clear();
+    outcomes_.clear();
+    final_observations_.clear();
+    begun_ = false;
+  }
+
   /// The run's files, once it is over.
   void finish_outputs() {
     if (!outputs_ || !sim_->done()) return;
@@ -277,18 +278,11 @@ class Environment {
     return std::span<float>(observations_).subspan(k * feature_count, feature_count);
   }
 
-  static bool same_vehicle(const lanefree::Vehicle& a, const lanefree::Vehicle& b) noexcept {
-    return a.px_m == b.px_m && a.py_m == b.py_m && a.vx_mps == b.vx_mps && a.vy_mps == b.vy_mps &&
-           a.length_m == b.length_m && a.width_m == b.width_m &&
-           a.desired_speed_mps == b.desired_speed_mps && a.id == b.id;
-  }
   /// Whether two scenes hold the same vehicles in the same order (then the domain observes
   /// the same thing in both).
   static bool same_scene(const lanefree::Scene& a, const lanefree::Scene& b) noexcept {
-    if (!same_vehicle(a.ego, b.ego) || a.neighbours.size() != b.neighbours.size()) return false;
-    for (std::size_t j = 0; j < a.neighbours.size(); ++j)
-      if (!same_vehicle(a.neighbours[j], b.neighbours[j])) return false;
-    return true;
+    return a.ego == b.ego && std::equal(a.neighbours.begin(), a.neighbours.end(),
+                                        b.neighbours.begin(), b.neighbours.end());
   }
 
   void encode(const lanefree::Scene& s, std::span<float> out) {

@@ -21,6 +21,8 @@ struct Vehicle {
   double width_m = 1.6;             ///< w
   double desired_speed_mps = 30.0;  ///< v_d
   std::uint32_t id = 0;             ///< identifier in the simulation (logs, trajectories)
+
+  friend constexpr bool operator==(const Vehicle&, const Vehicle&) = default;
 };
 
 /// A straight road: x in [0, length_m], y in [0, width_m].
