@@ -133,17 +133,30 @@ void print_summary(const hw::RunMetrics& m, const hw::HighwayConfig& c,
                 static_cast<unsigned long long>(m.vehicles_left),
                 static_cast<unsigned long long>(m.vehicles_pending));
   std::printf("\n");
+  double total_demand = s.demand.flow_veh_per_h;
+  for (const hw::EntranceConfig& e : s.entrances) total_demand += e.demand.flow_veh_per_h;
   std::printf(
       "  inflow              %.0f veh/h of a demand of %.0f veh/h: %llu of %llu arrivals "
       "served (%.1f %%)",
-      m.inflow_veh_per_h(), s.demand.flow_veh_per_h,
-      static_cast<unsigned long long>(m.vehicles_entered),
+      m.inflow_veh_per_h(), total_demand, static_cast<unsigned long long>(m.vehicles_entered),
       static_cast<unsigned long long>(m.arrivals),
       m.arrivals == 0 ? 100.0 : 100.0 * m.served_share());
   if (m.slowed_entries > 0)
     std::printf(", %llu below the departure speed",
                 static_cast<unsigned long long>(m.slowed_entries));
   std::printf("\n");
+  if (m.entrances.size() > 1)
+    for (const hw::EntranceMetrics& e : m.entrances) {
+      std::printf("  entrance %-10s x = %.0f m: %llu entered, %llu exited, %llu waiting",
+                  e.name.c_str(), e.x_m, static_cast<unsigned long long>(e.vehicles_entered),
+                  static_cast<unsigned long long>(e.vehicles_exited),
+                  static_cast<unsigned long long>(e.insertion_backlog));
+      if (e.merges)
+        std::printf("; by x = %.0f m %llu merged, %llu not", e.merge_by_m,
+                    static_cast<unsigned long long>(e.merged),
+                    static_cast<unsigned long long>(e.not_merged));
+      std::printf("\n");
+    }
   std::printf("  insertion backlog   %llu at the end, %llu at most\n",
               static_cast<unsigned long long>(m.insertion_backlog),
               static_cast<unsigned long long>(m.max_insertion_backlog));

@@ -235,3 +235,34 @@ TEST_CASE("replay: bad inputs exit 2 with one line and write nothing", "[e2e][re
     CHECK_FALSE(fs::exists(run_out));
   }
 }
+
+TEST_CASE("replay: a run on a road with a profile and a ramp entrance", "[e2e][replay]") {
+  // The replay reads road.profile instead of road.width_m and embeds the entrances, which the
+  // viewer draws (the road's outline, the ramp's cross-section and its merge_by_m).
+  const fs::path out = scratch("replay_ramp");
+  const Result r = run("--config " LFMCTS_SOURCE_DIR
+                       "/examples/scenarios/on_ramp.json "
+                       "--duration 12 --iterations 10 --quiet --out " +
+                           out.string(),
+                       "replay_ramp");
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  const Result c = replay(out.string() + " --out " + (out / "replay.html").string(), "ramp_html");
+  INFO(c.err);
+  REQUIRE(c.status == 0);
+  const nlohmann::json data = replay_data(out / "replay.html");
+  const nlohmann::json& cfg = data["runs"][0]["summary"]["config"];
+  CHECK(cfg["road"]["profile"].size() == 5);
+  CHECK_FALSE(cfg["road"].contains("width_m"));
+  CHECK(cfg["entrances"][0]["name"] == "ramp");
+  CHECK(slurp(out / "replay.html").find("function roadShape") != std::string::npos);
+  // A profile that is not an array of points is refused, naming the key.
+  const fs::path bad = copy_run(out, "replay_ramp_bad");
+  nlohmann::ordered_json s = nlohmann::ordered_json::parse(slurp(bad / "summary.json"));
+  s["config"]["road"]["profile"] = 3;
+  std::ofstream(bad / "summary.json") << s.dump();
+  const Result b = replay(bad.string() + " --out " + (bad / "replay.html").string(), "ramp_bad");
+  CHECK(b.status == 2);
+  CHECK(b.err.find("config.road.profile = 3: allowed an array of at least two points") !=
+        std::string::npos);
+}

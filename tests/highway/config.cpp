@@ -367,16 +367,27 @@ TEST_CASE("config: the key tables are the keys to_json writes, and every one is 
   // One declaration per key (config.hpp's tables): what the parser allows, what to_json writes
   // and what docs/highway.md must list are the same set, in the same order. One scripted
   // vehicle with a schedule and a profile, so that every vehicles[] key is written too.
+  // A road profile and an entrance too, so that road.profile and every entrances[] key is
+  // written; road.width_m is written only without a profile, as the plain configuration shows.
   const std::vector<std::string> keys = hw::config_keys();
   const auto j = hw::to_json(resolved(R"({"vehicles": [{"id": 1, "x_m": 10, "y_m": 3,
       "vx_mps": 20, "controller": "scripted", "appear_s": 1, "leave_s": 5,
-      "profile": {"points": [{"at": 0, "vx_mps": 20}]}}]})"));
+      "profile": {"points": [{"at": 0, "vx_mps": 20}]}}],
+      "road": {"profile": [{"x_m": 0, "right_m": 0, "left_m": 10.2},
+                           {"x_m": 500, "right_m": 0, "left_m": 10.2}]},
+      "entrances": [{"name": "ramp", "x_m": 100, "demand": {"flow_veh_per_h": 600}}]})"));
   std::vector<std::string> written;
   for (const auto& [section, value] : j.items())
     if (value.is_object())
       for (const auto& [k, v] : value.items()) written.push_back(section + "." + k);
+  REQUIRE(written.size() > 1);
+  CHECK(written[1] == "road.profile");
+  CHECK(hw::to_json(resolved("{}"))["road"].contains("width_m"));
+  written.insert(written.begin() + 1, "road.width_m");
   REQUIRE(j["vehicles"].size() == 1);
   for (const auto& [k, v] : j["vehicles"][0].items()) written.push_back("vehicles[]." + k);
+  REQUIRE(j["entrances"].size() == 1);
+  for (const auto& [k, v] : j["entrances"][0].items()) written.push_back("entrances[]." + k);
   CHECK(written == keys);
   std::ifstream docs(std::string(LFMCTS_SOURCE_DIR) + "/docs/highway.md");
   REQUIRE(docs);

@@ -101,4 +101,5 @@ def test_config_keys_lists_every_section():
         "metrics",
         "output",
         "vehicles[]",
+        "entrances[]",
     }

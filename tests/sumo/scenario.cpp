@@ -58,7 +58,7 @@ TEST_CASE("generated ids start above the scripted ones, a share is SUMO-driven",
 }
 
 TEST_CASE("the net is one lane W wide centred on y = W/2, L + run-out long", "[sumo]") {
-  hw::HighwayConfig c = resolved({});
+  hw::HighwayConfig c = resolved(hw::HighwayConfig());
   const std::string net = ls::net_xml(c, {.runout_m = 1000.0});
   CHECK(net.find("<lane id=\"highway_0\" index=\"0\" speed=\"35\" length=\"1500\" "
                  "width=\"10.2\" shape=\"0.00,5.1 1500,5.1\"/>") != std::string::npos);
@@ -70,12 +70,12 @@ TEST_CASE("the net is one lane W wide centred on y = W/2, L + run-out long", "[s
 }
 
 TEST_CASE("what SUMO cannot run is bad input naming the key", "[sumo]") {
-  hw::HighwayConfig c = resolved({});
+  hw::HighwayConfig c = resolved(hw::HighwayConfig());
   c.simulation.time_step_s = 0.0005;
   CHECK_THROWS_WITH(ls::validate_for_sumo(c, {}),
                     Catch::Contains("simulation.time_step_s = 0.0005: allowed a multiple of "
                                     "0.001 s"));
-  c = resolved({});
+  c = resolved(hw::HighwayConfig());
   CHECK_THROWS_WITH(ls::validate_for_sumo(c, {.lateral_resolution_m = 0.0}),
                     Catch::Contains("--lateral-resolution = 0: allowed 0 < m <= road.width_m"));
   CHECK_THROWS_WITH(ls::validate_for_sumo(c, {.sumo_share = 1.5}),
@@ -84,6 +84,15 @@ TEST_CASE("what SUMO cannot run is bad input naming the key", "[sumo]") {
                                    .controller = hw::Controller::constant});
   CHECK_THROWS_WITH(ls::validate_for_sumo(c, {}),
                     Catch::Contains("vehicles[0].vy_mps = 0.5: allowed 0 for a constant vehicle"));
+  c = resolved(hw::HighwayConfig());
+  c.simulation.road.profile = std::make_shared<const lfmcts::lanefree::RoadProfile>(
+      std::vector<lfmcts::lanefree::RoadPoint>{{0.0, 0.0, 10.2}, {500.0, 0.0, 8.0}});
+  CHECK_THROWS_WITH(ls::validate_for_sumo(c, {}),
+                    Catch::Contains("road.profile: allowed none in sumo_bridge"));
+  c = resolved(hw::HighwayConfig());
+  c.simulation.entrances.push_back({.name = "ramp", .x_m = 100.0});
+  CHECK_THROWS_WITH(ls::validate_for_sumo(c, {}),
+                    Catch::Contains("entrances: allowed none in sumo_bridge"));
 }
 
 TEST_CASE("the control filter: all, none, type:, prefix:", "[sumo]") {

@@ -344,11 +344,60 @@ json print_section(const std::tuple<K...>& keys, const Target& c) {
   return out;
 }
 
-inline const auto road_keys =
-    std::tuple{key(
-                   "length_m", [](auto& c) -> auto& { return c.simulation.road.length_m; }),
-               key(
-                   "width_m", [](auto& c) -> auto& { return c.simulation.road.width_m; })};
+/// road.profile as points {x_m, right_m, left_m} (ConfigError naming the bad one).
+inline void read_road_profile(const json& road, const std::string& path, lanefree::Road& out) {
+  const json* pr = member(road, "profile");
+  if (pr == nullptr || pr->is_null()) return;
+  const std::string ppath = path + ".profile";
+  if (!pr->is_array())
+    config_fail(ppath, show(*pr), "an array of points {x_m, right_m, left_m}, or null");
+  std::vector<lanefree::RoadPoint> points;
+  for (std::size_t k = 0; k < pr->size(); ++k) {
+    const json& pt = (*pr)[k];
+    const std::string kpath = cat(ppath, "[", std::to_string(k), "]");
+    check_object(pt, kpath, {"x_m", "right_m", "left_m"});
+    lanefree::RoadPoint p;
+    for (const auto& [name, field] : {std::pair{"x_m", &lanefree::RoadPoint::x_m},
+                                      std::pair{"right_m", &lanefree::RoadPoint::right_m},
+                                      std::pair{"left_m", &lanefree::RoadPoint::left_m}}) {
+      if (!member(pt, name)) config_fail(kpath + "." + name, "(missing)", "a number (m)");
+      read(pt, kpath, name, p.*field);
+    }
+    points.push_back(p);
+  }
+  if (points.empty())
+    config_fail(ppath, "[]", "at least two points {x_m, right_m, left_m}, or null");
+  out.profile = std::make_shared<const lanefree::RoadProfile>(std::move(points));
+}
+
+inline const auto road_keys = std::tuple{
+    key(
+        "length_m", [](auto& c) -> auto& { return c.simulation.road.length_m; }),
+    custom(
+        "width_m",
+        [](const json& r, const std::string& path, HighwayConfig& c) {
+          read(r, path, "width_m", c.simulation.road.width_m);
+          const json* pr = member(r, "profile");
+          if (member(r, "width_m") != nullptr && pr != nullptr && !pr->is_null())
+            config_fail(path + ".width_m", show(*member(r, "width_m")),
+                        "no width with road.profile (the profile gives the boundaries): one "
+                        "of the two");
+        },
+        [](const HighwayConfig& c) {
+          return c.simulation.road.profile ? omitted() : json(c.simulation.road.width_m);
+        }),
+    custom(
+        "profile",
+        [](const json& r, const std::string& path, HighwayConfig& c) {
+          read_road_profile(r, path, c.simulation.road);
+        },
+        [](const HighwayConfig& c) -> json {
+          if (!c.simulation.road.profile) return omitted();
+          json points = json::array();
+          for (const lanefree::RoadPoint& p : c.simulation.road.profile->points())
+            points.push_back({{"x_m", p.x_m}, {"right_m", p.right_m}, {"left_m", p.left_m}});
+          return points;
+        })};
 
 inline const auto simulation_keys = std::tuple{
     key(
@@ -367,49 +416,44 @@ inline const auto simulation_keys = std::tuple{
     key(
         "on_full", [](auto& c) -> auto& { return c.simulation.on_full; }, full_road_action_names)};
 
+/// The keys of a demand (section demand, and entrances[].demand): a DemandConfig.
 inline const auto demand_keys = std::tuple{
     key(
-        "flow_veh_per_h", [](auto& c) -> auto& { return c.simulation.demand.flow_veh_per_h; }),
+        "flow_veh_per_h", [](auto& c) -> auto& { return c.flow_veh_per_h; }),
     key(
-        "arrival", [](auto& c) -> auto& { return c.simulation.demand.arrival; }, arrival_names),
+        "arrival", [](auto& c) -> auto& { return c.arrival; }, arrival_names),
     key(
-        "departure_speed_mps",
-        [](auto& c) -> auto& { return c.simulation.demand.departure_speed_mps; }),
+        "departure_speed_mps", [](auto& c) -> auto& { return c.departure_speed_mps; }),
     custom(
         "desired_speed_range_mps",
-        [](const json& d, const std::string&, HighwayConfig& c) {
+        [](const json& d, const std::string& path, DemandConfig& c) {
           if (const json* r = member(d, "desired_speed_range_mps")) {
             if (!r->is_array() || r->size() != 2 || !(*r)[0].is_number() || !(*r)[1].is_number())
-              config_fail("demand.desired_speed_range_mps", show(*r),
+              config_fail(path + ".desired_speed_range_mps", show(*r),
                           "[lo, hi], two numbers (m/s)");
-            c.simulation.demand.desired_speed_min_mps = (*r)[0].get<double>();
-            c.simulation.demand.desired_speed_max_mps = (*r)[1].get<double>();
+            c.desired_speed_min_mps = (*r)[0].get<double>();
+            c.desired_speed_max_mps = (*r)[1].get<double>();
           }
         },
-        [](const HighwayConfig& c) {
-          return json::array({c.simulation.demand.desired_speed_min_mps,
-                              c.simulation.demand.desired_speed_max_mps});
+        [](const DemandConfig& c) {
+          return json::array({c.desired_speed_min_mps, c.desired_speed_max_mps});
         }),
     key(
-        "longitudinal_gap_m",
-        [](auto& c) -> auto& { return c.simulation.demand.longitudinal_gap_m; }),
+        "longitudinal_gap_m", [](auto& c) -> auto& { return c.longitudinal_gap_m; }),
     key(
-        "lateral_gap_m", [](auto& c) -> auto& { return c.simulation.demand.lateral_gap_m; }),
+        "lateral_gap_m", [](auto& c) -> auto& { return c.lateral_gap_m; }),
     key(
-        "vehicle_length_m", [](auto& c) -> auto& { return c.simulation.demand.vehicle_length_m; }),
+        "vehicle_length_m", [](auto& c) -> auto& { return c.vehicle_length_m; }),
     key(
-        "vehicle_width_m", [](auto& c) -> auto& { return c.simulation.demand.vehicle_width_m; }),
+        "vehicle_width_m", [](auto& c) -> auto& { return c.vehicle_width_m; }),
     key(
-        "insertion", [](auto& c) -> auto& { return c.simulation.demand.insertion; },
-        insertion_rule_names),
+        "insertion", [](auto& c) -> auto& { return c.insertion; }, insertion_rule_names),
     key(
-        "reaction_time_s", [](auto& c) -> auto& { return c.simulation.demand.reaction_time_s; }),
+        "reaction_time_s", [](auto& c) -> auto& { return c.reaction_time_s; }),
     key(
-        "entry_speed", [](auto& c) -> auto& { return c.simulation.demand.entry_speed; },
-        entry_speed_names),
+        "entry_speed", [](auto& c) -> auto& { return c.entry_speed; }, entry_speed_names),
     key(
-        "lateral_choice", [](auto& c) -> auto& { return c.simulation.demand.lateral_choice; },
-        lateral_choice_names)};
+        "lateral_choice", [](auto& c) -> auto& { return c.lateral_choice; }, lateral_choice_names)};
 
 /// A JSON number, or null for an unset optional.
 inline json optional_number(const std::optional<double>& v) {
@@ -558,7 +602,10 @@ inline const auto reward_key_table = std::tuple{
         "accumulation", [](auto& c) -> auto& { return c.planner.config.mdp.accumulation; },
         accumulation_names),
     key(
-        "discount", [](auto& c) -> auto& { return c.planner.config.mdp.discount; })};
+        "discount", [](auto& c) -> auto& { return c.planner.config.mdp.discount; }),
+    key(
+        "boundary_lookahead_s",
+        [](auto& c) -> auto& { return c.planner.config.mdp.boundary_lookahead_s; })};
 
 inline const auto metrics_keys = std::tuple{
     key(
@@ -680,6 +727,45 @@ inline const auto vehicle_keys = std::tuple{
         },
         [](const ScriptedVehicle& s) { return print_profile(s.schedule); })};
 
+/// The keys of one entrance, entrances[i] (an EntranceConfig); name, x_m and
+/// demand.flow_veh_per_h are required (parse_config).
+inline const auto entrance_keys = std::tuple{
+    key(
+        "name", [](auto& e) -> auto& { return e.name; }),
+    key(
+        "x_m", [](auto& e) -> auto& { return e.x_m; }),
+    custom(
+        "y_range_m",
+        [](const json& e, const std::string& path, EntranceConfig& c) {
+          const json* r = member(e, "y_range_m");
+          if (r == nullptr || r->is_null()) return;
+          if (!r->is_array() || r->size() != 2 || !(*r)[0].is_number() || !(*r)[1].is_number())
+            config_fail(path + ".y_range_m", show(*r),
+                        "[lo, hi], two numbers (m), or null (the road's cross-section there)");
+          c.y_range_m = lanefree::LateralBounds{(*r)[0].get<double>(), (*r)[1].get<double>()};
+        },
+        [](const EntranceConfig& c) {
+          return c.y_range_m ? json::array({c.y_range_m->lo_m, c.y_range_m->hi_m}) : json(nullptr);
+        }),
+    custom(
+        "merge_by_m",
+        [](const json& e, const std::string& path, EntranceConfig& c) {
+          read_optional(e, path, "merge_by_m", c.merge_by_m);
+        },
+        [](const EntranceConfig& c) { return optional_number(c.merge_by_m); }),
+    custom(
+        "demand",
+        [](const json& e, const std::string& path, EntranceConfig& c) {
+          const json* d = member(e, "demand");
+          const std::string dpath = path + ".demand";
+          if (d == nullptr || !d->is_object() || member(*d, "flow_veh_per_h") == nullptr)
+            config_fail(dpath + ".flow_veh_per_h", "(missing)",
+                        "a number (veh/h): every entrance has its own demand");
+          check_keys(*d, dpath, demand_keys);
+          read_keys(*d, dpath, demand_keys, c.demand);
+        },
+        [](const EntranceConfig& c) { return print_section(demand_keys, c.demand); })};
+
 /// Rewrites a library validation message ("MdpParams.rollout_depth = ...") to the JSON key.
 inline std::string to_json_key(std::string message) {
   for (const char* prefix : {"MdpParams.", "SearchConfig.", "PlannerConfig."}) {
@@ -713,6 +799,7 @@ inline std::vector<std::string> config_keys() {
   add("metrics", detail::metrics_keys);
   add("output", detail::output_keys);
   add("vehicles[]", detail::vehicle_keys);
+  add("entrances[]", detail::entrance_keys);
   return out;
 }
 
@@ -723,12 +810,12 @@ inline HighwayConfig parse_config(const nlohmann::ordered_json& root) {
   HighwayConfig c;
   check_object(root, "",
                {"description", "road", "simulation", "demand", "planner", "reward", "metrics",
-                "output", "vehicles"});
+                "output", "vehicles", "entrances"});
   read(root, "", "description", c.description);
   SimulationConfig& sim = c.simulation;
   read_section(root, "road", road_keys, c);
   read_section(root, "simulation", simulation_keys, c);
-  read_section(root, "demand", demand_keys, c);
+  read_section(root, "demand", demand_keys, c.simulation.demand);
   read_section(root, "planner", planner_keys, c);
   read_section(root, "reward", reward_key_table, c);
   read_section(root, "metrics", metrics_keys, c);
@@ -747,6 +834,21 @@ inline HighwayConfig parse_config(const nlohmann::ordered_json& root) {
       s.vehicle = default_vehicle();
       read_keys(v, path, vehicle_keys, s);
       sim.vehicles.push_back(s);
+    }
+  }
+  if (const json* es = member(root, "entrances")) {
+    if (!es->is_array()) config_fail("entrances", show(*es), "an array of entrance objects");
+    for (std::size_t i = 0; i < es->size(); ++i) {
+      const json& e = (*es)[i];
+      const std::string path = cat("entrances[", std::to_string(i), "]");
+      check_keys(e, path, entrance_keys);
+      for (const char* required : {"name", "x_m"})
+        if (!member(e, required))
+          config_fail(path + "." + required, "(missing)",
+                      "a value: name, x_m and demand are required for every entrance");
+      EntranceConfig entrance;
+      read_keys(e, path, entrance_keys, entrance);
+      sim.entrances.push_back(std::move(entrance));
     }
   }
   return c;
@@ -908,7 +1010,7 @@ inline nlohmann::ordered_json to_json(const HighwayConfig& c) {
   if (!c.description.empty()) j["description"] = c.description;
   j["road"] = detail::print_section(detail::road_keys, c);
   j["simulation"] = detail::print_section(detail::simulation_keys, c);
-  j["demand"] = detail::print_section(detail::demand_keys, c);
+  j["demand"] = detail::print_section(detail::demand_keys, c.simulation.demand);
   j["planner"] = detail::print_section(detail::planner_keys, c);
   j["reward"] = detail::print_section(detail::reward_key_table, c);
   j["metrics"] = detail::print_section(detail::metrics_keys, c);
@@ -917,6 +1019,12 @@ inline nlohmann::ordered_json to_json(const HighwayConfig& c) {
   for (const ScriptedVehicle& v : c.simulation.vehicles)
     vehicles.push_back(detail::print_section(detail::vehicle_keys, v));
   j["vehicles"] = vehicles;
+  if (!c.simulation.entrances.empty()) {
+    json entrances = json::array();
+    for (const EntranceConfig& e : c.simulation.entrances)
+      entrances.push_back(detail::print_section(detail::entrance_keys, e));
+    j["entrances"] = entrances;
+  }
   return j;
 }
 

@@ -299,13 +299,16 @@ inline void safest_part(std::span<const Interval> free, std::span<const EntryLea
 }  // namespace detail
 
 /// The "safe" rule (file comment): a position in [lo_m, hi_m] and a speed for a newcomer whose
-/// departure speed is `departure_mps`, given every vehicle it could follow; nullopt when it
-/// must wait. Deterministic for the same generator state; draws one number when it places.
+/// departure speed is `departure_mps`, given every vehicle it could follow and every vehicle
+/// that could follow it (`followers`: an entrance inside the road, such as an on-ramp, has
+/// traffic behind it; y is blocked at speed v where a follower's gap g_f < s(v_f, v)); nullopt
+/// when it must wait. Deterministic for the same generator state; draws one number when it
+/// places. The safest part weighs the leaders only.
 template <class Rng>
 std::optional<Placement> place_safe(double lo_m, double hi_m, std::span<const EntryLeader> leaders,
-                                    double departure_mps, EntrySpeed entry_speed,
-                                    LateralChoice lateral, const SecureGapParams& p,
-                                    PlacementScratch& s, Rng& rng) {
+                                    std::span<const EntryLeader> followers, double departure_mps,
+                                    EntrySpeed entry_speed, LateralChoice lateral,
+                                    const SecureGapParams& p, PlacementScratch& s, Rng& rng) {
   // Candidate speeds, highest first: the departure speed, then (highest_safe) each leader's
   // highest safe speed below it, less 1e-9 m/s so that rounding in the root cannot make the
   // secure-gap test below fail at the very speed it was solved for.
@@ -322,6 +325,8 @@ std::optional<Placement> place_safe(double lo_m, double hi_m, std::span<const En
     s.blocked.clear();
     for (const EntryLeader& l : leaders)
       if (l.gap_m < secure_gap_m(v, l.vx_mps, p)) s.blocked.push_back({l.lo_m, l.hi_m});
+    for (const EntryLeader& f : followers)
+      if (f.gap_m < secure_gap_m(f.vx_mps, v, p)) s.blocked.push_back({f.lo_m, f.hi_m});
     free_intervals(lo_m, hi_m, s.blocked, s.free);
     if (s.free.empty()) continue;
     std::optional<double> y;
@@ -334,6 +339,16 @@ std::optional<Placement> place_safe(double lo_m, double hi_m, std::span<const En
     if (y) return Placement{*y, v};
   }
   return std::nullopt;
+}
+
+/// place_safe for an entrance with no traffic behind it (at the start of the road).
+template <class Rng>
+std::optional<Placement> place_safe(double lo_m, double hi_m, std::span<const EntryLeader> leaders,
+                                    double departure_mps, EntrySpeed entry_speed,
+                                    LateralChoice lateral, const SecureGapParams& p,
+                                    PlacementScratch& s, Rng& rng) {
+  return place_safe(lo_m, hi_m, leaders, std::span<const EntryLeader>(), departure_mps, entry_speed,
+                    lateral, p, s, rng);
 }
 
 }  // namespace lfmcts::highway

@@ -59,6 +59,7 @@
 #include <limits>
 #include <string>
 #include <utility>
+#include <vector>
 
 namespace lfmcts::highway {
 
@@ -303,6 +304,14 @@ inline constexpr std::pair<const char*, Controller> controller_names[] = {
     {"scripted", Controller::scripted}};
 }  // namespace detail
 
+/// Whether a vehicle from an entrance with a merge_by_m merged (Trip::merge).
+enum class MergeState : std::uint8_t {
+  none,        ///< not from such an entrance
+  pending,     ///< not yet decided (still before merge_by_m and not wholly on the road there)
+  merged,      ///< wholly within the road's cross-section at merge_by_m, front not past it
+  not_merged,  ///< its front passed merge_by_m first
+};
+
 /// One vehicle's trip: from its entry (insertion, or t = 0 for a scripted vehicle) to its exit.
 struct Trip {
   std::uint32_t id = 0;
@@ -328,6 +337,11 @@ struct Trip {
   std::uint32_t entrance_gap_collisions = 0;  ///< of gap_collisions: in the entrance zone
   std::uint32_t entrance_ttc_events = 0;      ///< of ttc_events: in the entrance zone
   bool conflict_at_birth = false;             ///< see SafetyMetrics::conflicts_at_birth
+  /// The entrance it came in by (index into RunMetrics::entrances; 0 the main one), -1 for a
+  /// scripted or placed vehicle.
+  std::int32_t entrance = -1;
+  /// Of a vehicle from an entrance that must merge (merge_by_m): whether it did.
+  MergeState merge = MergeState::none;
 
   [[nodiscard]] bool removed() const noexcept { return !std::isnan(removed_time_s); }
 
@@ -340,6 +354,37 @@ struct Trip {
   [[nodiscard]] double delay_s(double road_length_m) const noexcept {
     return (exit_time_s - entry_time_s) - (road_length_m - entry_x_m) / desired_speed_mps;
   }
+};
+
+/// One entrance's figures (summary.json's entrances.<name>): its vehicles, from the arrivals
+/// to the merge and the exit, and the safety events they took part in.
+struct EntranceMetrics {
+  std::string name;
+  double x_m = 0.0;
+  bool merges = false;  ///< it has a merge_by_m: merged and not_merged count
+  double merge_by_m = std::numeric_limits<double>::quiet_NaN();
+  std::uint64_t arrivals = 0;
+  std::uint64_t insertion_backlog = 0;  ///< arrivals waiting there now
+  std::uint64_t max_insertion_backlog = 0;
+  std::uint64_t vehicles_entered = 0;
+  std::uint64_t slowed_entries = 0;
+  std::uint64_t vehicles_exited = 0;
+  std::uint64_t vehicles_removed = 0;
+  std::uint64_t merged = 0;      ///< wholly on the road's cross-section at merge_by_m in time
+  std::uint64_t not_merged = 0;  ///< front past merge_by_m before that
+  std::uint64_t conflicts_at_birth = 0;
+  // Involvements (a pair event counts once for each of its two vehicles that came in here);
+  // summed from the trips by Simulator::metrics().
+  std::uint64_t collisions = 0;
+  std::uint64_t gap_collisions = 0;
+  std::uint64_t ttc_events = 0;
+  std::uint64_t entrance_zone_collisions = 0;  ///< of collisions: in an entrance zone
+  std::uint64_t entrance_zone_gap_collisions = 0;
+  std::uint64_t entrance_zone_ttc_events = 0;
+  std::uint64_t boundary_events = 0;
+  double vx_sum_mps = 0.0;  ///< over its vehicles' sampled steps
+  std::uint64_t speed_samples = 0;
+  double delay_sum_s = 0.0;  ///< over its exited vehicles
 };
 
 /// Totals of one run (or of the run so far).
@@ -379,6 +424,8 @@ struct RunMetrics {
   SafetyMetrics safety{};
 
   std::uint64_t slowed_entries = 0;  ///< inserted below the departure speed (highest_safe)
+  /// Per entrance, the main one (x = 0, `demand`) first, then entrances[] in order.
+  std::vector<EntranceMetrics> entrances{};
 
   /// Vehicles inserted per hour of simulated time (veh/h); NaN before any time passed.
   [[nodiscard]] double inflow_veh_per_h() const noexcept {

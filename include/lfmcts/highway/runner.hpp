@@ -176,7 +176,13 @@ class RunOutputs {
       if (csv_) csv_->commit();
       if (fcd_) fcd_->commit();
       AtomicFile trips(*out_dir_, "trips.csv");
-      write_trips_csv(trips, result.trips, config_->simulation.road.length_m);
+      std::vector<std::string> names;  // entrance columns only with entrances besides main
+      if (!config_->simulation.entrances.empty()) {
+        names.push_back("main");
+        for (const EntranceConfig& e : config_->simulation.entrances) names.push_back(e.name);
+      }
+      write_trips_csv(trips, result.trips, config_->simulation.road.length_m, {},
+                      std::span<const std::string>(names));
       trips.commit();
       write_summary(j);
     }

@@ -20,6 +20,7 @@
 #include <initializer_list>
 #include <limits>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "../lanefree/vehicle.hpp"
@@ -217,9 +218,8 @@ class SafetyMonitor {
         }
       }
     }
-    const double zone_m = config_.entrance_zone_m;
     auto zone_of = [&](std::size_t index) -> ZoneSafety& {
-      return sm.zones[at(index).vehicle.px_m < zone_m ? 0 : 1];
+      return sm.zones[in_entrance_zone(at(index).vehicle.px_m) ? 0 : 1];
     };
     // The zone of a pair: its rear vehicle's (index_b, the one listed second) centre.
     auto pair_zone = [&](const SafetyPair& p) -> ZoneSafety& { return zone_of(p.index_b); };
@@ -283,8 +283,22 @@ class SafetyMonitor {
     return measure(n, at, max_length_m, sm, trips, [](const SafetyPair&) {});
   }
 
+  /// The x of each entrance (the main one, 0, first): the entrance zone is x < entrance_zone_m
+  /// behind the main one, and [x_e, x_e + entrance_zone_m) behind each other.
+  void set_entrance_zones(std::vector<double> starts) { zone_starts_ = std::move(starts); }
+
+  /// Whether x is in an entrance zone.
+  [[nodiscard]] bool in_entrance_zone(double x_m) const noexcept {
+    const double zone_m = config_.entrance_zone_m;
+    if (x_m < zone_m) return true;  // the main entrance's (x = 0)
+    for (std::size_t e = 1; e < zone_starts_.size(); ++e)
+      if (x_m >= zone_starts_[e] && x_m < zone_starts_[e] + zone_m) return true;
+    return false;
+  }
+
  private:
   MetricsConfig config_;
+  std::vector<double> zone_starts_;  // entrances' x, the main one first
   double view_range_m_;
   double time_step_s_;
   OnsetTracker<SafetyPair> overlaps_;  // strict overlaps (collisions)

@@ -2,10 +2,12 @@
 /// @file simulator.hpp
 /// The open-highway simulator (paper section 4): a straight road, vehicles inserted at x = 0 at
 /// a demand flow, every vehicle an agent that plans from its own local view, all in parallel.
+/// The road may have a profile (lanefree::RoadProfile: boundaries that vary with x), and
+/// entrances besides the main one (EntranceConfig: an on-ramp), each with its own demand.
 ///
 /// One step of length T at time t = step * T, in this order:
-///   1. insertion: arrivals due by t join the entrance queue; queued vehicles are placed while
-///      a free lateral position exists (insertion.hpp);
+///   1. insertion: at each entrance (the main one first), arrivals due by t join its queue;
+///      queued vehicles are placed while a free lateral position exists (insertion.hpp);
 ///   2. sampling: every vehicle on the road adds its vx to the speed metrics;
 ///   3. planning: every planner-controlled vehicle decides from its Scene (itself, the vehicles
 ///      with |dx| <= view_range_m on both sides, the road), with a DefaultRng seeded by
@@ -13,8 +15,11 @@
 ///      keep their velocity (a = 0);
 ///   4. observers see the state at t with the chosen accelerations (trajectory rows);
 ///   5. motion: all vehicles move at once with lanefree::advance (the planner's own kinematics);
-///      a vehicle whose rectangle leaves [0, W] is clamped back (py to [w/2, W - w/2], vy = 0)
-///      and counts a boundary event when it was not clamped in the previous step;
+///      a vehicle whose rectangle leaves [0, W] (with a profile: the narrowest cross-section
+///      along its length, lanefree::bounds_along) is clamped back (py to [lo + w/2, hi - w/2],
+///      vy = 0) and counts a boundary event when it was not clamped in the previous step; a
+///      vehicle from an entrance with merge_by_m is then merged once wholly within the road's
+///      cross-section at merge_by_m, not merged if its front passes merge_by_m first;
 ///   6. collisions and safety measures (metrics.hpp) on the state after the motion, including
 ///      vehicles that are about to exit: every overlapping pair that did not overlap after the
 ///      previous step counts; with on_collision = remove, both vehicles of such a pair leave;
@@ -128,6 +133,20 @@ inline std::pair<double, double> scripted_accelerations(const Schedule& schedule
   return {vx ? (*vx - v.vx_mps) / dt : 0.0, vy ? (*vy - v.vy_mps) / dt : 0.0};
 }
 
+/// An entrance besides the main one (JSON entrances[]): an on-ramp, say. Vehicles enter with
+/// their centre at x_m, across y_range_m (default: the road's cross-section there), by the
+/// entrance's own demand and insertion rule (insertion.hpp; with traffic behind the entrance,
+/// the "safe" rule keeps the secure gap to followers too, the "gap" rule the gaps on both
+/// sides). With merge_by_m, its vehicles must be wholly within the road's cross-section at
+/// merge_by_m before their front gets there (the end of an acceleration area).
+struct EntranceConfig {
+  std::string name{};  ///< unique, [a-z0-9_-], not "main" (the main entrance's name)
+  double x_m = 0.0;
+  std::optional<lanefree::LateralBounds> y_range_m{};
+  std::optional<double> merge_by_m{};
+  DemandConfig demand{};
+};
+
 /// Sanity limits of every simulation input (docs/highway.md, "Sanity limits"): far beyond any
 /// real scenario, they keep a typo from asking for an endless or unbounded run.
 struct SimulationLimits {
@@ -143,6 +162,8 @@ struct SimulationLimits {
   static constexpr double max_gap_m = 1000.0;                    ///< entry safety gaps
   static constexpr double max_reaction_time_s = 10.0;            ///< demand.reaction_time_s
   static constexpr std::uint32_t max_scripted_id = 0x7fff'ffff;  ///< inserted ids never wrap
+  static constexpr std::size_t max_profile_points = 1000;        ///< road.profile
+  static constexpr std::size_t max_entrances = 16;               ///< entrances[], main excluded
 };
 
 /// Everything the simulator needs besides the planner. Field names follow the JSON keys.
@@ -167,12 +188,17 @@ struct SimulationConfig {
   /// What happens when a vehicle is due and `capacity` are on the road (simulation.on_full).
   FullRoadAction on_full = FullRoadAction::stop;
   std::vector<ScriptedVehicle> vehicles{};
+  /// Entrances besides the main one (x = 0, `demand`).
+  std::vector<EntranceConfig> entrances{};
 
   /// Throws ConfigError naming the first bad key (JSON path), its value and what is allowed.
   void validate() const;
 
  private:
   void validate_schedule(const ScriptedVehicle& s, const std::string& key) const;
+  void validate_demand(const DemandConfig& d, const std::string& key) const;
+  void validate_profile() const;
+  void validate_entrance(const EntranceConfig& e, const std::string& key) const;
 };
 
 /// The state of one vehicle on the road.
@@ -188,6 +214,7 @@ struct AgentState {
   bool clamped = false;      ///< was clamped back onto the road in the last step
   bool external = false;     ///< its accelerations this step came from set_action()
   std::int32_t script = -1;  ///< index into SimulationConfig::vehicles, -1 if inserted
+  bool merging = false;      ///< from an entrance with merge_by_m, merge not yet decided
 };
 
 /// What observers see at every step: the state at time_s and the accelerations chosen.
@@ -299,53 +326,13 @@ inline void SimulationConfig::validate() const {
   if (!detail::enum_named(on_collision, detail::collision_action_names))
     config_fail("simulation.on_collision", std::to_string(static_cast<int>(on_collision)),
                 detail::quoted_names_or(detail::collision_action_names));
-  const DemandConfig& d = demand;
-  detail::require_non_negative("demand.flow_veh_per_h", d.flow_veh_per_h, " veh/h");
-  detail::require_at_most("demand.flow_veh_per_h", d.flow_veh_per_h, L::max_flow_veh_per_h,
-                          " veh/h");
-  if (d.flow_veh_per_h * duration_s / 3600.0 > L::max_vehicles_per_run)
-    config_fail("demand.flow_veh_per_h", num(d.flow_veh_per_h),
-                detail::cat("at most ", num(L::max_vehicles_per_run),
-                            " vehicles per run: flow x simulation.duration_s / 3600 = ",
-                            num(d.flow_veh_per_h * duration_s / 3600.0)));
-  detail::require_non_negative("demand.departure_speed_mps", d.departure_speed_mps, " m/s");
-  detail::require_at_most("demand.departure_speed_mps", d.departure_speed_mps, L::max_speed_mps,
-                          " m/s");
-  detail::require_positive("demand.desired_speed_range_mps[0]", d.desired_speed_min_mps, " m/s");
-  detail::require_positive("demand.desired_speed_range_mps[1]", d.desired_speed_max_mps, " m/s");
-  detail::require_at_most("demand.desired_speed_range_mps[1]", d.desired_speed_max_mps,
-                          L::max_speed_mps, " m/s");
-  if (d.desired_speed_max_mps < d.desired_speed_min_mps)
-    config_fail(
-        "demand.desired_speed_range_mps",
-        detail::cat("[", num(d.desired_speed_min_mps), ", ", num(d.desired_speed_max_mps), "]"),
-        "[lo, hi] with 0 < lo <= hi (m/s)");
-  detail::require_non_negative("demand.longitudinal_gap_m", d.longitudinal_gap_m, " m");
-  detail::require_non_negative("demand.lateral_gap_m", d.lateral_gap_m, " m");
-  detail::require_at_most("demand.longitudinal_gap_m", d.longitudinal_gap_m, L::max_gap_m, " m");
-  detail::require_at_most("demand.lateral_gap_m", d.lateral_gap_m, L::max_gap_m, " m");
-  if (!detail::enum_named(d.insertion, detail::insertion_rule_names))
-    config_fail("demand.insertion", std::to_string(static_cast<int>(d.insertion)),
-                detail::quoted_names_or(detail::insertion_rule_names));
-  if (!detail::enum_named(d.entry_speed, detail::entry_speed_names))
-    config_fail("demand.entry_speed", std::to_string(static_cast<int>(d.entry_speed)),
-                detail::quoted_names_or(detail::entry_speed_names));
-  if (!detail::enum_named(d.lateral_choice, detail::lateral_choice_names))
-    config_fail("demand.lateral_choice", std::to_string(static_cast<int>(d.lateral_choice)),
-                detail::quoted_names_or(detail::lateral_choice_names));
-  if (!(std::isfinite(d.reaction_time_s) && d.reaction_time_s >= 0.0 &&
-        d.reaction_time_s <= L::max_reaction_time_s))
-    config_fail("demand.reaction_time_s", num(d.reaction_time_s),
-                detail::cat("0 .. ", num(L::max_reaction_time_s), " s"));
-  detail::require_positive("demand.vehicle_length_m", d.vehicle_length_m, " m");
-  detail::require_positive("demand.vehicle_width_m", d.vehicle_width_m, " m");
-  detail::require_at_most("demand.vehicle_length_m", d.vehicle_length_m, L::max_vehicle_size_m,
-                          " m");
-  detail::require_at_most("demand.vehicle_width_m", d.vehicle_width_m, L::max_vehicle_size_m, " m");
-  if (d.flow_veh_per_h > 0.0 && d.vehicle_width_m > road.width_m)
-    config_fail("road.width_m", num(road.width_m),
-                detail::cat(">= demand.vehicle_width_m = ", num(d.vehicle_width_m),
-                            " m (the road must be wider than a vehicle)"));
+  validate_profile();
+  validate_demand(demand, "demand");
+  if (entrances.size() > L::max_entrances)
+    config_fail("entrances", detail::cat("(", std::to_string(entrances.size()), " entrances)"),
+                detail::cat("at most ", std::to_string(L::max_entrances), " besides the main one"));
+  for (std::size_t i = 0; i < entrances.size(); ++i)
+    validate_entrance(entrances[i], detail::cat("entrances[", std::to_string(i), "]"));
   for (std::size_t i = 0; i < vehicles.size(); ++i) {
     const lanefree::Vehicle& v = vehicles[i].vehicle;
     const std::string key = detail::cat("vehicles[", std::to_string(i), "]");
@@ -365,18 +352,27 @@ inline void SimulationConfig::validate() const {
       config_fail(key + ".id", std::to_string(v.id),
                   detail::cat("0 .. ", std::to_string(L::max_scripted_id),
                               " (inserted vehicles are numbered above the largest)"));
-    if (v.width_m > road.width_m)
-      config_fail("road.width_m", num(road.width_m),
+    if (v.width_m > road.min_width_m())
+      config_fail(road.profile ? "road.profile" : "road.width_m",
+                  road.profile ? detail::cat("(narrowest ", num(road.min_width_m()), " m)")
+                               : num(road.width_m),
                   detail::cat(">= ", key, ".width_m = ", num(v.width_m),
-                              " m (the road must be wider than a vehicle)"));
+                              " m everywhere (the road must be wider than a vehicle)"));
     if (!(std::isfinite(v.px_m) && v.px_m >= 0.0 && v.px_m < road.length_m))
       config_fail(
           key + ".x_m", num(v.px_m),
           detail::cat("0 <= x_m < road.length_m = ", num(road.length_m), " m (on the road)"));
-    if (!std::isfinite(v.py_m) || lanefree::leaves_road(v, road))
-      config_fail(key + ".y_m", num(v.py_m),
-                  detail::cat(num(0.5 * v.width_m), " .. ", num(road.width_m - 0.5 * v.width_m),
-                              " m (the whole vehicle on a road ", num(road.width_m), " m wide)"));
+    if (!std::isfinite(v.py_m) || lanefree::leaves_road(v, road)) {
+      const lanefree::LateralBounds b = lanefree::bounds_along(v, road);
+      config_fail(
+          key + ".y_m", num(v.py_m),
+          road.profile
+              ? detail::cat(num(b.lo_m + 0.5 * v.width_m), " .. ", num(b.hi_m - 0.5 * v.width_m),
+                            " m (the whole vehicle on the road, which spans [", num(b.lo_m), ", ",
+                            num(b.hi_m), "] m along it)")
+              : detail::cat(num(0.5 * v.width_m), " .. ", num(road.width_m - 0.5 * v.width_m),
+                            " m (the whole vehicle on a road ", num(road.width_m), " m wide)"));
+    }
     validate_schedule(vehicles[i], key);
     for (std::size_t j = 0; j < i; ++j) {
       if (vehicles[j].vehicle.id == v.id)
@@ -397,6 +393,140 @@ inline void SimulationConfig::validate() const {
     config_fail(
         "simulation.capacity", std::to_string(capacity),
         detail::cat(">= the number of scripted vehicles, ", std::to_string(vehicles.size())));
+}
+
+inline void SimulationConfig::validate_demand(const DemandConfig& d, const std::string& key) const {
+  using detail::config_fail;
+  using detail::num;
+  using L = SimulationLimits;
+  detail::require_non_negative(key + ".flow_veh_per_h", d.flow_veh_per_h, " veh/h");
+  detail::require_at_most(key + ".flow_veh_per_h", d.flow_veh_per_h, L::max_flow_veh_per_h,
+                          " veh/h");
+  if (d.flow_veh_per_h * duration_s / 3600.0 > L::max_vehicles_per_run)
+    config_fail(key + ".flow_veh_per_h", num(d.flow_veh_per_h),
+                detail::cat("at most ", num(L::max_vehicles_per_run),
+                            " vehicles per run: flow x simulation.duration_s / 3600 = ",
+                            num(d.flow_veh_per_h * duration_s / 3600.0)));
+  detail::require_non_negative(key + ".departure_speed_mps", d.departure_speed_mps, " m/s");
+  detail::require_at_most(key + ".departure_speed_mps", d.departure_speed_mps, L::max_speed_mps,
+                          " m/s");
+  detail::require_positive(key + ".desired_speed_range_mps[0]", d.desired_speed_min_mps, " m/s");
+  detail::require_positive(key + ".desired_speed_range_mps[1]", d.desired_speed_max_mps, " m/s");
+  detail::require_at_most(key + ".desired_speed_range_mps[1]", d.desired_speed_max_mps,
+                          L::max_speed_mps, " m/s");
+  if (d.desired_speed_max_mps < d.desired_speed_min_mps)
+    config_fail(
+        key + ".desired_speed_range_mps",
+        detail::cat("[", num(d.desired_speed_min_mps), ", ", num(d.desired_speed_max_mps), "]"),
+        "[lo, hi] with 0 < lo <= hi (m/s)");
+  detail::require_non_negative(key + ".longitudinal_gap_m", d.longitudinal_gap_m, " m");
+  detail::require_non_negative(key + ".lateral_gap_m", d.lateral_gap_m, " m");
+  detail::require_at_most(key + ".longitudinal_gap_m", d.longitudinal_gap_m, L::max_gap_m, " m");
+  detail::require_at_most(key + ".lateral_gap_m", d.lateral_gap_m, L::max_gap_m, " m");
+  if (!detail::enum_named(d.insertion, detail::insertion_rule_names))
+    config_fail(key + ".insertion", std::to_string(static_cast<int>(d.insertion)),
+                detail::quoted_names_or(detail::insertion_rule_names));
+  if (!detail::enum_named(d.entry_speed, detail::entry_speed_names))
+    config_fail(key + ".entry_speed", std::to_string(static_cast<int>(d.entry_speed)),
+                detail::quoted_names_or(detail::entry_speed_names));
+  if (!detail::enum_named(d.lateral_choice, detail::lateral_choice_names))
+    config_fail(key + ".lateral_choice", std::to_string(static_cast<int>(d.lateral_choice)),
+                detail::quoted_names_or(detail::lateral_choice_names));
+  if (!(std::isfinite(d.reaction_time_s) && d.reaction_time_s >= 0.0 &&
+        d.reaction_time_s <= L::max_reaction_time_s))
+    config_fail(key + ".reaction_time_s", num(d.reaction_time_s),
+                detail::cat("0 .. ", num(L::max_reaction_time_s), " s"));
+  detail::require_positive(key + ".vehicle_length_m", d.vehicle_length_m, " m");
+  detail::require_positive(key + ".vehicle_width_m", d.vehicle_width_m, " m");
+  detail::require_at_most(key + ".vehicle_length_m", d.vehicle_length_m, L::max_vehicle_size_m,
+                          " m");
+  detail::require_at_most(key + ".vehicle_width_m", d.vehicle_width_m, L::max_vehicle_size_m, " m");
+  if (d.flow_veh_per_h > 0.0 && d.vehicle_width_m > road.min_width_m())
+    config_fail(road.profile ? "road.profile" : "road.width_m",
+                road.profile ? detail::cat("(narrowest ", num(road.min_width_m()), " m)")
+                             : num(road.width_m),
+                detail::cat(">= ", key, ".vehicle_width_m = ", num(d.vehicle_width_m),
+                            " m everywhere (the road must be wider than a vehicle)"));
+}
+
+inline void SimulationConfig::validate_profile() const {
+  using detail::config_fail;
+  using detail::num;
+  using L = SimulationLimits;
+  if (!road.profile) return;
+  const auto points = road.profile->points();
+  if (points.size() < 2 || points.size() > L::max_profile_points)
+    config_fail("road.profile", detail::cat("(", std::to_string(points.size()), " points)"),
+                detail::cat("2 .. ", std::to_string(L::max_profile_points),
+                            " points {x_m, right_m, left_m} (a road of constant width is "
+                            "road.width_m)"));
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    const lanefree::RoadPoint& p = points[k];
+    const std::string pk = detail::cat("road.profile[", std::to_string(k), "]");
+    if (!(std::isfinite(p.x_m) && std::fabs(p.x_m) <= L::max_road_length_m))
+      config_fail(pk + ".x_m", num(p.x_m),
+                  detail::cat("a finite x, |x| <= ", num(L::max_road_length_m), " m"));
+    if (k > 0 && !(p.x_m > points[k - 1].x_m))
+      config_fail(pk + ".x_m", num(p.x_m),
+                  detail::cat("more than the previous point's ", num(points[k - 1].x_m),
+                              " m (points in increasing x)"));
+    for (const auto& [name, y] : {std::pair{".right_m", p.right_m}, std::pair{".left_m", p.left_m}})
+      if (!(std::isfinite(y) && std::fabs(y) <= L::max_road_width_m))
+        config_fail(pk + name, num(y),
+                    detail::cat("a finite y, |y| <= ", num(L::max_road_width_m), " m"));
+    if (!(p.left_m > p.right_m))
+      config_fail(pk + ".left_m", num(p.left_m),
+                  detail::cat("more than right_m = ", num(p.right_m),
+                              " m (the boundaries must not cross)"));
+  }
+}
+
+inline void SimulationConfig::validate_entrance(const EntranceConfig& e,
+                                                const std::string& key) const {
+  using detail::config_fail;
+  using detail::num;
+  const bool name_ok =
+      !e.name.empty() && e.name.size() <= 32 && e.name != "main" &&
+      std::all_of(e.name.begin(), e.name.end(), [](char ch) {
+        return (ch >= 'a' && ch <= 'z') || (ch >= '0' && ch <= '9') || ch == '_' || ch == '-';
+      });
+  if (!name_ok)
+    config_fail(key + ".name", detail::cat("\"", e.name, "\""),
+                "1 .. 32 characters of a-z, 0-9, _ and -, not \"main\" (the main entrance)");
+  for (const EntranceConfig& o : entrances) {
+    if (&o == &e) break;
+    if (o.name == e.name)
+      config_fail(key + ".name", detail::cat("\"", e.name, "\""), "a name no other entrance has");
+  }
+  if (!(std::isfinite(e.x_m) && e.x_m >= 0.0 && e.x_m < road.length_m))
+    config_fail(key + ".x_m", num(e.x_m),
+                detail::cat("0 <= x_m < road.length_m = ", num(road.length_m), " m (on the road)"));
+  validate_demand(e.demand, key + ".demand");
+  const double half_l = 0.5 * e.demand.vehicle_length_m;
+  const lanefree::LateralBounds road_there = road.over(e.x_m - half_l, e.x_m + half_l);
+  if (e.y_range_m) {
+    const lanefree::LateralBounds r = *e.y_range_m;
+    const std::string value = detail::cat("[", num(r.lo_m), ", ", num(r.hi_m), "]");
+    if (!(std::isfinite(r.lo_m) && std::isfinite(r.hi_m) &&
+          r.hi_m - r.lo_m >= e.demand.vehicle_width_m))
+      config_fail(key + ".y_range_m", value,
+                  detail::cat("[lo, hi] with hi - lo >= ", key,
+                              ".demand.vehicle_width_m = ", num(e.demand.vehicle_width_m), " m"));
+    if (r.lo_m < road_there.lo_m || r.hi_m > road_there.hi_m)
+      config_fail(key + ".y_range_m", value,
+                  detail::cat("a range within the road at x_m = ", num(e.x_m), " m: [",
+                              num(road_there.lo_m), ", ", num(road_there.hi_m), "]"));
+  } else if (road_there.hi_m - road_there.lo_m < e.demand.vehicle_width_m) {
+    config_fail(
+        key + ".x_m", num(e.x_m),
+        detail::cat("a place where the road is at least ", key,
+                    ".demand.vehicle_width_m = ", num(e.demand.vehicle_width_m), " m wide"));
+  }
+  if (e.merge_by_m &&
+      !(std::isfinite(*e.merge_by_m) && *e.merge_by_m > e.x_m && *e.merge_by_m <= road.length_m))
+    config_fail(key + ".merge_by_m", num(*e.merge_by_m),
+                detail::cat("x_m = ", num(e.x_m), " < merge_by_m <= road.length_m = ",
+                            num(road.length_m), " m, or null"));
 }
 
 inline void SimulationConfig::validate_schedule(const ScriptedVehicle& s,
@@ -459,11 +589,13 @@ class Simulator {
       : config_((config.validate(), std::move(config))),
         pool_(config_.threads),
         agents_(config_.capacity),
-        schedule_(config_.demand, derive_seed(config_.seed, detail::arrival_stream)),
         monitor_(config_.metrics, config_.view_range_m, config_.time_step_s),
         total_steps_(
             static_cast<std::uint64_t>(std::llround(config_.duration_s / config_.time_step_s))) {
-    bool needs_planner = config_.demand.flow_veh_per_h > 0.0;
+    set_up_entrances();
+    bool needs_planner = false;
+    for (const Entrance& e : entrances_)
+      needs_planner = needs_planner || e.demand->flow_veh_per_h > 0.0;
     for (const ScriptedVehicle& s : config_.vehicles)
       needs_planner = needs_planner || s.controller == Controller::planner;
     if (needs_planner) {
@@ -480,10 +612,13 @@ class Simulator {
     order_.reserve(config_.capacity);
     free_.reserve(config_.capacity + 1);
     leaders_.reserve(config_.capacity);
+    followers_.reserve(config_.capacity);
     placement_.reserve(config_.capacity);
     removed_.reserve(config_.capacity);
     monitor_.reserve(config_.capacity);
-    const double expected = config_.demand.flow_veh_per_h * config_.duration_s / 3600.0;
+    double expected = 0.0;
+    for (const Entrance& e : entrances_)
+      expected += e.demand->flow_veh_per_h * config_.duration_s / 3600.0;
     // Reserved for the expected trips, up to 2^20 of them (then amortised doubling), so that a
     // long run does not reserve gigabytes up front.
     trips_.reserve(config_.vehicles.size() +
@@ -550,6 +685,19 @@ class Simulator {
     }
     m.wall_time_s = wall_time_s_;
     m.amortised_decision_times = grouped_;
+    for (const Trip& t : trips_) {  // the entrances' sums over their vehicles' trips
+      if (t.entrance < 0) continue;
+      EntranceMetrics& e = m.entrances[static_cast<std::size_t>(t.entrance)];
+      e.collisions += t.collisions;
+      e.gap_collisions += t.gap_collisions;
+      e.ttc_events += t.ttc_events;
+      e.entrance_zone_collisions += t.entrance_collisions;
+      e.entrance_zone_gap_collisions += t.entrance_gap_collisions;
+      e.entrance_zone_ttc_events += t.entrance_ttc_events;
+      e.boundary_events += t.boundary_events;
+      e.vx_sum_mps += t.vx_sum_mps;
+      e.speed_samples += t.speed_samples;
+    }
     return m;
   }
 
@@ -632,12 +780,19 @@ class Simulator {
                                               detail::num(value), ": allowed ", allowed));
     };
     if (!(v.length_m > 0.0 && std::isfinite(v.length_m))) bad("length_m", v.length_m, "> 0");
-    if (!(v.width_m > 0.0 && v.width_m <= config_.road.width_m))
-      bad("width_m", v.width_m, "> 0 and at most the road's width");
+    if (!(v.width_m > 0.0 && v.width_m <= config_.road.min_width_m()))
+      bad("width_m", v.width_m, "> 0 and at most the road's (narrowest) width");
     if (!(v.px_m >= 0.0 && v.px_m < config_.road.length_m))
       bad("px_m", v.px_m, "on the road, 0 <= x < road.length_m");
-    if (!(v.py_m >= half_w && v.py_m <= config_.road.width_m - half_w))
-      bad("py_m", v.py_m, "w/2 <= y <= road.width_m - w/2 (the whole vehicle on the road)");
+    if (!(v.length_m <= SimulationLimits::max_vehicle_size_m))
+      bad("length_m", v.length_m, "at most 100 m");
+    const lanefree::LateralBounds along = lanefree::bounds_along(v, config_.road);
+    if (!(v.py_m >= along.lo_m + half_w && v.py_m <= along.hi_m - half_w))
+      bad("py_m", v.py_m,
+          config_.road.profile
+              ? "lo + w/2 <= y <= hi - w/2, [lo, hi] the road along the vehicle (the whole "
+                "vehicle on the road)"
+              : "w/2 <= y <= road.width_m - w/2 (the whole vehicle on the road)");
     if (!(v.vx_mps >= 0.0 && std::isfinite(v.vx_mps))) bad("vx_mps", v.vx_mps, ">= 0");
     if (!std::isfinite(v.vy_mps)) bad("vy_mps", v.vy_mps, "a finite number");
     if (!(v.desired_speed_mps >= 0.0 && std::isfinite(v.desired_speed_mps)))
@@ -671,6 +826,17 @@ class Simulator {
   }
 
  private:
+  /// One entrance as the simulator runs it: the main one (x = 0, config_.demand) first.
+  struct Entrance {
+    const DemandConfig* demand = nullptr;  // into config_
+    double x_m = 0.0;
+    double lo_m = 0.0;  // the cross-section vehicles enter across
+    double hi_m = 0.0;
+    std::optional<double> merge_by_m{};
+    lanefree::LateralBounds merge_band{};  // the road's cross-section at merge_by_m
+    ArrivalSchedule schedule;
+  };
+
   /// Puts v on the road. On a full road: with on_full = stop, marks the road full and returns
   /// false (the run ends after this step); with fail, throws CapacityError.
   bool add_vehicle(const lanefree::Vehicle& v, Controller controller, double entry_time_s,
@@ -744,22 +910,38 @@ class Simulator {
           [](const AgentState& p, const AgentState& q) { return p.vehicle.px_m > q.vehicle.px_m; });
   }
 
+  /// Insertion at every entrance, the main one first.
   void insert(double t) {
-    const std::uint64_t due = schedule_.arrivals_until(t);
-    metrics_.insertion_backlog += due - metrics_.arrivals;
-    metrics_.arrivals = due;
-    if (metrics_.insertion_backlog > 0) {
-      const DemandConfig& d = config_.demand;
-      DefaultRng rng(derive_seed(config_.seed, detail::insertion_stream, step_));
-      while (metrics_.insertion_backlog > 0) {
+    for (std::size_t e = 0; e < entrances_.size(); ++e) insert_at(e, t);
+    metrics_.max_insertion_backlog =
+        std::max(metrics_.max_insertion_backlog, metrics_.insertion_backlog);
+  }
+
+  /// Entrance e's arrivals due by t join its queue; queued vehicles enter while they can.
+  void insert_at(std::size_t e, double t) {
+    Entrance& en = entrances_[e];
+    EntranceMetrics& em = metrics_.entrances[e];
+    const std::uint64_t due = en.schedule.arrivals_until(t);
+    const std::uint64_t fresh = due - em.arrivals;
+    em.arrivals = due;
+    em.insertion_backlog += fresh;
+    metrics_.arrivals += fresh;
+    metrics_.insertion_backlog += fresh;
+    if (em.insertion_backlog > 0) {
+      const DemandConfig& d = *en.demand;
+      // The main entrance's stream is the one of the simulator before entrances existed.
+      DefaultRng rng(
+          e == 0 ? derive_seed(config_.seed, detail::insertion_stream, step_)
+                 : derive_seed(config_.seed, detail::insertion_stream, step_, std::uint64_t{e}));
+      while (em.insertion_backlog > 0) {
         const auto placed =
-            d.insertion == InsertionRule::gap ? place_by_gap(rng) : place_safely(rng);
+            d.insertion == InsertionRule::gap ? place_by_gap(en, rng) : place_safely(en, rng);
         if (!placed) break;
         lanefree::Vehicle v;
         if (next_id_ > std::numeric_limits<std::uint32_t>::max())
           throw std::runtime_error("vehicle ids exhausted (2^32 vehicles in one run)");
         v.id = static_cast<std::uint32_t>(next_id_++);
-        v.px_m = 0.0;
+        v.px_m = en.x_m;
         v.py_m = placed->y_m;
         v.vx_mps = placed->vx_mps;
         v.vy_mps = 0.0;
@@ -768,76 +950,107 @@ class Simulator {
         v.desired_speed_mps = uniform_real(rng, d.desired_speed_min_mps, d.desired_speed_max_mps);
         const bool conflict = conflict_at_birth(v);
         if (!add_vehicle(v, Controller::planner, t)) break;  // full: it waits, the run ends
+        Trip& trip = trips_.back();
+        trip.entrance = static_cast<std::int32_t>(e);
+        if (en.merge_by_m) {
+          trip.merge = MergeState::pending;
+          agents_.back().merging = true;
+        }
         if (conflict) {
           ++metrics_.safety.conflicts_at_birth;
-          trips_.back().conflict_at_birth = true;
+          ++em.conflicts_at_birth;
+          trip.conflict_at_birth = true;
         }
-        if (v.vx_mps < d.departure_speed_mps) ++metrics_.slowed_entries;
+        if (v.vx_mps < d.departure_speed_mps) {
+          ++metrics_.slowed_entries;
+          ++em.slowed_entries;
+        }
+        --em.insertion_backlog;
         --metrics_.insertion_backlog;
+        ++em.vehicles_entered;
         ++metrics_.vehicles_entered;
+        // Inside the road the newcomer is not the last in x: restore the order for the next.
+        if (e > 0)
+          agents_.sort_by([](const AgentState& p, const AgentState& q) {
+            return p.vehicle.px_m > q.vehicle.px_m;
+          });
       }
     }
-    metrics_.max_insertion_backlog =
-        std::max(metrics_.max_insertion_backlog, metrics_.insertion_backlog);
+    em.max_insertion_backlog = std::max(em.max_insertion_backlog, em.insertion_backlog);
   }
 
-  /// The "gap" rule (insertion.hpp): a free position at the departure speed, or nullopt.
-  std::optional<Placement> place_by_gap(DefaultRng& rng) {
-    const DemandConfig& d = config_.demand;
+  /// The "gap" rule (insertion.hpp) at entrance `en`: a free position at the departure speed,
+  /// or nullopt. Vehicles on both sides of the entrance's x block.
+  std::optional<Placement> place_by_gap(const Entrance& en, DefaultRng& rng) {
+    const DemandConfig& d = *en.demand;
     const double half_w = 0.5 * d.vehicle_width_m;
-    // Vehicles that can block the entrance are at the back of the x-ordered buffer.
+    // Vehicles that can block the main entrance are at the back of the x-ordered buffer.
     blocked_.clear();
     const double reach_m = 0.5 * (d.vehicle_length_m + max_length_m_) + d.longitudinal_gap_m;
     for (std::size_t k = agents_.size(); k-- > 0;) {
       const lanefree::Vehicle& o = agents_[k].vehicle;
-      if (o.px_m >= reach_m) break;
-      if (o.px_m >= 0.5 * (d.vehicle_length_m + o.length_m) + d.longitudinal_gap_m) continue;
+      const double dx = o.px_m - en.x_m;
+      if (dx >= reach_m) break;
+      if (std::abs(dx) >= 0.5 * (d.vehicle_length_m + o.length_m) + d.longitudinal_gap_m) continue;
       const double half = 0.5 * (d.vehicle_width_m + o.width_m) + d.lateral_gap_m;
       blocked_.push_back({o.py_m - half, o.py_m + half});
     }
-    free_intervals(half_w, config_.road.width_m - half_w, blocked_, free_);
+    free_intervals(en.lo_m + half_w, en.hi_m - half_w, blocked_, free_);
     const auto y = pick_position(std::span<const Interval>(free_), rng);
     if (!y) return std::nullopt;
     return Placement{*y, d.departure_speed_mps};
   }
 
-  /// The secure-gap constants of the "safe" rule (insertion.hpp).
-  SecureGapParams secure_gap_params() const noexcept {
-    const DemandConfig& d = config_.demand;
+  /// The secure-gap constants of the "safe" rule (insertion.hpp) for demand d.
+  SecureGapParams secure_gap_params(const DemandConfig& d) const noexcept {
     return {.reaction_time_s = d.reaction_time_s,
             .braking_mps2 = entry_braking_mps2,
             .min_gap_m = std::max(d.longitudinal_gap_m, config_.metrics.collision_gap_m),
             .ttc_threshold_s = config_.metrics.ttc_threshold_s};
   }
 
-  /// The "safe" rule (insertion.hpp): a position and speed, or nullopt.
-  std::optional<Placement> place_safely(DefaultRng& rng) {
-    const DemandConfig& d = config_.demand;
-    const SecureGapParams p = secure_gap_params();
+  /// The "safe" rule (insertion.hpp) at entrance `en`: a position and speed, or nullopt.
+  std::optional<Placement> place_safely(const Entrance& en, DefaultRng& rng) {
+    const DemandConfig& d = *en.demand;
+    const SecureGapParams p = secure_gap_params(d);
     const double half_w = 0.5 * d.vehicle_width_m;
     // Every vehicle whose gap could be below the largest secure gap, s(departure, 0): the
     // secure gap grows with the newcomer's speed and falls with the leader's.
     const double reach_gap_m = secure_gap_m(d.departure_speed_mps, 0.0, p);
     leaders_.clear();
+    followers_.clear();
     for (std::size_t k = agents_.size(); k-- > 0;) {
       const lanefree::Vehicle& o = agents_[k].vehicle;
-      if (o.px_m - 0.5 * (d.vehicle_length_m + max_length_m_) >= reach_gap_m) break;
-      const double gap = o.px_m - 0.5 * (o.length_m + d.vehicle_length_m);
-      if (gap >= reach_gap_m) continue;
+      const double dx = o.px_m - en.x_m;
       const double half = 0.5 * (d.vehicle_width_m + o.width_m) + d.lateral_gap_m;
+      if (dx < 0.0) {  // behind an entrance inside the road: it would follow the newcomer
+        const double gap = -dx - 0.5 * (o.length_m + d.vehicle_length_m);
+        if (gap < secure_gap_m(o.vx_mps, 0.0, p))
+          followers_.push_back({o.py_m - half, o.py_m + half, gap, o.vx_mps});
+        continue;
+      }
+      if (dx - 0.5 * (d.vehicle_length_m + max_length_m_) >= reach_gap_m) break;
+      const double gap = dx - 0.5 * (o.length_m + d.vehicle_length_m);
+      if (gap >= reach_gap_m) continue;
       leaders_.push_back({o.py_m - half, o.py_m + half, gap, o.vx_mps});
     }
-    return place_safe(half_w, config_.road.width_m - half_w, std::span<const EntryLeader>(leaders_),
-                      d.departure_speed_mps, d.entry_speed, d.lateral_choice, p, placement_, rng);
+    return place_safe(en.lo_m + half_w, en.hi_m - half_w, std::span<const EntryLeader>(leaders_),
+                      std::span<const EntryLeader>(followers_), d.departure_speed_mps,
+                      d.entry_speed, d.lateral_choice, p, placement_, rng);
   }
 
-  /// Whether a vehicle about to enter at x = 0 breaks the gap or TTC threshold as a follower of
-  /// a vehicle on the road in lateral overlap (metrics.hpp, conflicts_at_birth).
+  /// Whether a vehicle about to enter breaks the gap or TTC threshold as a follower of a
+  /// vehicle on the road in lateral overlap, or (at an entrance inside the road) as the leader
+  /// of one (metrics.hpp, conflicts_at_birth).
   bool conflict_at_birth(const lanefree::Vehicle& v) const noexcept {
     const double reach_m =
         std::max(config_.metrics.collision_gap_m, config_.metrics.ttc_threshold_s * v.vx_mps);
     for (std::size_t k = agents_.size(); k-- > 0;) {
       const lanefree::Vehicle& o = agents_[k].vehicle;
+      if (o.px_m < v.px_m) {
+        if (safety::conflict(v, o, config_.metrics)) return true;
+        continue;
+      }
       // Past both thresholds for any vehicle further ahead: nothing further matters.
       if (o.px_m - v.px_m - 0.5 * (max_length_m_ + v.length_m) >= reach_m) break;
       if (safety::conflict(o, v, config_.metrics)) return true;
@@ -988,7 +1201,13 @@ class Simulator {
       const bool off = lanefree::leaves_road(v, config_.road);
       if (off) {
         const double half = 0.5 * v.width_m;
-        v.py_m = std::clamp(v.py_m, half, width_m - half);
+        if (!config_.road.profile) {
+          v.py_m = std::clamp(v.py_m, half, width_m - half);
+        } else {
+          const lanefree::LateralBounds b = lanefree::bounds_along(v, config_.road);
+          const double lo = b.lo_m + half, hi = b.hi_m - half;
+          v.py_m = lo <= hi ? std::clamp(v.py_m, lo, hi) : 0.5 * (lo + hi);
+        }
         v.vy_mps = 0.0;
         if (!a.clamped) {
           ++metrics_.boundary_events;
@@ -996,9 +1215,32 @@ class Simulator {
         }
       }
       a.clamped = off;
+      if (a.merging) decide_merge(a);
     }
     agents_.sort_by(
         [](const AgentState& p, const AgentState& q) { return p.vehicle.px_m > q.vehicle.px_m; });
+  }
+
+  /// Whether vehicle a (from an entrance with merge_by_m) has merged, or can no longer.
+  void decide_merge(AgentState& a) {
+    Trip& trip = trips_[a.trip];
+    const std::size_t e = static_cast<std::size_t>(trip.entrance);
+    const Entrance& en = entrances_[e];
+    const lanefree::Vehicle& v = a.vehicle;
+    const double half = 0.5 * v.width_m;
+    // Pushed onto the road's cross-section by a boundary (clamped) is not merging.
+    const bool inside =
+        !a.clamped && v.py_m - half >= en.merge_band.lo_m && v.py_m + half <= en.merge_band.hi_m;
+    if (inside) {
+      trip.merge = MergeState::merged;
+      ++metrics_.entrances[e].merged;
+    } else if (v.px_m + 0.5 * v.length_m >= *en.merge_by_m) {
+      trip.merge = MergeState::not_merged;
+      ++metrics_.entrances[e].not_merged;
+    } else {
+      return;
+    }
+    a.merging = false;
   }
 
   void exit_vehicles() {
@@ -1008,6 +1250,11 @@ class Simulator {
       trip.exit_time_s = agents_.front().exit_time_s;
       metrics_.delay_sum_s += trip.delay_s(length_m);
       ++metrics_.vehicles_exited;
+      if (trip.entrance >= 0) {
+        EntranceMetrics& em = metrics_.entrances[static_cast<std::size_t>(trip.entrance)];
+        ++em.vehicles_exited;
+        em.delay_sum_s += trip.delay_s(length_m);
+      }
       if (uses_memory_) memories_[agents_.front().trip].reset();
       agents_.pop_front();
     }
@@ -1038,6 +1285,8 @@ class Simulator {
       Trip& trip = trips_[agents_[i].trip];
       trip.removed_time_s = t;
       ++metrics_.vehicles_removed;
+      if (trip.entrance >= 0)
+        ++metrics_.entrances[static_cast<std::size_t>(trip.entrance)].vehicles_removed;
       if (uses_memory_) memories_[agents_[i].trip].reset();
     }
     std::size_t k = 0;
@@ -1074,14 +1323,15 @@ class Simulator {
   };
   std::vector<WorkerMetrics> worker_metrics_;  // one per worker
   RingBuffer<AgentState> agents_;
-  ArrivalSchedule schedule_;
+  std::vector<Entrance> entrances_;
   std::vector<Trip> trips_;
   std::vector<std::int32_t> pending_;  // scripted vehicles still to appear, by appear_s
   std::size_t next_pending_ = 0;
   bool has_leave_times_ = false;  // some scripted vehicle has a leave time
   std::vector<Interval> blocked_;
   std::vector<Interval> free_;
-  std::vector<EntryLeader> leaders_;  // the "safe" rule's candidates to follow
+  std::vector<EntryLeader> leaders_;    // the "safe" rule's candidates to follow
+  std::vector<EntryLeader> followers_;  // and those that would follow the newcomer
   PlacementScratch placement_;
   std::vector<std::uint32_t> order_;  // planning order (indices into agents_)
   SafetyMonitor monitor_;             // every pair measure (safety.hpp)
@@ -1095,6 +1345,36 @@ class Simulator {
   double max_length_m_ = 0.0;
   double wall_time_s_ = 0.0;
   bool begun_ = false;  // begin_step() done, finish_step() not yet
+
+  /// entrances_ and metrics_.entrances from the configuration; the safety monitor's zones.
+  void set_up_entrances() {
+    auto add = [&](const std::string& name, const DemandConfig& d, double x,
+                   const std::optional<lanefree::LateralBounds>& range,
+                   const std::optional<double>& merge_by, std::uint64_t seed) {
+      const double half_l = 0.5 * d.vehicle_length_m;
+      const lanefree::LateralBounds b = range ? *range : config_.road.over(x - half_l, x + half_l);
+      Entrance en{&d, x, b.lo_m, b.hi_m, merge_by, {}, ArrivalSchedule(d, seed)};
+      if (merge_by) en.merge_band = config_.road.at(*merge_by);
+      entrances_.push_back(std::move(en));
+      EntranceMetrics m;
+      m.name = name;
+      m.x_m = x;
+      m.merges = merge_by.has_value();
+      if (merge_by) m.merge_by_m = *merge_by;
+      metrics_.entrances.push_back(std::move(m));
+    };
+    entrances_.reserve(config_.entrances.size() + 1);
+    add("main", config_.demand, 0.0, std::nullopt, std::nullopt,
+        derive_seed(config_.seed, detail::arrival_stream));
+    for (std::size_t e = 0; e < config_.entrances.size(); ++e) {
+      const EntranceConfig& c = config_.entrances[e];
+      add(c.name, c.demand, c.x_m, c.y_range_m, c.merge_by_m,
+          derive_seed(config_.seed, detail::arrival_stream, std::uint64_t{e + 1}));
+    }
+    std::vector<double> starts;
+    for (const Entrance& en : entrances_) starts.push_back(en.x_m);
+    monitor_.set_entrance_zones(std::move(starts));
+  }
 
   void add_wall_time(std::chrono::steady_clock::time_point start) {
     wall_time_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

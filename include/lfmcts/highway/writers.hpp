@@ -284,9 +284,14 @@ class FcdWriter final : public StepObserver {
 /// counts are the part of the vehicle's events in the entrance zone; conflict_at_birth 0 or 1;
 /// left_time_s set only for a scripted vehicle taken off at its schedule's leave time).
 /// The one writer of the file: the SUMO bridge writes it too, with `controllers` naming each
-/// trip's driver (row i gets controllers[i]; empty: each Trip's own controller).
+/// trip's driver (row i gets controllers[i]; empty: each Trip's own controller). With
+/// `entrance_names` (a run with entrances besides the main one: their names, the main one's
+/// first) two more columns follow, entrance (the name; empty for a scripted vehicle) and merge
+/// (merged, not_merged, pending for one still undecided; empty where the entrance has no
+/// merge_by_m).
 inline void write_trips_csv(OutputSink& file, std::span<const Trip> trips, double road_length_m,
-                            std::span<const char* const> controllers = {}) {
+                            std::span<const char* const> controllers = {},
+                            std::span<const std::string> entrance_names = {}) {
   if (!controllers.empty() && controllers.size() != trips.size())
     throw std::invalid_argument("write_trips_csv: " + std::to_string(controllers.size()) +
                                 " controller names for " + std::to_string(trips.size()) +
@@ -295,7 +300,8 @@ inline void write_trips_csv(OutputSink& file, std::span<const Trip> trips, doubl
       "id,controller,entry_time_s,entry_x_m,exit_time_s,desired_speed_mps,mean_speed_mps,"
       "travel_time_s,delay_s,collisions,boundary_events,gap_collisions,ttc_events,min_ttc_s,"
       "min_gap_m,removed_time_s,entry_speed_mps,entrance_collisions,entrance_gap_collisions,"
-      "entrance_ttc_events,conflict_at_birth,left_time_s\n");
+      "entrance_ttc_events,conflict_at_birth,left_time_s");
+  file.write(entrance_names.empty() ? "\n" : ",entrance,merge\n");
   detail::LineBuilder line;
   for (std::size_t i = 0; i < trips.size(); ++i) {
     const Trip& t = trips[i];
@@ -342,9 +348,61 @@ inline void write_trips_csv(OutputSink& file, std::span<const Trip> trips, doubl
     line.integer(t.entrance_ttc_events);
     line.text(t.conflict_at_birth ? ",1," : ",0,");
     if (!std::isnan(t.left_time_s)) line.fixed(t.left_time_s, 4);
+    if (!entrance_names.empty()) {
+      line.text(",");
+      if (t.entrance >= 0 && static_cast<std::size_t>(t.entrance) < entrance_names.size())
+        line.text(entrance_names[static_cast<std::size_t>(t.entrance)]);
+      line.text(t.merge == MergeState::merged       ? ",merged"
+                : t.merge == MergeState::not_merged ? ",not_merged"
+                : t.merge == MergeState::pending    ? ",pending"
+                                                    : ",");
+    }
     line.text("\n");
     file.write(line.view());
   }
+}
+
+/// summary.json's entrances: one object per entrance, keyed by its name (the main one first).
+inline nlohmann::ordered_json entrances_json(const RunMetrics& m) {
+  auto number = [](double v) -> nlohmann::ordered_json {
+    if (std::isfinite(v)) return v;
+    return nullptr;
+  };
+  nlohmann::ordered_json out = nlohmann::ordered_json::object();
+  for (const EntranceMetrics& e : m.entrances) {
+    nlohmann::ordered_json j = {
+        {"x_m", e.x_m},
+        {"arrivals", e.arrivals},
+        {"vehicles_entered", e.vehicles_entered},
+        {"vehicles_exited", e.vehicles_exited},
+        {"vehicles_removed", e.vehicles_removed},
+        {"insertion_backlog", e.insertion_backlog},
+        {"max_insertion_backlog", e.max_insertion_backlog},
+        {"slowed_entries", e.slowed_entries},
+        {"mean_speed_mps",
+         number(e.speed_samples == 0 ? std::numeric_limits<double>::quiet_NaN()
+                                     : e.vx_sum_mps / static_cast<double>(e.speed_samples))},
+        {"mean_delay_s",
+         number(e.vehicles_exited == 0 ? std::numeric_limits<double>::quiet_NaN()
+                                       : e.delay_sum_s / static_cast<double>(e.vehicles_exited))},
+        {"boundary_events", e.boundary_events},
+        {"conflicts_at_birth", e.conflicts_at_birth},
+        {"involved",
+         {{"collisions", e.collisions},
+          {"gap_collisions", e.gap_collisions},
+          {"ttc_events", e.ttc_events},
+          {"entrance_zone",
+           {{"collisions", e.entrance_zone_collisions},
+            {"gap_collisions", e.entrance_zone_gap_collisions},
+            {"ttc_events", e.entrance_zone_ttc_events}}}}}};
+    if (e.merges) {
+      j["merge_by_m"] = e.merge_by_m;
+      j["merged"] = e.merged;
+      j["not_merged"] = e.not_merged;
+    }
+    out[e.name] = std::move(j);
+  }
+  return out;
 }
 
 /// The metrics of a run as JSON (NaN, i.e. undefined, becomes null).
@@ -414,7 +472,8 @@ inline nlohmann::ordered_json metrics_json(const RunMetrics& m) {
           {"decision_timing", m.amortised_decision_times ? "amortised" : "per_call"},
           {"wall_time_s", m.wall_time_s},
           {"realtime_factor", m.realtime_factor()},
-          {"safety", safety}};
+          {"safety", safety},
+          {"entrances", entrances_json(m)}};
 }
 
 }  // namespace lfmcts::highway

@@ -12,7 +12,17 @@
 ///
 /// Step: the double integrator of kinematics.hpp on both axes. Terminal (geometry.hpp): the ego
 /// overlaps an observed neighbour at that depth, or leaves the road. The outcome is computed
-/// once, in step(), and kept in the state, so is_terminal() is a load.
+/// once, in step(), and kept in the state, so is_terminal() is a load. On a road with a profile
+/// (vehicle.hpp) "the road" at a state is its narrowest cross-section along the ego's length
+/// there, so the tree and the rollout meet a narrowing, a taper or a widening where it is.
+///
+/// The road's field (ours; 0 on a road of constant width, so the paper's MDP is unchanged):
+/// on a road with a profile, r_f also holds
+///   f_road = -min(1, v / w),  v = max(0, lo - (py - w/2)) + max(0, (py + w/2) - hi),
+/// [lo, hi] the narrowest cross-section over [px - l/2, px + l/2 + vx * boundary_lookahead_s]:
+/// the ego is pushed, in proportion, to where the road will still be when it gets there (a
+/// ramp vehicle merges before the acceleration area ends, a vehicle moves out of a closing
+/// part before it closes) instead of only when the exit enters the search's horizon.
 ///
 /// Observation (at the root, by reset()): every neighbour with |dx| <= visibility_m is kept for
 /// the features (both sides, whatever the nudging flag). The MDP state (collisions and r_f) uses
@@ -155,12 +165,19 @@ class LaneFreeDomain {
     }
     // Road bounds for the descendants: the road, widened to include the root if it is off it.
     const double half_width = 0.5 * ego_.width_m;
-    road_low_m_ = std::min(0.0, ego_.py_m - half_width);
-    road_high_m_ = std::max(road_.width_m, ego_.py_m + half_width);
+    profile_ = road_.profile.get();
+    if (profile_ == nullptr) {
+      road_low_m_ = std::min(0.0, ego_.py_m - half_width);
+      road_high_m_ = std::max(road_.width_m, ego_.py_m + half_width);
+    } else {
+      const LateralBounds b = bounds_along(ego_, road_);
+      allow_low_m_ = std::max(0.0, b.lo_m - (ego_.py_m - half_width));
+      allow_high_m_ = std::max(0.0, ego_.py_m + half_width - b.hi_m);
+    }
     State root{ego_.px_m, ego_.py_m, ego_.vx_mps, ego_.vy_mps, 0, Outcome::none};
     if (root_collision)
       root.outcome = Outcome::collision;
-    else if (leaves_road(ego_.py_m, ego_.width_m, road_.width_m))
+    else if (leaves_road(ego_, road_))
       root.outcome = Outcome::road_exit;
     return root;
   }
@@ -220,8 +237,25 @@ class LaneFreeDomain {
   }
 
   /// r_f(s): sum of f_ij over the neighbours of the MDP state with |dx| <= d_max (behind ones
-  /// only with nudging).
+  /// only with nudging), plus the road's field f_road on a road with a profile.
   double field_sum(const State& s) const noexcept {
+    const double vehicles = vehicle_field_sum(s);
+    return profile_ == nullptr ? vehicles : vehicles + road_field(s);
+  }
+
+  /// f_road(s) (file comment): 0 on a road of constant width, in [-1, 0] otherwise.
+  double road_field(const State& s) const noexcept {
+    if (profile_ == nullptr || !(params_.boundary_lookahead_s > 0.0)) return 0.0;
+    const double half_l = 0.5 * ego_.length_m, half_w = 0.5 * ego_.width_m;
+    const LateralBounds b =
+        profile_->over(s.px_m - half_l, s.px_m + half_l + s.vx_mps * params_.boundary_lookahead_s);
+    const double v =
+        std::max(0.0, b.lo_m - (s.py_m - half_w)) + std::max(0.0, s.py_m + half_w - b.hi_m);
+    return -std::min(1.0, v / ego_.width_m);
+  }
+
+  /// The neighbours' part of r_f(s).
+  double vehicle_field_sum(const State& s) const noexcept {
     // The ellipse of field.hpp with its constant parts precomputed at reset():
     // f = -max(0, 1 - dx^2 / L^2 - dy^2 / W^2), L = L0 + h v_follower + tc max(0, closing).
     const double t = static_cast<double>(s.depth) * params_.time_step_s;
@@ -275,7 +309,7 @@ class LaneFreeDomain {
 #endif
     for (; j < collision_count_; ++j) hit |= overlaps(j, k, t);
     if (hit) return Outcome::collision;
-    if (off_road(k.py_m)) return Outcome::road_exit;
+    if (off_road(k)) return Outcome::road_exit;
     return Outcome::none;
   }
 
@@ -388,9 +422,12 @@ class LaneFreeDomain {
   static constexpr double max_abs_ay_mps2 = 1.0;
 
   /// The descendants' road test (the bounds widen only when the root is off the road).
-  bool off_road(double py_m) const noexcept {
+  bool off_road(const Kinematics& k) const noexcept {
     const double half = 0.5 * ego_.width_m;
-    return (py_m - half < road_low_m_) | (py_m + half > road_high_m_);
+    if (profile_ == nullptr) return (k.py_m - half < road_low_m_) | (k.py_m + half > road_high_m_);
+    const double half_l = 0.5 * ego_.length_m;
+    const LateralBounds b = profile_->over(k.px_m - half_l, k.px_m + half_l);
+    return (k.py_m - half < b.lo_m - allow_low_m_) | (k.py_m + half > b.hi_m + allow_high_m_);
   }
 
   /// Overlap with state neighbour j, the ego at `k`, time t = depth*T.
@@ -406,7 +443,7 @@ class LaneFreeDomain {
     bool hit = false;
     for (std::size_t i = 0; i < count; ++i) hit |= overlaps(subset[i], k, t);
     if (hit) return Outcome::collision;
-    if (off_road(k.py_m)) return Outcome::road_exit;
+    if (off_road(k)) return Outcome::road_exit;
     return Outcome::none;
   }
 
@@ -418,6 +455,9 @@ class LaneFreeDomain {
   std::size_t collision_count_ = 0;  // the first ones, not overlapping at the root (collisions)
   double road_low_m_ = 0.0;
   double road_high_m_ = 10.2;
+  const RoadProfile* profile_ = nullptr;  // road_'s profile (road_ keeps it alive), or null
+  double allow_low_m_ = 0.0;              // with a profile: how far the root is off the road
+  double allow_high_m_ = 0.0;
   std::array<Vehicle, max_neighbours> observed_{};
   // The MDP-state neighbours, structure of arrays for the collision and field loops.
   std::array<double, max_neighbours> px0_{};

@@ -3,7 +3,9 @@
 /// Terminal-state geometry (paper section 3.2): vehicle overlap and leaving the road.
 ///
 ///   collision:  |dx| < (l_i + l_j)/2  and  |dy| < (w_i + w_j)/2   (axis-aligned rectangles)
-///   road exit:  py - w/2 < 0  or  py + w/2 > W
+///   road exit:  py - w/2 < 0  or  py + w/2 > W       (constant width W)
+///               py - w/2 < lo  or  py + w/2 > hi      (a profile: [lo, hi] the narrowest
+///                                                      cross-section over [px - l/2, px + l/2])
 /// Strict inequalities: rectangles that touch (share an edge or a corner) do not overlap, and a
 /// vehicle whose side lies exactly on the road edge is still on the road.
 
@@ -33,9 +35,19 @@ constexpr bool leaves_road(double py_m, double width_m, double road_width_m) noe
   return (py_m - half < 0.0) | (py_m + half > road_width_m);
 }
 
+/// The road's narrowest cross-section along vehicle v's length (the bounds its rectangle must
+/// keep within).
+inline LateralBounds bounds_along(const Vehicle& v, const Road& road) noexcept {
+  const double half = 0.5 * v.length_m;
+  return road.over(v.px_m - half, v.px_m + half);
+}
+
 /// Whether vehicle v is (partly) off the road.
-constexpr bool leaves_road(const Vehicle& v, const Road& road) noexcept {
-  return leaves_road(v.py_m, v.width_m, road.width_m);
+inline bool leaves_road(const Vehicle& v, const Road& road) noexcept {
+  if (!road.profile) return leaves_road(v.py_m, v.width_m, road.width_m);
+  const LateralBounds b = bounds_along(v, road);
+  const double half = 0.5 * v.width_m;
+  return (v.py_m - half < b.lo_m) | (v.py_m + half > b.hi_m);
 }
 
 }  // namespace lfmcts::lanefree

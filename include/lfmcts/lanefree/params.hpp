@@ -61,6 +61,10 @@ struct MdpParams {
   double speed_weight_c = 1.0;
   /// d_max: only neighbours with |dx| <= d_max contribute to r_f (ours).
   double field_range_dmax_m = 50.0;
+  /// On a road with a profile, the road's field f_road looks this far ahead in time (s) for
+  /// the narrowest cross-section (domain.hpp); 0 turns it off. No effect on a road of
+  /// constant width (ours).
+  double boundary_lookahead_s = 3.0;
   /// What a leaf evaluation backs up (final_state: the paper's).
   RewardAccumulation accumulation = RewardAccumulation::final_state;
   /// The discount of discounted_path, in (0, 1] (ours).
@@ -90,6 +94,9 @@ struct MdpParams {
     non_negative("speed_weight_c", speed_weight_c, "a finite number >= 0");
     non_negative("field_range_dmax_m", field_range_dmax_m, "a finite number >= 0 m");
     positive("discount", discount, 1.0, "(0, 1]");
+    if (!(std::isfinite(boundary_lookahead_s) && boundary_lookahead_s >= 0.0 &&
+          boundary_lookahead_s <= 60.0))
+      fail("boundary_lookahead_s", std::to_string(boundary_lookahead_s), "0 .. 60 s");
     if (accumulation != RewardAccumulation::final_state &&
         accumulation != RewardAccumulation::discounted_path)
       fail("accumulation", std::to_string(static_cast<int>(accumulation)),

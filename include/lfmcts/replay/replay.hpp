@@ -574,7 +574,21 @@ inline ReplayBuilder read_replay_run(const std::filesystem::path& dir, std::size
       detail::summary_number(summary, summary_path, {"config", "simulation", "time_step_s"});
   const double road_length_m =
       detail::summary_number(summary, summary_path, {"config", "road", "length_m"});
-  detail::summary_number(summary, summary_path, {"config", "road", "width_m"});
+  // The road's cross-section: road.width_m, or (a road whose width varies) road.profile.
+  if (const auto road = config.find("road");
+      road != config.end() && road->is_object() && road->contains("profile")) {
+    const json& profile = (*road)["profile"];
+    if (!profile.is_array() || profile.size() < 2)
+      throw ReplayInputError(cat(summary_path, ": config.road.profile = ", profile.dump(),
+                                 ": allowed an array of at least two points"));
+    for (const json& p : profile)
+      for (const char* k : {"x_m", "right_m", "left_m"})
+        if (!p.is_object() || !p.contains(k) || !p[k].is_number())
+          throw ReplayInputError(cat(summary_path, ": config.road.profile[].", k,
+                                     ": allowed a number in every point"));
+  } else {
+    detail::summary_number(summary, summary_path, {"config", "road", "width_m"});
+  }
   const double vehicle_steps = detail::summary_number(summary, summary_path, {"vehicle_steps"});
   const double length_default =
       detail::summary_number(summary, summary_path, {"config", "demand", "vehicle_length_m"});

@@ -176,7 +176,7 @@ header h1 { font-size: 15px; margin: 0 0 2px; font-weight: 600; }
     const s = r.summary, cfg = s.config;
     const run = {
       index, summary: s, cfg, every: r.every, gap: r.gap_threshold_m,
-      L: cfg.road.length_m, W: cfg.road.width_m, T: cfg.simulation.time_step_s,
+      L: cfg.road.length_m, T: cfg.simulation.time_step_s,
       steps: u32(r.frames.step_u32), times: f64(r.frames.time_f64), starts: u32(r.frames.start_u32),
       vid: u32(r.vehicles.id_u32), vdes: f64(r.vehicles.desired_f64),
       vlen: f64(r.vehicles.length_f64), vwid: f64(r.vehicles.width_f64),
@@ -188,6 +188,11 @@ header h1 { font-size: 15px; margin: 0 0 2px; font-weight: 600; }
                ax: r.rows.ax.scale, ay: r.rows.ay.scale },
       events: r.events.map((e) => Object.assign({ run: index }, e)),
     };
+    // The road's cross-section: [0, width_m], or with a profile its boundaries' extent
+    // [Y0, Y0 + W] (the drawing's height) and the profile's points.
+    run.profile = Array.isArray(cfg.road.profile) ? cfg.road.profile : null;
+    run.Y0 = run.profile ? Math.min(...run.profile.map((p) => p.right_m)) : 0;
+    run.W = run.profile ? Math.max(...run.profile.map((p) => p.left_m)) - run.Y0 : cfg.road.width_m;
     const nf = run.steps.length, nr = run.rv.length, nv = run.vid.length;
     run.nf = nf; run.nr = nr;
     run.end = (f) => (f + 1 < nf ? run.starts[f + 1] : nr);
@@ -305,9 +310,47 @@ header h1 { font-size: 15px; margin: 0 0 2px; font-weight: 600; }
 
   // ------------------------------------------------------------------ drawing
   function niceStep(k) {
-    for (const s of [1, 2, 5, 10, 20, 50, 100, 200, 500, 1000]) if (s * k >= 70) return s;
+)lfmcts_html",
+    R"lfmcts_html(    for (const s of [1, 2, 5, 10, 20, 50, 100, 200, 500, 1000]) if (s * k >= 70) return s;
     return 2000;
   }
+  // The road with a profile as a closed path: the right boundary forwards, the left one back,
+  // each point's value held from x = 0 to the first point and from the last to the road's end.
+  function roadShape(run, X, Y) {
+    const p = run.profile;
+    const xs = [0, ...p.map((q) => q.x_m), run.L].map((x) => Math.min(Math.max(x, 0), run.L));
+    const at = (x, key) => {
+      if (x <= p[0].x_m) return p[0][key];
+      for (let i = 1; i < p.length; i++)
+        if (x <= p[i].x_m)
+          return p[i - 1][key] + (x - p[i - 1].x_m) / (p[i].x_m - p[i - 1].x_m) * (p[i][key] - p[i - 1][key]);
+      return p[p.length - 1][key];
+    };
+    ctx.beginPath();
+    xs.forEach((x, i) => (i ? ctx.lineTo(X(x), Y(at(x, "right_m"))) : ctx.moveTo(X(x), Y(at(x, "right_m")))));
+    for (let i = xs.length - 1; i >= 0; i--) ctx.lineTo(X(xs[i]), Y(at(xs[i], "left_m")));
+    ctx.closePath();
+  }
+  // Entrances besides the main one: a mark across their cross-section at x, and the x by which
+  // their vehicles must have merged, dashed.
+  function entranceMarks(run, X, Y) {
+    const es = Array.isArray(run.cfg.entrances) ? run.cfg.entrances : [];
+    ctx.save();
+    ctx.strokeStyle = "#ffd400"; ctx.lineWidth = 2;
+    ctx.fillStyle = "#1d2127"; ctx.font = "11px system-ui, sans-serif"; ctx.textBaseline = "bottom";
+    for (const e of es) {
+      const lo = e.y_range_m ? e.y_range_m[0] : run.Y0, hi = e.y_range_m ? e.y_range_m[1] : run.Y0 + run.W;
+      ctx.beginPath(); ctx.moveTo(X(e.x_m), Y(lo)); ctx.lineTo(X(e.x_m), Y(hi)); ctx.stroke();
+      ctx.fillText(e.name, X(e.x_m) + 3, Y(lo) - 2);
+      if (e.merge_by_m !== null && e.merge_by_m !== undefined) {
+        ctx.setLineDash([4, 3]);
+        ctx.beginPath(); ctx.moveTo(X(e.merge_by_m), Y(lo)); ctx.lineTo(X(e.merge_by_m), Y(hi)); ctx.stroke();
+        ctx.setLineDash([]);
+      }
+    }
+    ctx.restore();
+  }
+
   function draw() {
     const t0 = performance.now();
     const fol = followed();
@@ -317,11 +360,10 @@ header h1 { font-size: 15px; margin: 0 0 2px; font-weight: 600; }
     const k = L.k, X = (x) => PAD + (x - L.x0) * k;
     ctx.fillStyle = css(PAGE);
     ctx.fillRect(0, 0, L.width, L.height);
-)lfmcts_html",
-    R"lfmcts_html(    const states = [];
+    const states = [];
     RUNS.forEach((run, ri) => {
       const lay = L.runs[ri], d = drawn(run, S.t);
-      const Y = (y) => lay.road + (run.W - y) * k;
+      const Y = (y) => lay.road + (run.W + run.Y0 - y) * k;
       states.push({ run, lay, d });
       if (RUNS.length > 1) {
         ctx.fillStyle = "#1d2127"; ctx.font = "600 12px system-ui, sans-serif"; ctx.textBaseline = "top";
@@ -341,19 +383,27 @@ header h1 { font-size: 15px; margin: 0 0 2px; font-weight: 600; }
       ctx.save();
       ctx.beginPath(); ctx.rect(PAD, lay.road - 4, L.width - 2 * PAD, lay.roadH + 8); ctx.clip();
       const rx0 = X(0), rx1 = X(run.L);
-      ctx.fillStyle = css(ROAD);
-      ctx.fillRect(rx0, lay.road, rx1 - rx0, lay.roadH);
-      ctx.fillStyle = "rgba(255,255,255,0.85)";
-      ctx.fillRect(rx0, lay.road, rx1 - rx0, 1.5);
-      ctx.fillRect(rx0, lay.road + lay.roadH - 1.5, rx1 - rx0, 1.5);
+      if (run.profile) {
+        roadShape(run, X, Y);
+        ctx.fillStyle = css(ROAD); ctx.fill();
+        ctx.strokeStyle = "rgba(255,255,255,0.85)"; ctx.lineWidth = 1.5; ctx.stroke();
+      } else {
+        ctx.fillStyle = css(ROAD);
+        ctx.fillRect(rx0, lay.road, rx1 - rx0, lay.roadH);
+        ctx.fillStyle = "rgba(255,255,255,0.85)";
+        ctx.fillRect(rx0, lay.road, rx1 - rx0, 1.5);
+        ctx.fillRect(rx0, lay.road + lay.roadH - 1.5, rx1 - rx0, 1.5);
+      }
+      entranceMarks(run, X, Y);
       // Trajectory of the followed vehicle so far.
       if (fol && fol.run === run) trail(run, fol, X, Y);
       drawVehicles(run, d.list, X, Y, k, true, fol && fol.run === run ? fol.item : null, lay);
       ctx.restore();
       // Overview strip: the whole road, the window, every vehicle.
-      const ok = lay.ovK, OX = (x) => PAD + x * ok, OY = (y) => lay.ov + (run.W - y) * ok;
+      const ok = lay.ovK, OX = (x) => PAD + x * ok, OY = (y) => lay.ov + (run.W + run.Y0 - y) * ok;
       ctx.fillStyle = css(ROAD);
-      ctx.fillRect(OX(0), lay.ov, run.L * ok, lay.ovH);
+      if (run.profile) { roadShape(run, OX, OY); ctx.fill(); }
+      else ctx.fillRect(OX(0), lay.ov, run.L * ok, lay.ovH);
       drawVehicles(run, d.list, OX, OY, ok, false, null, null);
       ctx.strokeStyle = "#ffd400"; ctx.lineWidth = 2;
       ctx.strokeRect(OX(Math.max(L.x0, 0)), lay.ov - 2, Math.min(S.windowM, run.L) * ok, lay.ovH + 4);
@@ -551,7 +601,8 @@ header h1 { font-size: 15px; margin: 0 0 2px; font-weight: 600; }
       ["state", run.flags[i] & 2 ? "<span class=k-collision>overlapping</span>" : run.flags[i] & 1 ? "<span class=k-gap>gap collision</span>" : "clear"],
     ];
     info.innerHTML = "<h2>Vehicle " + S.follow.id + " (followed; esc to stop)</h2><dl>" +
-      rows.map(([k, val]) => "<dt>" + k + "</dt><dd>" + val + "</dd>").join("") +
+)lfmcts_html",
+    R"lfmcts_html(      rows.map(([k, val]) => "<dt>" + k + "</dt><dd>" + val + "</dd>").join("") +
       "</dl><canvas id=chart></canvas>";
     infoKey = "";
     chart(run, v, fol.f);
@@ -591,7 +642,7 @@ header h1 { font-size: 15px; margin: 0 0 2px; font-weight: 600; }
       g.stroke();
     };
     panel(0, 0, vmax, "vx (m/s), desired dashed", (i) => run.vx[i], "#2a62c9", run.vdes[v]);
-    panel(half, 0, run.W, "y (m)", (i) => run.y[i], "#8a3ab9");
+    panel(half, run.Y0, run.Y0 + run.W, "y (m)", (i) => run.y[i], "#8a3ab9");
   }
 
   // ------------------------------------------------------------------ clock and controls
@@ -601,8 +652,7 @@ header h1 { font-size: 15px; margin: 0 0 2px; font-weight: 600; }
     slider.value = String(Math.round((S.t - T0) * 100));
     const run = RUNS[0], f = frameAt(run, S.t);
     clock.textContent = "t = " + S.t.toFixed(2) + " / " + T1.toFixed(2) + " s" + (f >= 0 ? "  (step " + run.steps[f] + ")" : "");
-)lfmcts_html",
-    R"lfmcts_html(    document.getElementById("b-play").innerHTML = S.playing ? "&#x2759;&#x2759;" : "&#x25B6;";
+    document.getElementById("b-play").innerHTML = S.playing ? "&#x2759;&#x2759;" : "&#x25B6;";
     document.getElementById("window-label").textContent = "window " + Math.round(S.windowM) + " m";
   }
   function frameTimes(dir) {
@@ -680,7 +730,7 @@ header h1 { font-size: 15px; margin: 0 0 2px; font-weight: 600; }
       let best = null, bestD = Infinity;
       for (const it of st.d.list) {
         const l = run.vlen[it.v], w = run.vwid[it.v];
-        const cx = PAD + (it.x - L.x0) * L.k, cy = lay.road + (run.W - it.y) * L.k;
+        const cx = PAD + (it.x - L.x0) * L.k, cy = lay.road + (run.W + run.Y0 - it.y) * L.k;
         const hx = Math.max(l * L.k / 2, 4) + 2, hy = Math.max(w * L.k / 2, 4) + 2;
         const d = Math.abs(px - cx) / hx + Math.abs(py - cy) / hy;
         if (Math.abs(px - cx) <= hx && Math.abs(py - cy) <= hy && d < bestD) { best = it; bestD = d; }
@@ -762,7 +812,7 @@ header h1 { font-size: 15px; margin: 0 0 2px; font-weight: 600; }
           quantisation: run.quant, counts: run.counts,
           vehicles: d.list.map((it) => {
             const v = it.v, i = it.row, l = run.vlen[v], w = run.vwid[v];
-            const rx = PAD + (it.x - l / 2 - L.x0) * L.k, ry = lay.road + (run.W - it.y - w / 2) * L.k;
+            const rx = PAD + (it.x - l / 2 - L.x0) * L.k, ry = lay.road + (run.W + run.Y0 - it.y - w / 2) * L.k;
             return { id: run.vid[v], x_m: it.x, y_m: it.y, vx_mps: run.vx[i], vy_mps: run.vy[i],
                      ax_mps2: run.ax[i], ay_mps2: run.ay[i], action: run.action[i],
                      desired_speed_mps: run.vdes[v], length_m: l, width_m: w,

@@ -154,6 +154,16 @@ inline void validate_for_sumo(const highway::HighwayConfig& c, const ScenarioOpt
   // SUMO's secure-gap check with the planner type's tau = demand.reaction_time_s, at the
   // departure speed, departPosLat="random_free"; the simulator's other rules have no SUMO
   // counterpart.
+  // Roads whose width varies and further entrances are the highway simulator's for now: the
+  // generated network is one edge of constant width with one entrance.
+  if (s.road.profile)
+    throw BadInput(
+        "road.profile: allowed none in sumo_bridge (its generated road is one edge of constant "
+        "width road.width_m; roads whose width varies are the highway simulator's)");
+  if (!s.entrances.empty())
+    throw BadInput(
+        "entrances: allowed none in sumo_bridge (its generated road has one entrance, "
+        "the main one; further entrances are the highway simulator's)");
   const highway::DemandConfig& d = s.demand;
   if (d.insertion != highway::InsertionRule::safe)
     throw BadInput(
