@@ -55,6 +55,13 @@ TEST_CASE("road profile: boundaries are piecewise linear and constant beyond the
   CHECK(r.over(240.0, 260.0).hi_m == 6.8);                       // the point at 250
   CHECK(r.over(190.0, 210.0).hi_m == Approx(10.2 - 0.2 * 3.4));  // the end at 210
   CHECK(r.over(190.0, 195.0).hi_m == 10.2);
+  CHECK(r.over(250.0, 350.0).hi_m == 6.8);  // both ends on points
+  CHECK(r.over(350.0, 350.0).hi_m == 6.8);  // an empty stretch on a point: that point
+  CHECK(r.over(375.0, 375.0).hi_m == Approx(8.5));
+  CHECK(r.over(-50.0, 1000.0).hi_m == 6.8);         // beyond both ends: every point inside
+  CHECK(r.over(1000.0, 1100.0).hi_m == 10.2);       // past the last point
+  CHECK(r.over(-100.0, -50.0).hi_m == 10.2);        // before the first
+  CHECK(r.over(100.0, 225.0).hi_m == Approx(8.5));  // the end half way down the taper
   const Road a = ramp();
   CHECK(a.at(340.0).lo_m == Approx(-1.7));
   CHECK(a.over(338.25, 341.75).lo_m == Approx(-3.4 + 41.75 / 80.0 * 3.4));

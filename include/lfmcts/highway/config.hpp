@@ -26,6 +26,7 @@
 #include <string_view>
 #include <tuple>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 #include "../input.hpp"
@@ -101,6 +102,15 @@ inline void check_object(const json& obj, const std::string& path,
 inline const json* member(const json& obj, const char* key) {
   const auto it = obj.find(key);
   return it == obj.end() ? nullptr : &*it;
+}
+
+/// A [lo, hi] pair of numbers at `key` (the caller checks lo <= hi with its other limits);
+/// fails with `allowed` for anything else.
+inline std::pair<double, double> read_pair(const json& v, const std::string& key,
+                                           const char* allowed) {
+  if (!v.is_array() || v.size() != 2 || !v[0].is_number() || !v[1].is_number())
+    config_fail(key, show(v), allowed);
+  return {v[0].get<double>(), v[1].get<double>()};
 }
 
 inline void read(const json& obj, const std::string& path, const char* key, double& out) {
@@ -428,11 +438,8 @@ inline const auto demand_keys = std::tuple{
         "desired_speed_range_mps",
         [](const json& d, const std::string& path, DemandConfig& c) {
           if (const json* r = member(d, "desired_speed_range_mps")) {
-            if (!r->is_array() || r->size() != 2 || !(*r)[0].is_number() || !(*r)[1].is_number())
-              config_fail(path + ".desired_speed_range_mps", show(*r),
-                          "[lo, hi], two numbers (m/s)");
-            c.desired_speed_min_mps = (*r)[0].get<double>();
-            c.desired_speed_max_mps = (*r)[1].get<double>();
+            std::tie(c.desired_speed_min_mps, c.desired_speed_max_mps) =
+                read_pair(*r, path + ".desired_speed_range_mps", "[lo, hi], two numbers (m/s)");
           }
         },
         [](const DemandConfig& c) {
@@ -739,10 +746,10 @@ inline const auto entrance_keys = std::tuple{
         [](const json& e, const std::string& path, EntranceConfig& c) {
           const json* r = member(e, "y_range_m");
           if (r == nullptr || r->is_null()) return;
-          if (!r->is_array() || r->size() != 2 || !(*r)[0].is_number() || !(*r)[1].is_number())
-            config_fail(path + ".y_range_m", show(*r),
+          const auto [lo, hi] =
+              read_pair(*r, path + ".y_range_m",
                         "[lo, hi], two numbers (m), or null (the road's cross-section there)");
-          c.y_range_m = lanefree::LateralBounds{(*r)[0].get<double>(), (*r)[1].get<double>()};
+          c.y_range_m = lanefree::LateralBounds{lo, hi};
         },
         [](const EntranceConfig& c) {
           return c.y_range_m ? json::array({c.y_range_m->lo_m, c.y_range_m->hi_m}) : json(nullptr);

@@ -276,6 +276,16 @@ inline void require_non_negative(const std::string& key, double v, const char* u
 inline void require_at_most(const std::string& key, double v, double limit, const char* unit) {
   if (v > limit) config_fail(key, num(v), cat("at most ", num(limit), unit));
 }
+/// Fails unless the road fits a vehicle `width_m` wide everywhere; `width_key` names the
+/// vehicle's key (vehicles[i].width_m, demand.vehicle_width_m, ...).
+inline void require_road_fits(const lanefree::Road& road, const std::string& width_key,
+                              double width_m) {
+  if (width_m <= road.min_width_m()) return;
+  config_fail(road.profile ? "road.profile" : "road.width_m",
+              road.profile ? cat("(narrowest ", num(road.min_width_m()), " m)") : num(road.width_m),
+              cat(">= ", width_key, " = ", num(width_m),
+                  " m everywhere (the road must be wider than a vehicle)"));
+}
 // Stream tags for derive_seed, above every 32-bit vehicle id so they never collide with one.
 inline constexpr std::uint64_t insertion_stream = 0x1'0000'0001ull;
 inline constexpr std::uint64_t arrival_stream = 0x1'0000'0002ull;
@@ -352,12 +362,7 @@ inline void SimulationConfig::validate() const {
       config_fail(key + ".id", std::to_string(v.id),
                   detail::cat("0 .. ", std::to_string(L::max_scripted_id),
                               " (inserted vehicles are numbered above the largest)"));
-    if (v.width_m > road.min_width_m())
-      config_fail(road.profile ? "road.profile" : "road.width_m",
-                  road.profile ? detail::cat("(narrowest ", num(road.min_width_m()), " m)")
-                               : num(road.width_m),
-                  detail::cat(">= ", key, ".width_m = ", num(v.width_m),
-                              " m everywhere (the road must be wider than a vehicle)"));
+    detail::require_road_fits(road, key + ".width_m", v.width_m);
     if (!(std::isfinite(v.px_m) && v.px_m >= 0.0 && v.px_m < road.length_m))
       config_fail(
           key + ".x_m", num(v.px_m),
@@ -441,12 +446,8 @@ inline void SimulationConfig::validate_demand(const DemandConfig& d, const std::
   detail::require_at_most(key + ".vehicle_length_m", d.vehicle_length_m, L::max_vehicle_size_m,
                           " m");
   detail::require_at_most(key + ".vehicle_width_m", d.vehicle_width_m, L::max_vehicle_size_m, " m");
-  if (d.flow_veh_per_h > 0.0 && d.vehicle_width_m > road.min_width_m())
-    config_fail(road.profile ? "road.profile" : "road.width_m",
-                road.profile ? detail::cat("(narrowest ", num(road.min_width_m()), " m)")
-                             : num(road.width_m),
-                detail::cat(">= ", key, ".vehicle_width_m = ", num(d.vehicle_width_m),
-                            " m everywhere (the road must be wider than a vehicle)"));
+  if (d.flow_veh_per_h > 0.0)
+    detail::require_road_fits(road, key + ".vehicle_width_m", d.vehicle_width_m);
 }
 
 inline void SimulationConfig::validate_profile() const {

@@ -151,6 +151,11 @@ class LineBuilder {
   char buf_[512];
   std::size_t pos_ = 0;
 };
+/// A JSON number, or null for NaN and infinities (undefined measures).
+inline nlohmann::ordered_json number_or_null(double v) {
+  if (std::isfinite(v)) return v;
+  return nullptr;
+}
 }  // namespace detail
 
 /// Streams trajectories.csv during the run.
@@ -364,10 +369,6 @@ inline void write_trips_csv(OutputSink& file, std::span<const Trip> trips, doubl
 
 /// summary.json's entrances: one object per entrance, keyed by its name (the main one first).
 inline nlohmann::ordered_json entrances_json(const RunMetrics& m) {
-  auto number = [](double v) -> nlohmann::ordered_json {
-    if (std::isfinite(v)) return v;
-    return nullptr;
-  };
   nlohmann::ordered_json out = nlohmann::ordered_json::object();
   for (const EntranceMetrics& e : m.entrances) {
     nlohmann::ordered_json j = {
@@ -380,11 +381,13 @@ inline nlohmann::ordered_json entrances_json(const RunMetrics& m) {
         {"max_insertion_backlog", e.max_insertion_backlog},
         {"slowed_entries", e.slowed_entries},
         {"mean_speed_mps",
-         number(e.speed_samples == 0 ? std::numeric_limits<double>::quiet_NaN()
-                                     : e.vx_sum_mps / static_cast<double>(e.speed_samples))},
+         detail::number_or_null(e.speed_samples == 0
+                                    ? std::numeric_limits<double>::quiet_NaN()
+                                    : e.vx_sum_mps / static_cast<double>(e.speed_samples))},
         {"mean_delay_s",
-         number(e.vehicles_exited == 0 ? std::numeric_limits<double>::quiet_NaN()
-                                       : e.delay_sum_s / static_cast<double>(e.vehicles_exited))},
+         detail::number_or_null(e.vehicles_exited == 0
+                                    ? std::numeric_limits<double>::quiet_NaN()
+                                    : e.delay_sum_s / static_cast<double>(e.vehicles_exited))},
         {"boundary_events", e.boundary_events},
         {"conflicts_at_birth", e.conflicts_at_birth},
         {"involved",
@@ -407,10 +410,6 @@ inline nlohmann::ordered_json entrances_json(const RunMetrics& m) {
 
 /// The metrics of a run as JSON (NaN, i.e. undefined, becomes null).
 inline nlohmann::ordered_json metrics_json(const RunMetrics& m) {
-  auto number = [](double v) -> nlohmann::ordered_json {
-    if (std::isfinite(v)) return v;
-    return nullptr;
-  };
   const SafetyMetrics& sm = m.safety;
   // The measures of the whole road (SafetyMetrics) or of one zone (ZoneSafety): the same fields.
   // With metrics.safety = false only the counts of overlaps are known.
@@ -421,12 +420,12 @@ inline nlohmann::ordered_json metrics_json(const RunMetrics& m) {
             {"collision_pair_steps", z.collision_pair_steps},
             {"gap_collisions", z.gap_collisions},
             {"ttc_events", z.ttc_events},
-            {"min_ttc_s", number(z.min_ttc_s)},
+            {"min_ttc_s", detail::number_or_null(z.min_ttc_s)},
             {"tet_s", z.tet_s},
             {"tit_s2", z.tit_s2},
-            {"min_gap_m", number(z.min_gap_m)},
-            {"gap_p01_m", number(z.gaps.quantile_m(0.01))},
-            {"gap_p05_m", number(z.gaps.quantile_m(0.05))},
+            {"min_gap_m", detail::number_or_null(z.min_gap_m)},
+            {"gap_p01_m", detail::number_or_null(z.gaps.quantile_m(0.01))},
+            {"gap_p05_m", detail::number_or_null(z.gaps.quantile_m(0.05))},
             {"gap_samples", z.gaps.count()}};
   };
   nlohmann::ordered_json safety = measures(m.collisions, sm);
@@ -438,8 +437,8 @@ inline nlohmann::ordered_json metrics_json(const RunMetrics& m) {
   safety["zones"] = zones;
   return {{"collisions", m.collisions},
           {"boundary_events", m.boundary_events},
-          {"mean_speed_mps", number(m.mean_speed_mps())},
-          {"mean_delay_s", number(m.mean_delay_s())},
+          {"mean_speed_mps", detail::number_or_null(m.mean_speed_mps())},
+          {"mean_delay_s", detail::number_or_null(m.mean_delay_s())},
           {"vehicles_entered", m.vehicles_entered},
           {"vehicles_exited", m.vehicles_exited},
           {"scripted_vehicles", m.scripted_vehicles},
@@ -452,20 +451,20 @@ inline nlohmann::ordered_json metrics_json(const RunMetrics& m) {
           {"arrivals", m.arrivals},
           {"insertion_backlog", m.insertion_backlog},
           {"max_insertion_backlog", m.max_insertion_backlog},
-          {"inflow_veh_per_h", number(m.inflow_veh_per_h())},
-          {"served_share", number(m.served_share())},
+          {"inflow_veh_per_h", detail::number_or_null(m.inflow_veh_per_h())},
+          {"served_share", detail::number_or_null(m.served_share())},
           {"slowed_entries", m.slowed_entries},
           {"vehicle_steps", m.vehicle_steps},
           {"steps", m.steps},
           {"simulated_time_s", m.simulated_time_s},
-          {"road_full_at_s", number(m.road_full_at_s)},
+          {"road_full_at_s", detail::number_or_null(m.road_full_at_s)},
           {"decisions", m.decisions()},
           {"reused_decisions", m.reused_decisions},
           {"overruled_decisions", m.overruled_decisions},
           {"trees",
            {{"decisions", m.trees.decisions},
-            {"mean_nodes", number(m.trees.mean_nodes())},
-            {"mean_max_depth", number(m.trees.mean_max_depth())},
+            {"mean_nodes", detail::number_or_null(m.trees.mean_nodes())},
+            {"mean_max_depth", detail::number_or_null(m.trees.mean_max_depth())},
             {"max_depth", m.trees.max_depth}}},
           {"mean_decision_us", m.decision_us.mean_us()},
           {"p99_decision_us", m.decision_us.quantile_us(0.99)},

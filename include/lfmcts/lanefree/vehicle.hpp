@@ -59,30 +59,21 @@ class RoadProfile {
   std::span<const RoadPoint> points() const noexcept { return points_; }
 
   /// The boundaries at x.
-  LateralBounds at(double x_m) const noexcept {
-    const auto it = std::upper_bound(points_.begin(), points_.end(), x_m,
-                                     [](double x, const RoadPoint& p) { return x < p.x_m; });
-    if (it == points_.begin()) return {points_.front().right_m, points_.front().left_m};
-    if (it == points_.end()) return {points_.back().right_m, points_.back().left_m};
-    const RoadPoint& a = *(it - 1);
-    const RoadPoint& b = *it;
-    const double f = (x_m - a.x_m) / (b.x_m - a.x_m);
-    return {a.right_m + f * (b.right_m - a.right_m), a.left_m + f * (b.left_m - a.left_m)};
-  }
+  LateralBounds at(double x_m) const noexcept { return at(after(x_m), x_m); }
 
   /// The narrowest cross-section over [x0, x1] (x0 <= x1): the highest right boundary and the
-  /// lowest left one there (each a maximum or minimum at x0, x1 or a point in between).
+  /// lowest left one there (each a maximum or minimum at x0, x1 or a point in between). One
+  /// search, then a walk to x1 (the rollouts call it at every step on a profile road).
   LateralBounds over(double x0_m, double x1_m) const noexcept {
-    LateralBounds b = at(x0_m);
-    const LateralBounds e = at(x1_m);
-    b.lo_m = std::max(b.lo_m, e.lo_m);
-    b.hi_m = std::min(b.hi_m, e.hi_m);
-    auto it = std::upper_bound(points_.begin(), points_.end(), x0_m,
-                               [](double x, const RoadPoint& p) { return x < p.x_m; });
-    for (; it != points_.end() && it->x_m < x1_m; ++it) {
+    auto it = after(x0_m);
+    LateralBounds b = at(it, x0_m);
+    for (; it != points_.end() && it->x_m <= x1_m; ++it) {
       b.lo_m = std::max(b.lo_m, it->right_m);
       b.hi_m = std::min(b.hi_m, it->left_m);
     }
+    const LateralBounds e = at(it, x1_m);  // it: the first point beyond x1
+    b.lo_m = std::max(b.lo_m, e.lo_m);
+    b.hi_m = std::min(b.hi_m, e.hi_m);
     return b;
   }
 
@@ -108,6 +99,22 @@ class RoadProfile {
   }
 
  private:
+  using Iter = std::vector<RoadPoint>::const_iterator;
+  /// The first point whose x is above x.
+  Iter after(double x_m) const noexcept {
+    return std::upper_bound(points_.begin(), points_.end(), x_m,
+                            [](double x, const RoadPoint& p) { return x < p.x_m; });
+  }
+  /// The boundaries at x, given `it` = the first point whose x is above x.
+  LateralBounds at(Iter it, double x_m) const noexcept {
+    if (it == points_.begin()) return {points_.front().right_m, points_.front().left_m};
+    if (it == points_.end()) return {points_.back().right_m, points_.back().left_m};
+    const RoadPoint& a = *(it - 1);
+    const RoadPoint& b = *it;
+    const double f = (x_m - a.x_m) / (b.x_m - a.x_m);
+    return {a.right_m + f * (b.right_m - a.right_m), a.left_m + f * (b.left_m - a.left_m)};
+  }
+
   std::vector<RoadPoint> points_;
 };
 
