@@ -146,7 +146,8 @@ void print_summary(const hw::RunMetrics& m, const hw::HighwayConfig& c,
                 static_cast<unsigned long long>(m.slowed_entries));
   std::printf("\n");
   if (m.entrances.size() > 1)
-    for (const hw::EntranceMetrics& e : m.entrances) {
+    for (std::size_t k = 0; k < m.entrances.size(); ++k) {
+      const hw::EntranceMetrics& e = m.entrances[k];
       std::printf("  entrance %-10s x = %.0f m: %llu entered, %llu exited, %llu waiting",
                   e.name.c_str(), e.x_m, static_cast<unsigned long long>(e.vehicles_entered),
                   static_cast<unsigned long long>(e.vehicles_exited),
@@ -155,6 +156,13 @@ void print_summary(const hw::RunMetrics& m, const hw::HighwayConfig& c,
         std::printf("; by x = %.0f m %llu merged, %llu not", e.merge_by_m,
                     static_cast<unsigned long long>(e.merged),
                     static_cast<unsigned long long>(e.not_merged));
+      if (k < m.safety.by_entrance.size() && m.safety.measured) {
+        const hw::ZoneSafety& es = m.safety.by_entrance[k].all;
+        std::printf("; as the rear vehicle: %llu collisions, %llu gap collisions, %llu TTC events",
+                    static_cast<unsigned long long>(es.collisions),
+                    static_cast<unsigned long long>(es.gap_collisions),
+                    static_cast<unsigned long long>(es.ttc_events));
+      }
       std::printf("\n");
     }
   std::printf("  insertion backlog   %llu at the end, %llu at most\n",

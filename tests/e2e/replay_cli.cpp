@@ -255,6 +255,7 @@ TEST_CASE("replay: a run on a road with a profile and a ramp entrance", "[e2e][r
   CHECK(cfg["road"]["profile"].size() == 5);
   CHECK_FALSE(cfg["road"].contains("width_m"));
   CHECK(cfg["entrances"][0]["name"] == "ramp");
+  CHECK(data["runs"][0]["entrance_x_m"] == nlohmann::json::array({130.0}));  // its events' zone
   CHECK(slurp(out / "replay.html").find("function roadShape") != std::string::npos);
   // A profile that is not an array of points is refused, naming the key.
   const fs::path bad = copy_run(out, "replay_ramp_bad");

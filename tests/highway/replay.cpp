@@ -147,6 +147,33 @@ TEST_CASE("replay: an event's zone is its rear vehicle's, split at the run's ent
   for (const hw::ReplayEvent& e : wide.events()) CHECK(e.zone == hw::Zone::entrance);
 }
 
+TEST_CASE("replay: events behind a further entrance are in its entrance zone",
+          "[highway][replay]") {
+  // A ramp at x = 130 with the 50 m zone: rear vehicles at 130 and 179.9 are in its zone, at
+  // 129.9 and 180 not (each pair 1 m apart, lines 3 m apart).
+  const std::vector<hw::ReplayVehicle> vs = {
+      rv(1, 184.5, 1.0), rv(2, 180.0, 1.0), rv(3, 184.4, 4.0),  rv(4, 179.9, 4.0),
+      rv(5, 134.5, 7.0), rv(6, 130.0, 7.0), rv(7, 134.4, 10.0), rv(8, 129.9, 10.0)};
+  hw::ReplayBuilder b({.entrance_x_m = {130.0}});
+  b.add_step(0, 0.0, vs);
+  REQUIRE(b.events().size() == 4);
+  for (const hw::ReplayEvent& e : b.events())
+    CHECK(e.zone == (e.rear_id == 4 || e.rear_id == 6 ? hw::Zone::entrance : hw::Zone::road));
+  CHECK(b.to_json(json::object())["entrance_x_m"] == json::array({130.0}));
+  // Read from a run's summary: config.entrances[].x_m; none before entrances existed.
+  const json summary = {
+      {"config", {{"entrances", json::array({{{"name", "ramp"}, {"x_m", 130.0}}})}}}};
+  CHECK(hw::replay_entrance_x_m(summary, "s.json") == std::vector<double>{130.0});
+  CHECK(hw::replay_entrance_x_m(json::object(), "s.json").empty());
+  CHECK_THROWS_WITH(
+      hw::replay_entrance_x_m(
+          {{"config", {{"entrances", json::array({{{"name", "ramp"}, {"x_m", "far"}}})}}}},
+          "s.json"),
+      "s.json: config.entrances[0].x_m = \"far\": allowed a finite number >= 0 (m)");
+  CHECK_THROWS_WITH(hw::replay_entrance_x_m({{"config", {{"entrances", 3}}}}, "s.json"),
+                    "s.json: config.entrances = 3: allowed an array of entrances");
+}
+
 TEST_CASE("replay: an approach and an overlap are one gap collision and one collision",
           "[highway][replay]") {
   // Vehicle 2 at 30 m/s closes on vehicle 1 at 20 m/s from a 16.5 m bumper gap, drives

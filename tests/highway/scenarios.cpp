@@ -2,6 +2,7 @@
 // one, and the shipped scenarios (examples/scenarios/on_ramp.json, narrowing.json). Scenes
 // built so that the planner must act: a narrowing ahead of a vehicle on the side that closes,
 // ramp vehicles that must merge before the acceleration area ends. And bad geometry refused.
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <string>
@@ -131,6 +132,22 @@ TEST_CASE("scenarios: ramp vehicles merge before the acceleration area ends",
   CHECK(m.vehicles_entered == m.entrances[0].vehicles_entered + ramp.vehicles_entered);
   CHECK(m.arrivals == m.entrances[0].arrivals + ramp.arrivals);
   CHECK(m.vehicles_balance());
+  // The safety split by entrance: without scripted vehicles, the entrances add up to the totals.
+  REQUIRE(m.safety.by_entrance.size() == 2);
+  const hw::EntranceSafety& by_main = m.safety.by_entrance[0];
+  const hw::EntranceSafety& by_ramp = m.safety.by_entrance[1];
+  CHECK(by_main.all.gap_collisions + by_ramp.all.gap_collisions == m.safety.gap_collisions);
+  CHECK(by_main.all.ttc_events + by_ramp.all.ttc_events == m.safety.ttc_events);
+  CHECK(by_main.all.gaps.count() + by_ramp.all.gaps.count() == m.safety.gaps.count());
+  CHECK(by_ramp.all.gaps.count() > 0);
+  CHECK(std::min(by_main.all.min_gap_m, by_ramp.all.min_gap_m) == m.safety.min_gap_m);
+  for (const hw::EntranceSafety* es : {&by_main, &by_ramp})
+    CHECK(es->zones[0].gaps.count() + es->zones[1].gaps.count() == es->all.gaps.count());
+  // summary.json: entrances.<name>.safety, with its zones.
+  const nlohmann::ordered_json j = hw::entrances_json(m);
+  CHECK(j["ramp"]["safety"]["gap_samples"] == by_ramp.all.gaps.count());
+  CHECK(j["ramp"]["safety"]["zones"]["entrance"]["gap_samples"] == by_ramp.zones[0].gaps.count());
+  CHECK(j["main"]["safety"]["zones"]["road"]["tet_s"] == by_main.zones[1].tet_s);
 }
 
 TEST_CASE("scenarios: ramp vehicles that keep their line do not merge", "[highway][scenarios]") {

@@ -50,6 +50,13 @@
 /// vehicle listed second); TET, TIT, the smallest TTC and the gap samples to the zone of the
 /// follower's centre in each state. The zones add up to the totals (the smallest values: the
 /// smaller of the two).
+///
+/// Entrances (a road with entrances[]): the same measures are also split by the entrance the
+/// rear vehicle (for pair events and pair steps) or the follower (TET, TIT, the smallest TTC,
+/// the gap samples) came in by, and by zone within each entrance (SafetyMetrics::by_entrance).
+/// A pair thus counts for one entrance, the one of the vehicle behind, where EntranceMetrics'
+/// involvement counts count it for both vehicles' entrances. Scripted and placed vehicles came
+/// in by none, so what they count as the vehicle behind is in the totals only.
 
 #include <algorithm>
 #include <array>
@@ -203,6 +210,13 @@ enum class Zone : std::uint8_t { entrance = 0, road = 1 };
 inline constexpr std::size_t zone_count = 2;
 inline constexpr const char* zone_names[zone_count] = {"entrance", "road"};
 
+/// The safety measures of one entrance's vehicles (as the rear vehicle or follower), over the
+/// whole road and by zone (file comment, "Entrances").
+struct EntranceSafety {
+  ZoneSafety all{};
+  std::array<ZoneSafety, zone_count> zones{};
+};
+
 /// The surrogate safety measures of a run (definitions in the file comment).
 struct SafetyMetrics {
   bool measured = true;  ///< false with metrics.safety off: only the pair steps are counted
@@ -220,6 +234,9 @@ struct SafetyMetrics {
   double entrance_zone_m = 50.0;  ///< the zone split's boundary (metrics.entrance_zone_m)
   /// Every measure above (collisions included) split by zone, indexed by Zone.
   std::array<ZoneSafety, zone_count> zones{};
+  /// With entrances[]: every measure split by entrance (the main one first) and zone; empty on
+  /// a road with only the main entrance (nothing to split).
+  std::vector<EntranceSafety> by_entrance{};
 };
 
 /// What the simulator does with two vehicles whose rectangles overlap.

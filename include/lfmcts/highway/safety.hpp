@@ -218,42 +218,61 @@ class SafetyMonitor {
         }
       }
     }
-    auto zone_of = [&](std::size_t index) -> ZoneSafety& {
-      return sm.zones[in_entrance_zone(at(index).vehicle.px_m) ? 0 : 1];
+    auto zone_index = [&](std::size_t index) -> std::size_t {
+      return in_entrance_zone(at(index).vehicle.px_m) ? 0 : 1;
     };
-    // The zone of a pair: its rear vehicle's (index_b, the one listed second) centre.
-    auto pair_zone = [&](const SafetyPair& p) -> ZoneSafety& { return zone_of(p.index_b); };
-    // An onset: the pair's zone and both trips count it (and their entrance part, there).
+    // The split by entrance (SafetyMetrics::by_entrance): the vehicle's entrance, or null.
+    auto entrance_of = [&](std::size_t index) -> EntranceSafety* {
+      if (sm.by_entrance.empty()) return nullptr;
+      const std::int32_t e = trips[at(index).trip].entrance;
+      if (e < 0 || static_cast<std::size_t>(e) >= sm.by_entrance.size()) return nullptr;
+      return &sm.by_entrance[static_cast<std::size_t>(e)];
+    };
+    // fn on every split a vehicle's measure goes to besides the totals: its zone, and its
+    // entrance's whole and zone.
+    auto for_splits = [&](std::size_t index, auto&& fn) {
+      const std::size_t z = zone_index(index);
+      fn(sm.zones[z]);
+      if (EntranceSafety* es = entrance_of(index)) {
+        fn(es->all);
+        fn(es->zones[z]);
+      }
+    };
+    // A pair belongs to its rear vehicle (index_b, the one listed second): its centre's zone and
+    // its entrance. An onset: those splits and both trips count it (and their entrance part,
+    // in the entrance zone).
     auto count = [&](const SafetyPair& p, std::uint64_t ZoneSafety::*in_zone,
                      std::uint32_t Trip::*in_trip, std::uint32_t Trip::*in_trip_entrance) {
-      ZoneSafety& zs = pair_zone(p);
-      ++(zs.*in_zone);
+      for_splits(p.index_b, [&](ZoneSafety& zs) { ++(zs.*in_zone); });
+      const bool entrance_zone = zone_index(p.index_b) == 0;
       for (const std::uint32_t t : {p.trip_a, p.trip_b}) {
         ++(trips[t].*in_trip);
-        if (&zs == &sm.zones[0]) ++(trips[t].*in_trip_entrance);
+        if (entrance_zone) ++(trips[t].*in_trip_entrance);
       }
     };
     sm.collision_pair_steps += overlaps_.now().size();
-    for (const SafetyPair& p : overlaps_.now()) ++pair_zone(p).collision_pair_steps;
+    for (const SafetyPair& p : overlaps_.now())
+      for_splits(p.index_b, [](ZoneSafety& zs) { ++zs.collision_pair_steps; });
     if (safety) {
       const double dt = time_step_s_;
       for (std::size_t j = 0; j < n; ++j) {
         const double ttc = follower_ttc_[j];
-        ZoneSafety& zs = zone_of(j);
-        if (ttc < ttc_limit) {
-          sm.tet_s += dt;
-          sm.tit_s2 += (ttc_limit - ttc) * dt;
-          zs.tet_s += dt;
-          zs.tit_s2 += (ttc_limit - ttc) * dt;
-        }
-        if (ttc < sm.min_ttc_s) sm.min_ttc_s = ttc;
-        if (ttc < zs.min_ttc_s) zs.min_ttc_s = ttc;
-        if (leader_gap_[j] < inf) {
-          sm.gaps.add(leader_gap_[j]);
-          sm.min_gap_m = std::min(sm.min_gap_m, leader_gap_[j]);
-          zs.gaps.add(leader_gap_[j]);
-          zs.min_gap_m = std::min(zs.min_gap_m, leader_gap_[j]);
-        }
+        const double gap = leader_gap_[j];
+        // The follower's TET, TIT, smallest TTC and gap sample: the totals (SafetyMetrics) and
+        // each split (ZoneSafety) have the same fields.
+        auto add_follower = [&](auto& s) {
+          if (ttc < ttc_limit) {
+            s.tet_s += dt;
+            s.tit_s2 += (ttc_limit - ttc) * dt;
+          }
+          if (ttc < s.min_ttc_s) s.min_ttc_s = ttc;
+          if (gap < inf) {
+            s.gaps.add(gap);
+            s.min_gap_m = std::min(s.min_gap_m, gap);
+          }
+        };
+        add_follower(sm);
+        for_splits(j, add_follower);
         if (ttc < inf || nearest_gap_[j] < inf) {
           Trip& tj = trips[at(j).trip];
           tj.min_ttc_s = std::min(tj.min_ttc_s, ttc);

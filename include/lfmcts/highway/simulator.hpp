@@ -1375,6 +1375,8 @@ class Simulator {
     std::vector<double> starts;
     for (const Entrance& en : entrances_) starts.push_back(en.x_m);
     monitor_.set_entrance_zones(std::move(starts));
+    // The safety split by entrance, where there is more than one.
+    if (entrances_.size() > 1) metrics_.safety.by_entrance.resize(entrances_.size());
   }
 
   void add_wall_time(std::chrono::steady_clock::time_point start) {

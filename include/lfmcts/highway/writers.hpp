@@ -21,6 +21,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <array>
 #include <charconv>
 #include <cmath>
 #include <cstdio>
@@ -155,6 +156,33 @@ class LineBuilder {
 inline nlohmann::ordered_json number_or_null(double v) {
   if (std::isfinite(v)) return v;
   return nullptr;
+}
+/// The safety measures of the whole road (SafetyMetrics) or of one split (ZoneSafety): the same
+/// fields. With metrics.safety = false (`measured` false) only the counts of overlaps are known.
+template <class Measures>
+nlohmann::ordered_json safety_measures_json(bool measured, std::uint64_t collisions,
+                                            const Measures& z) {
+  if (!measured)
+    return {{"collisions", collisions}, {"collision_pair_steps", z.collision_pair_steps}};
+  return {{"collisions", collisions},
+          {"collision_pair_steps", z.collision_pair_steps},
+          {"gap_collisions", z.gap_collisions},
+          {"ttc_events", z.ttc_events},
+          {"min_ttc_s", number_or_null(z.min_ttc_s)},
+          {"tet_s", z.tet_s},
+          {"tit_s2", z.tit_s2},
+          {"min_gap_m", number_or_null(z.min_gap_m)},
+          {"gap_p01_m", number_or_null(z.gaps.quantile_m(0.01))},
+          {"gap_p05_m", number_or_null(z.gaps.quantile_m(0.05))},
+          {"gap_samples", z.gaps.count()}};
+}
+/// The zones of a split, keyed by zone name.
+inline nlohmann::ordered_json zones_json(bool measured,
+                                         const std::array<ZoneSafety, zone_count>& zones) {
+  nlohmann::ordered_json out;
+  for (std::size_t z = 0; z < zone_count; ++z)
+    out[zone_names[z]] = safety_measures_json(measured, zones[z].collisions, zones[z]);
+  return out;
 }
 }  // namespace detail
 
@@ -370,7 +398,8 @@ inline void write_trips_csv(OutputSink& file, std::span<const Trip> trips, doubl
 /// summary.json's entrances: one object per entrance, keyed by its name (the main one first).
 inline nlohmann::ordered_json entrances_json(const RunMetrics& m) {
   nlohmann::ordered_json out = nlohmann::ordered_json::object();
-  for (const EntranceMetrics& e : m.entrances) {
+  for (std::size_t k = 0; k < m.entrances.size(); ++k) {
+    const EntranceMetrics& e = m.entrances[k];
     nlohmann::ordered_json j = {
         {"x_m", e.x_m},
         {"arrivals", e.arrivals},
@@ -398,6 +427,15 @@ inline nlohmann::ordered_json entrances_json(const RunMetrics& m) {
            {{"collisions", e.entrance_zone_collisions},
             {"gap_collisions", e.entrance_zone_gap_collisions},
             {"ttc_events", e.entrance_zone_ttc_events}}}}}};
+    // The safety split by entrance (metrics.hpp, "Entrances"): pairs whose vehicle behind came
+    // in here, and its followers' measures.
+    if (k < m.safety.by_entrance.size()) {
+      const EntranceSafety& es = m.safety.by_entrance[k];
+      nlohmann::ordered_json s =
+          detail::safety_measures_json(m.safety.measured, es.all.collisions, es.all);
+      s["zones"] = detail::zones_json(m.safety.measured, es.zones);
+      j["safety"] = std::move(s);
+    }
     if (e.merges) {
       j["merge_by_m"] = e.merge_by_m;
       j["merged"] = e.merged;
@@ -411,27 +449,8 @@ inline nlohmann::ordered_json entrances_json(const RunMetrics& m) {
 /// The metrics of a run as JSON (NaN, i.e. undefined, becomes null).
 inline nlohmann::ordered_json metrics_json(const RunMetrics& m) {
   const SafetyMetrics& sm = m.safety;
-  // The measures of the whole road (SafetyMetrics) or of one zone (ZoneSafety): the same fields.
-  // With metrics.safety = false only the counts of overlaps are known.
-  auto measures = [&](std::uint64_t collisions, const auto& z) -> nlohmann::ordered_json {
-    if (!sm.measured)
-      return {{"collisions", collisions}, {"collision_pair_steps", z.collision_pair_steps}};
-    return {{"collisions", collisions},
-            {"collision_pair_steps", z.collision_pair_steps},
-            {"gap_collisions", z.gap_collisions},
-            {"ttc_events", z.ttc_events},
-            {"min_ttc_s", detail::number_or_null(z.min_ttc_s)},
-            {"tet_s", z.tet_s},
-            {"tit_s2", z.tit_s2},
-            {"min_gap_m", detail::number_or_null(z.min_gap_m)},
-            {"gap_p01_m", detail::number_or_null(z.gaps.quantile_m(0.01))},
-            {"gap_p05_m", detail::number_or_null(z.gaps.quantile_m(0.05))},
-            {"gap_samples", z.gaps.count()}};
-  };
-  nlohmann::ordered_json safety = measures(m.collisions, sm);
-  nlohmann::ordered_json zones;
-  for (std::size_t z = 0; z < zone_count; ++z)
-    zones[zone_names[z]] = measures(sm.zones[z].collisions, sm.zones[z]);
+  nlohmann::ordered_json safety = detail::safety_measures_json(sm.measured, m.collisions, sm);
+  nlohmann::ordered_json zones = detail::zones_json(sm.measured, sm.zones);
   safety["conflicts_at_birth"] = sm.conflicts_at_birth;
   safety["entrance_zone_m"] = sm.entrance_zone_m;
   safety["zones"] = zones;

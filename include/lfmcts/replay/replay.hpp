@@ -16,8 +16,8 @@
 ///                  config.metrics.collision_gap_m, 2.5 m when absent); an overlap is one too.
 /// "Onset": the pair is in that state at this step and was not at the previous step. Each
 /// event has the zone of its rear vehicle's centre (entrance when x < the summary's
-/// config.metrics.entrance_zone_m, 50 m when absent; road otherwise), as metrics.hpp splits
-/// the simulator's counts. A
+/// config.metrics.entrance_zone_m, 50 m when absent, or within that distance behind one of
+/// config.entrances[]; road otherwise), as metrics.hpp splits the simulator's counts. A
 /// vehicle's flags say whether it overlaps another (red), or else is in a gap collision (orange).
 ///
 /// Encoding: every kept step is a frame; per vehicle and frame, x, y, vx, vy, ax and ay are
@@ -99,6 +99,17 @@ struct ReplayOptions {
   std::size_t every = 1;          ///< keep every K-th step as a frame (plus every event step)
   double gap_threshold_m = 2.5;   ///< gap collision below this bumper-to-bumper gap
   double entrance_zone_m = 50.0;  ///< events whose rear vehicle is at x below this: entrance
+  /// The x of the entrances besides the main one (config.entrances[].x_m): [x, x +
+  /// entrance_zone_m) behind each is an entrance zone too, as the safety monitor splits.
+  std::vector<double> entrance_x_m{};
+
+  /// The zone of a rear vehicle at x.
+  [[nodiscard]] Zone zone_at(double x_m) const noexcept {
+    if (x_m < entrance_zone_m) return Zone::entrance;
+    for (const double x : entrance_x_m)
+      if (x_m >= x && x_m < x + entrance_zone_m) return Zone::entrance;
+    return Zone::road;
+  }
 };
 
 /// Per-vehicle event flags of a frame.
@@ -243,6 +254,7 @@ class ReplayBuilder {
             {"every", options_.every},
             {"gap_threshold_m", options_.gap_threshold_m},
             {"entrance_zone_m", options_.entrance_zone_m},
+            {"entrance_x_m", options_.entrance_x_m},
             {"counts",
              {{"frames", frames()},
               {"rows", rows()},
@@ -316,16 +328,15 @@ class ReplayBuilder {
         const std::uint8_t flag = overlap ? replay_flag_overlap : replay_flag_gap;
         flags_[order_[oi]] |= flag;
         flags_[order_[oj]] |= flag;
-        const ReplayEvent event{
-            .kind = ReplayEvent::Kind::gap,
-            .step = step,
-            .time_s = time_s,
-            .rear_id = a.id,
-            .front_id = b.id,
-            .x_m = 0.5 * (a.x_m + b.x_m),
-            .y_m = 0.5 * (a.y_m + b.y_m),
-            .gap_m = gap,
-            .zone = a.x_m < options_.entrance_zone_m ? Zone::entrance : Zone::road};
+        const ReplayEvent event{.kind = ReplayEvent::Kind::gap,
+                                .step = step,
+                                .time_s = time_s,
+                                .rear_id = a.id,
+                                .front_id = b.id,
+                                .x_m = 0.5 * (a.x_m + b.x_m),
+                                .y_m = 0.5 * (a.y_m + b.y_m),
+                                .gap_m = gap,
+                                .zone = options_.zone_at(a.x_m)};
         gaps_.add(key);
         if (!gaps_.held_before(key.key)) events_.push_back(event);
         if (overlap) {
@@ -401,6 +412,31 @@ inline double replay_entrance_zone_m(const nlohmann::ordered_json& summary,
   return detail::replay_metrics_key(summary, "entrance_zone_m", 50.0, source);
 }
 
+/// The x of a run's entrances besides the main one: summary.json's (or {"config": ...}'s)
+/// config.entrances[].x_m; none when absent (runs made before entrances existed).
+inline std::vector<double> replay_entrance_x_m(const nlohmann::ordered_json& summary,
+                                               const std::string& source) {
+  std::vector<double> xs;
+  const auto config = summary.find("config");
+  if (config == summary.end() || !config->is_object()) return xs;
+  const auto entrances = config->find("entrances");
+  if (entrances == config->end() || entrances->is_null()) return xs;
+  if (!entrances->is_array())
+    throw ReplayInputError(source + ": config.entrances = " + entrances->dump() +
+                           ": allowed an array of entrances");
+  for (std::size_t i = 0; i < entrances->size(); ++i) {
+    const auto& e = (*entrances)[i];
+    const std::string key = source + ": config.entrances[" + std::to_string(i) + "].x_m";
+    if (!e.is_object() || !e.contains("x_m"))
+      throw ReplayInputError(key + ": missing: allowed a finite number >= 0 (m)");
+    const auto& x = e["x_m"];
+    if (!x.is_number() || !std::isfinite(x.get<double>()) || x.get<double>() < 0.0)
+      throw ReplayInputError(key + " = " + x.dump() + ": allowed a finite number >= 0 (m)");
+    xs.push_back(x.get<double>());
+  }
+  return xs;
+}
+
 /// Records a run for its replay (the highway binary's --replay): observe every step, then
 /// write() once the run is done.
 class ReplayRecorder final : public StepObserver {
@@ -409,7 +445,8 @@ class ReplayRecorder final : public StepObserver {
       : builder_({.every = every,
                   .gap_threshold_m = replay_gap_threshold_m(
                       nlohmann::ordered_json{{"config", highway::to_json(c)}}, "configuration"),
-                  .entrance_zone_m = c.simulation.metrics.entrance_zone_m}) {}
+                  .entrance_zone_m = c.simulation.metrics.entrance_zone_m,
+                  .entrance_x_m = entrance_xs(c)}) {}
 
   void on_step(const StepView& view) override {
     const RingBuffer<AgentState>& agents = *view.agents;
@@ -436,6 +473,12 @@ class ReplayRecorder final : public StepObserver {
   const ReplayBuilder& builder() const noexcept { return builder_; }
 
  private:
+  static std::vector<double> entrance_xs(const HighwayConfig& c) {
+    std::vector<double> xs;
+    for (const EntranceConfig& e : c.simulation.entrances) xs.push_back(e.x_m);
+    return xs;
+  }
+
   ReplayBuilder builder_;
   std::vector<ReplayVehicle> scratch_;
 };
@@ -635,7 +678,8 @@ inline ReplayBuilder read_replay_run(const std::filesystem::path& dir, std::size
   }
   ReplayBuilder builder({.every = every,
                          .gap_threshold_m = replay_gap_threshold_m(summary, summary_path),
-                         .entrance_zone_m = replay_entrance_zone_m(summary, summary_path)});
+                         .entrance_zone_m = replay_entrance_zone_m(summary, summary_path),
+                         .entrance_x_m = replay_entrance_x_m(summary, summary_path)});
 
   std::ifstream in(csv_path, std::ios::binary);
   if (!in)
