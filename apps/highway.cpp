@@ -104,8 +104,9 @@ void print_summary(const hw::RunMetrics& m, const hw::HighwayConfig& c,
     const hw::ZoneSafety& e = sm.zones[0];
     const hw::ZoneSafety& r = sm.zones[1];
     std::printf(
-        "  by zone             entrance (x < %.0f m): %llu collisions, %llu gap collisions, %llu "
+        "  by zone             %s %.0f m): %llu collisions, %llu gap collisions, %llu "
         "TTC events; rest of the road: %llu, %llu, %llu\n",
+        s.entrances.empty() ? "entrance (x <" : "entrance zones (behind each entrance,",
         sm.entrance_zone_m, static_cast<unsigned long long>(e.collisions),
         static_cast<unsigned long long>(e.gap_collisions),
         static_cast<unsigned long long>(e.ttc_events),
@@ -156,12 +157,14 @@ void print_summary(const hw::RunMetrics& m, const hw::HighwayConfig& c,
         std::printf("; by x = %.0f m %llu merged, %llu not", e.merge_by_m,
                     static_cast<unsigned long long>(e.merged),
                     static_cast<unsigned long long>(e.not_merged));
-      if (k < m.safety.by_entrance.size() && m.safety.measured) {
+      if (k < m.safety.by_entrance.size()) {
         const hw::ZoneSafety& es = m.safety.by_entrance[k].all;
-        std::printf("; as the rear vehicle: %llu collisions, %llu gap collisions, %llu TTC events",
-                    static_cast<unsigned long long>(es.collisions),
-                    static_cast<unsigned long long>(es.gap_collisions),
-                    static_cast<unsigned long long>(es.ttc_events));
+        std::printf("; as the rear vehicle: %llu collisions",
+                    static_cast<unsigned long long>(es.collisions));
+        if (m.safety.measured)  // without the safety measures only overlaps are counted
+          std::printf(", %llu gap collisions, %llu TTC events",
+                      static_cast<unsigned long long>(es.gap_collisions),
+                      static_cast<unsigned long long>(es.ttc_events));
       }
       std::printf("\n");
     }

@@ -166,11 +166,12 @@ TEST_CASE("safety monitor: a pair belongs to the zone of its rear vehicle", "[hi
 }
 
 TEST_CASE("safety monitor: the split by entrance follows the vehicle behind", "[highway][safety]") {
-  // The first state of "every measure of three hand-built states", with A from the main
-  // entrance (0), B from a ramp at x = 100 (1), C from the main one, D scripted (none). The
-  // A-B gap collision and TTC event belong to B's entrance, the ramp, in its zone
-  // ([100, 150)); B's TET and TIT too. C's TTC (7.65 s) and gap (71 m) are the main
-  // entrance's, in its zone (x < 50). A follows nobody and D has no leader: nothing of theirs.
+  // Front first: A (x 120, 20 m/s, main entrance), B (x 114.5, 25 m/s, 0.5 m to the left, from
+  // a ramp at x = 100), C (x 40, 30 m/s, main), D (x 30, 32 m/s, scripted: no entrance) in C's
+  // line. The A-B gap collision and TTC event (gap 2.0 m, TTC 0.4 s) belong to B's entrance,
+  // the ramp, in its zone ([100, 150)); B's TET and TIT too. C's TTC (7.65 s, behind A) and gap
+  // (71 m, behind B) are the main entrance's, in its zone (x < 50). D's gap behind C, 6.5 m, and
+  // its TTC, 6.5 / 2 = 3.25 s, are in the totals and the zones only. A follows nobody.
   hw::SafetyMonitor monitor(hw::MetricsConfig{}, 100.0, 0.25);
   monitor.set_entrance_zones({0.0, 100.0});
   hw::SafetyMetrics sm;
@@ -182,7 +183,7 @@ TEST_CASE("safety monitor: the split by entrance follows the vehicle behind", "[
   trips[3].entrance = -1;
   auto state = [&](double xb) {
     return std::vector<Agent>{agent(1, 120.0, 5.0, 20.0, 0), agent(2, xb, 5.5, 25.0, 1),
-                              agent(4, 110.0, 1.0, 20.0, 3), agent(3, 40.0, 5.0, 30.0, 2)};
+                              agent(3, 40.0, 5.0, 30.0, 2), agent(4, 30.0, 5.0, 32.0, 3)};
   };
   CHECK(measure(monitor, state(114.5), sm, trips) == 0);
   const hw::EntranceSafety& main = sm.by_entrance[0];
@@ -200,10 +201,15 @@ TEST_CASE("safety monitor: the split by entrance follows the vehicle behind", "[
   CHECK(main.all.gap_collisions == 0);
   CHECK(main.all.ttc_events == 0);
   CHECK(main.all.tet_s == 0.0);
-  CHECK(main.all.min_ttc_s == Approx(7.65));
-  CHECK(main.all.min_gap_m == Approx(71.0));
+  CHECK(main.all.min_ttc_s == Approx(7.65));  // not D's 3.25
+  CHECK(main.all.min_gap_m == Approx(71.0));  // not D's 6.5
+  CHECK(main.all.gaps.count() == 1);
   CHECK(main.zones[0].min_gap_m == Approx(71.0));  // C at 40
   CHECK(main.zones[1].gaps.count() == 0);
+  // D's gap sample: in the totals and the entrance zones (B in the ramp's, C and D in the main
+  // one's), in no entrance.
+  CHECK(sm.gaps.count() == 3);
+  CHECK(sm.zones[0].gaps.count() == 3);
   // The involvement counts still count the pair for both vehicles.
   CHECK(trips[0].gap_collisions == 1);
   CHECK(trips[1].gap_collisions == 1);
@@ -211,25 +217,13 @@ TEST_CASE("safety monitor: the split by entrance follows the vehicle behind", "[
   CHECK(measure(monitor, state(117.0), sm, trips) == 1);
   CHECK(ramp.all.collisions == 1);
   CHECK(ramp.all.collision_pair_steps == 1);
-  CHECK(ramp.zones[0].collisions + ramp.zones[1].collisions == 1);
+  CHECK(ramp.zones[0].collisions == 1);
   CHECK(main.all.collisions == 0);
-  // Every total is the sum of the entrances (no scripted vehicle behind anyone here).
+  // The entrances add up to the totals, less the scripted D's samples (one gap a state).
   CHECK(main.all.gap_collisions + ramp.all.gap_collisions == sm.gap_collisions);
   CHECK(main.all.ttc_events + ramp.all.ttc_events == sm.ttc_events);
-  CHECK(main.all.gaps.count() + ramp.all.gaps.count() == sm.gaps.count());
+  CHECK(main.all.gaps.count() + ramp.all.gaps.count() + 2 == sm.gaps.count());
   CHECK(main.all.tet_s + ramp.all.tet_s == sm.tet_s);
-}
-
-TEST_CASE("safety monitor: without entrances nothing is split by entrance", "[highway][safety]") {
-  hw::SafetyMonitor monitor(hw::MetricsConfig{}, 100.0, 0.25);
-  hw::SafetyMetrics sm;
-  std::vector<hw::Trip> trips(2);
-  trips[0].entrance = 0;
-  trips[1].entrance = 0;
-  const std::vector<Agent> agents{agent(1, 52.0, 5.0, 20.0, 0), agent(2, 49.0, 5.0, 20.0, 1)};
-  CHECK(measure(monitor, agents, sm, trips) == 1);
-  CHECK(sm.by_entrance.empty());
-  CHECK(sm.zones[0].collisions == 1);
 }
 
 TEST_CASE("safety monitor: the replay finds the monitor's collisions and gap collisions",

@@ -218,6 +218,20 @@ TEST_CASE("scenarios: a profile that is the constant road runs as the constant r
   CHECK(sa.metrics().vehicles_entered > 10);
 }
 
+TEST_CASE("scenarios: the paper's road, with its one entrance, has no split by entrance",
+          "[highway][scenarios]") {
+  const hw::HighwayConfig c = resolved(R"({"demand": {"flow_veh_per_h": 5400},
+    "simulation": {"duration_s": 5}, "planner": {"kind": "mcts-nudging", "iterations": 10}})");
+  hw::Simulator sim(c.simulation, planner_of(c));
+  sim.run();
+  const hw::RunMetrics m = sim.metrics();
+  CHECK(m.vehicles_entered > 0);
+  CHECK(m.safety.by_entrance.empty());
+  const nlohmann::ordered_json j = hw::entrances_json(m);
+  REQUIRE(j.contains("main"));
+  CHECK_FALSE(j["main"].contains("safety"));  // summary.json as before entrances[] existed
+}
+
 TEST_CASE("scenarios: the entrance zones follow every entrance", "[highway][scenarios]") {
   hw::SafetyMonitor monitor(hw::MetricsConfig{}, 50.0, 0.25);
   monitor.set_entrance_zones({0.0, 130.0});

@@ -44,7 +44,8 @@
 ///   follower of a vehicle on the road in lateral overlap; counted once per vehicle.
 ///
 /// Zones (metrics.entrance_zone_m, 50 m by default): every measure is also split between the
-/// entrance zone, x < entrance_zone_m, and the rest of the road. A pair event (collision, gap
+/// entrance zone, x < entrance_zone_m (and [x_e, x_e + entrance_zone_m) behind each further
+/// entrance at x_e), and the rest of the road. A pair event (collision, gap
 /// collision, TTC event) and a pair step belong to the zone of the rear vehicle's centre in the
 /// state where it is counted (for an event, the state in which it starts; on a tie in x, the
 /// vehicle listed second); TET, TIT, the smallest TTC and the gap samples to the zone of the

@@ -36,7 +36,8 @@ struct MetricsConfig {
   double collision_gap_m = 2.5;
   /// A time to collision below this is a TTC event, and TET / TIT integrate below it (SSAM).
   double ttc_threshold_s = 1.5;
-  /// The safety measures are split between x < this (the entrance zone) and the rest (m).
+  /// The safety measures are split between the entrance zone, x < this (and as far behind each
+  /// further entrance), and the rest of the road (m).
   double entrance_zone_m = 50.0;
 };
 
