@@ -5,7 +5,7 @@ one ("safe"), planner by planner and budget (docs/results.md, "The fair entrance
 usage: entrance_compare.py OUT.md SAFE.csv GAP.csv [GAP.csv ...]
 
 SAFE.csv is the merged results.csv of entrance-study.json; each GAP.csv a merged results.csv of
-an earlier sweep (results/guidance/iterations.csv, fpu.csv, results/paper/results.csv). A cell
+an earlier sweep (results/guidance/iterations.csv, fpu.csv, results/paper-gap-entrance/results.csv). A cell
 is the mean +- sd over the seeds of gap collisions x 3600 / simulated time; where several GAP
 files have the same planner, flow and budget, the first one given wins (so list the 600 s
 guidance grids before the 3600 s paper grid). NN-MCTS rows of the earlier sweeps count only

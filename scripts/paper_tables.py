@@ -18,7 +18,7 @@ metrics.entrance_zone_m) and on the rest of the road (safety.zones.road.gap_coll
 conflicts at birth (safety.conflicts_at_birth: vehicles whose state at insertion already has a
 gap below collision_gap_m or a TTC below ttc_threshold_s behind a vehicle in lateral overlap;
 always 0 under demand.insertion = "safe", so a bad insertion rule shows in it at once) and the served share (served_share: entered / arrivals). A
-groups.csv merged from summaries of a binary before the entrance split (results/paper's) has
+groups.csv merged from summaries of a binary before the entrance split (results/paper-gap-entrance's) has
 none of their columns: then these tables are left out and its tables read as before; a group
 without a value (an older row in a newer CSV) shows "-".
 Standard library only; prints to stdout.

@@ -5,10 +5,10 @@
 # text is complete.
 #
 # usage: scripts/update-results-tables.sh [GROUPS.csv] [DOC.md]
-#        defaults: results/paper/groups.csv docs/results.md
+#        defaults: results/paper-gap-entrance/groups.csv docs/results.md
 set -euo pipefail
 here=$(cd "$(dirname "$0")" && pwd)
-groups=${1:-results/paper/groups.csv}
+groups=${1:-results/paper-gap-entrance/groups.csv}
 doc=${2:-docs/results.md}
 marker='#### 5400 veh/h'
 [[ -f $groups ]] || { echo "update-results-tables: GROUPS.csv = $groups: no such file" >&2; exit 2; }
