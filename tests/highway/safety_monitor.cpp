@@ -69,6 +69,25 @@ TEST_CASE("safety monitor: the pair rule's formulas", "[highway][safety]") {
   CHECK_FALSE(s::conflict(leader, follower, m));
   CHECK(s::pair_key(7, 3) == s::pair_key(3, 7));
   CHECK(s::pair_key(3, 7) == ((std::uint64_t{3} << 32) | 7));
+  // The entrance zones: x < 50 behind the main entrance, [300, 350) behind one at x = 300.
+  const std::vector<double> ramp{300.0};
+  CHECK(s::in_entrance_zone(49.9, 50.0, {}));
+  CHECK_FALSE(s::in_entrance_zone(50.0, 50.0, {}));
+  CHECK_FALSE(s::in_entrance_zone(299.9, 50.0, ramp));
+  CHECK(s::in_entrance_zone(300.0, 50.0, ramp));
+  CHECK(s::in_entrance_zone(349.9, 50.0, ramp));
+  CHECK_FALSE(s::in_entrance_zone(350.0, 50.0, ramp));
+  CHECK_FALSE(s::in_entrance_zone(320.0, 50.0, {}));  // no further entrance
+  // The monitor and the replay use that rule: the monitor is told every entrance (the main
+  // one first), the replay the further ones.
+  hw::SafetyMonitor monitor(hw::MetricsConfig{.entrance_zone_m = 50.0}, 100.0, 0.25);
+  monitor.set_entrance_zones({0.0, 300.0});
+  const hw::ReplayOptions replay{.entrance_zone_m = 50.0, .entrance_x_m = ramp};
+  for (const double x : {10.0, 49.9, 50.0, 299.9, 300.0, 349.9, 350.0, 900.0}) {
+    CAPTURE(x);
+    CHECK(monitor.in_entrance_zone(x) == s::in_entrance_zone(x, 50.0, ramp));
+    CHECK((replay.zone_at(x) == hw::Zone::entrance) == s::in_entrance_zone(x, 50.0, ramp));
+  }
 }
 
 TEST_CASE("safety monitor: an onset counts once while the pair holds, again after it breaks",

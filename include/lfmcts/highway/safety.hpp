@@ -85,6 +85,17 @@ namespace safety {
          ttc_event(time_to_collision(gap, leader.vx_mps, follower.vx_mps), m);
 }
 
+/// Whether x is in an entrance zone: x < zone_m behind the main entrance (x = 0), or
+/// [x_e, x_e + zone_m) behind one of the further entrances at x_e. The one rule of the safety
+/// monitor's split and of the replay's event zones.
+[[nodiscard]] inline bool in_entrance_zone(double x_m, double zone_m,
+                                           std::span<const double> further_x_m) noexcept {
+  if (x_m < zone_m) return true;
+  for (const double x : further_x_m)
+    if (x_m >= x && x_m < x + zone_m) return true;
+  return false;
+}
+
 /// The key of an unordered pair of vehicle ids: (smaller << 32) | larger.
 [[nodiscard]] constexpr std::uint64_t pair_key(std::uint32_t a, std::uint32_t b) noexcept {
   return (std::uint64_t{a < b ? a : b} << 32) | (a < b ? b : a);
@@ -231,21 +242,24 @@ class SafetyMonitor {
     };
     // fn on every split a vehicle's measure goes to besides the totals: its zone, and its
     // entrance's whole and zone.
-    auto for_splits = [&](std::size_t index, auto&& fn) {
-      const std::size_t z = zone_index(index);
+    auto for_splits_in = [&](std::size_t index, std::size_t z, auto&& fn) {
       fn(sm.zones[z]);
       if (EntranceSafety* es = entrance_of(index)) {
         fn(es->all);
         fn(es->zones[z]);
       }
     };
+    auto for_splits = [&](std::size_t index, auto&& fn) {
+      for_splits_in(index, zone_index(index), fn);
+    };
     // A pair belongs to its rear vehicle (index_b, the one listed second): its centre's zone and
     // its entrance. An onset: those splits and both trips count it (and their entrance part,
     // in the entrance zone).
     auto count = [&](const SafetyPair& p, std::uint64_t ZoneSafety::*in_zone,
                      std::uint32_t Trip::*in_trip, std::uint32_t Trip::*in_trip_entrance) {
-      for_splits(p.index_b, [&](ZoneSafety& zs) { ++(zs.*in_zone); });
-      const bool entrance_zone = zone_index(p.index_b) == 0;
+      const std::size_t z = zone_index(p.index_b);
+      for_splits_in(p.index_b, z, [&](ZoneSafety& zs) { ++(zs.*in_zone); });
+      const bool entrance_zone = z == 0;
       for (const std::uint32_t t : {p.trip_a, p.trip_b}) {
         ++(trips[t].*in_trip);
         if (entrance_zone) ++(trips[t].*in_trip_entrance);
@@ -309,11 +323,10 @@ class SafetyMonitor {
 
   /// Whether x is in an entrance zone.
   [[nodiscard]] bool in_entrance_zone(double x_m) const noexcept {
-    const double zone_m = config_.entrance_zone_m;
-    if (x_m < zone_m) return true;  // the main entrance's (x = 0)
-    for (std::size_t e = 1; e < zone_starts_.size(); ++e)
-      if (x_m >= zone_starts_[e] && x_m < zone_starts_[e] + zone_m) return true;
-    return false;
+    const std::span<const double> further = zone_starts_.empty()
+                                                ? std::span<const double>{}
+                                                : std::span<const double>(zone_starts_).subspan(1);
+    return safety::in_entrance_zone(x_m, config_.entrance_zone_m, further);
   }
 
  private:

@@ -105,10 +105,8 @@ struct ReplayOptions {
 
   /// The zone of a rear vehicle at x.
   [[nodiscard]] Zone zone_at(double x_m) const noexcept {
-    if (x_m < entrance_zone_m) return Zone::entrance;
-    for (const double x : entrance_x_m)
-      if (x_m >= x && x_m < x + entrance_zone_m) return Zone::entrance;
-    return Zone::road;
+    return safety::in_entrance_zone(x_m, entrance_zone_m, entrance_x_m) ? Zone::entrance
+                                                                        : Zone::road;
   }
 };
 
