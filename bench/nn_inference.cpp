@@ -3,7 +3,10 @@
 // path this machine supports (nn/simd.hpp), so that the paths compare in one process; plus a
 // smaller network (62 -> 128 -> 64 -> 15) and a square float GEMM for the achieved peak.
 //   names: BM_NnForward/<path>/<batch>, BM_NnForwardSmall/<path>/<batch>,
-//          BM_SquareGemm/<path>/1024 (generic = Eigen's product)
+//          BM_SquareGemm/<path>/1024 (generic = Eigen's product); and where the machine has
+//          AVX-512 BF16, BM_NnForward/avx512-bf16/<batch> and BM_NnForwardSmall/avx512-bf16/...:
+//          the same networks with Precision::bf16 (the first layer on avx512, the others in
+//          bf16; nn/mlp.hpp set_precision)
 //   counters: items_per_second = samples/s; GFLOPS = 2 * sum(in*out) * samples / s / 1e9;
 //             us_per_row = the time of one sample (row) of the batch, in us
 //   batches of the paper's network: 1 to 241 as a batched search's rounds have them, and 3616
@@ -40,6 +43,13 @@ const nn::Mlp& paper_network() {
   return net;
 }
 
+/// `net` with Precision::bf16.
+nn::Mlp bf16_copy(const nn::Mlp& net) {
+  nn::Mlp copy = net;
+  copy.set_precision(nn::Precision::bf16);
+  return copy;
+}
+
 const nn::Mlp& small_network() {
   static const nn::Mlp net = [] {
     nn::Rng rng(1);
@@ -50,6 +60,7 @@ const nn::Mlp& small_network() {
 
 void forward(benchmark::State& state, const nn::Mlp& net, nn::simd::Path path) {
   nn::simd::set_path(path);
+  if (net.precision() != nn::Precision::float32) state.SetLabel("bf16");
   const auto batch = static_cast<Eigen::Index>(state.range(0));
   nn::Rng rng(2);
   Eigen::MatrixXf x(62, batch);
@@ -89,6 +100,12 @@ void square_gemm(benchmark::State& state, nn::simd::Path path) {
                          benchmark::Counter::kIsRate);
 }
 
+/// The batches of the paper's network: 1 to 241 as a batched search's rounds have them, and 3616.
+void paper_batches(benchmark::internal::Benchmark* b) {
+  for (const int batch : {1, 2, 4, 8, 16, 32, 64, 150, 241, 3616}) b->Arg(batch);
+  b->Unit(benchmark::kMicrosecond);
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -96,22 +113,11 @@ int main(int argc, char** argv) {
   for (const nn::simd::Path path : nn::simd::available()) {
     const std::string name = nn::simd::to_string(path);
     const std::string label = path == chosen ? "default" : "";
-    benchmark::RegisterBenchmark(("BM_NnForward/" + name).c_str(),
-                                 [path, label](benchmark::State& state) {
-                                   forward(state, paper_network(), path);
-                                   state.SetLabel(label);
-                                 })
-        ->Arg(1)
-        ->Arg(2)
-        ->Arg(4)
-        ->Arg(8)
-        ->Arg(16)
-        ->Arg(32)
-        ->Arg(64)
-        ->Arg(150)
-        ->Arg(241)
-        ->Arg(3616)
-        ->Unit(benchmark::kMicrosecond);
+    benchmark::RegisterBenchmark(("BM_NnForward/" + name).c_str(), [path, label](
+                                                                       benchmark::State& state) {
+      forward(state, paper_network(), path);
+      state.SetLabel(label);
+    })->Apply(paper_batches);
     benchmark::RegisterBenchmark(("BM_NnForwardSmall/" + name).c_str(),
                                  [path, label](benchmark::State& state) {
                                    forward(state, small_network(), path);
@@ -128,6 +134,20 @@ int main(int argc, char** argv) {
                                  })
         ->Arg(1024)
         ->Unit(benchmark::kMillisecond);
+  }
+  if (nn::precision_supported(nn::Precision::bf16) && nn::simd::supported(nn::simd::Path::avx512)) {
+    static const nn::Mlp paper_bf16 = bf16_copy(paper_network());
+    static const nn::Mlp small_bf16 = bf16_copy(small_network());
+    benchmark::RegisterBenchmark("BM_NnForward/avx512-bf16", [](benchmark::State& state) {
+      forward(state, paper_bf16, nn::simd::Path::avx512);
+    })->Apply(paper_batches);
+    benchmark::RegisterBenchmark(
+        "BM_NnForwardSmall/avx512-bf16",
+        [](benchmark::State& state) { forward(state, small_bf16, nn::simd::Path::avx512); })
+        ->Arg(1)
+        ->Arg(16)
+        ->Arg(241)
+        ->Unit(benchmark::kMicrosecond);
   }
   benchmark::Initialize(&argc, argv);
   if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;

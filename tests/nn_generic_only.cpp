@@ -1,7 +1,8 @@
 // The network module built without the x86 kernels (LFMCTS_NN_NO_DISPATCH, which is also what a
 // non-x86 or non-GCC/Clang build gets): generic is the only path, the others are refused with
-// the allowed values named, and inference and training work. A program of its own, since the
-// macro changes inline functions (mixing it with the other tests would break the ODR).
+// the allowed values named (bf16 precision too), and inference and training work. A program of its
+// own, since the macro changes inline functions (mixing it with the other tests would break the
+// ODR).
 #define LFMCTS_NN_NO_DISPATCH 1
 #include <lfmcts/nn/nn.hpp>
 
@@ -48,6 +49,12 @@ TEST_CASE("nn generic only: inference and training run", "[nn][simd]") {
   const Eigen::MatrixXf p = result.model.forward(features, ws);
   CHECK(p.cols() == 64);
   CHECK(p.colwise().sum().isOnes(1e-5f));
+  // bf16 needs the x86 kernels too: refused, naming what is allowed.
+  CHECK_FALSE(nn::precision_supported(nn::Precision::bf16));
+  nn::Mlp copy = result.model;
+  CHECK_THROWS_WITH(copy.set_precision(nn::Precision::bf16),
+                    Contains("needs AVX-512 BF16") && Contains("allowed here is \"float32\""));
+  CHECK(copy.precision() == nn::Precision::float32);
   nn::BasicGradients<float> grads;
   nn::BackpropScratch<float> scratch;
   const Eigen::MatrixXf targets = Eigen::MatrixXf::Constant(2, 64, 0.5f);

@@ -257,6 +257,33 @@ TEST_CASE("config: leaf evaluation and value mix are read, and refused where the
              Contains("planner.value_mix = 1.5: allowed a number in [0, 1]"));
 }
 
+TEST_CASE("config: the network's precision is read, and refused where it cannot apply",
+          "[highway][config]") {
+  using Catch::Contains;
+  CHECK(resolved(R"({"planner": {"kind": "nn-mcts"}})").planner.network_precision ==
+        lfmcts::nn::Precision::float32);
+  const char* bf16 = R"({"planner": {"kind": "nn-mcts", "network_precision": "bf16"}})";
+  if (lfmcts::nn::precision_supported(lfmcts::nn::Precision::bf16)) {
+    const hw::HighwayConfig c = resolved(bf16);
+    CHECK(c.planner.network_precision == lfmcts::nn::Precision::bf16);
+    CHECK(hw::to_json(c)["planner"]["network_precision"] == "bf16");
+    // The planners share one bf16 copy of the model, apart from the float32 one.
+    const auto bf16_net = hw::shared_model(hw::default_model_path(), lfmcts::nn::Precision::bf16);
+    const auto float_net = hw::shared_model(hw::default_model_path());
+    CHECK(bf16_net->precision() == lfmcts::nn::Precision::bf16);
+    CHECK(float_net->precision() == lfmcts::nn::Precision::float32);
+    CHECK(bf16_net == hw::shared_model(hw::default_model_path(), lfmcts::nn::Precision::bf16));
+  } else {
+    CHECK_THAT(error_of(bf16), Contains("planner.network_precision = \"bf16\": allowed "
+                                        "\"float32\" on this machine, which has no AVX-512 BF16"));
+  }
+  CHECK_THAT(error_of(R"({"planner": {"kind": "mcts-nudging", "network_precision": "bf16"}})"),
+             Contains("planner.network_precision = \"bf16\": allowed \"float32\" with "
+                      "planner.kind = \"mcts-nudging\" (only nn-mcts and nn run a network)"));
+  CHECK_THAT(error_of(R"({"planner": {"kind": "nn", "network_precision": "fp16"}})"),
+             Contains("planner.network_precision") && Contains("bf16"));
+}
+
 TEST_CASE("config: first-play urgency modes and AlphaZero's PUCT reach the search",
           "[highway][config]") {
   // Defaults: unvisited children first, except nn-mcts, which takes relative first-play

@@ -14,6 +14,8 @@
 
 #include <catch2/catch.hpp>
 
+#include "random_data.hpp"
+
 #include <algorithm>
 #include <bit>
 #include <cmath>
@@ -48,14 +50,7 @@ nn::Mlp random_network(const std::vector<Eigen::Index>& sizes, std::uint64_t see
   return net;
 }
 
-Eigen::MatrixXf random_inputs(Eigen::Index rows, Eigen::Index cols, std::uint64_t seed) {
-  nn::Rng rng(seed);
-  Eigen::MatrixXf x(rows, cols);
-  for (Eigen::Index k = 0; k < x.size(); ++k) x.data()[k] = static_cast<float>(rng.uniform(-2, 2));
-  // Some exact zeros, as the features of absent neighbours are.
-  for (Eigen::Index k = 0; k < x.size(); k += 5) x.data()[k] = 0.0f;
-  return x;
-}
+using nn_test::random_inputs;
 
 }  // namespace
 

@@ -198,6 +198,8 @@ inline constexpr std::pair<const char*, lanefree::PriorForm> prior_form_names[] 
     {"memoized", lanefree::PriorForm::memoized},
     {"batched", lanefree::PriorForm::batched},
     {"precomputed", lanefree::PriorForm::precomputed}};
+inline constexpr std::pair<const char*, nn::Precision> network_precision_names[] = {
+    {"float32", nn::Precision::float32}, {"bf16", nn::Precision::bf16}};
 inline constexpr std::pair<const char*, lanefree::LeafEvaluation> leaf_evaluation_names[] = {
     {"rollout", lanefree::LeafEvaluation::rollout},
     {"network", lanefree::LeafEvaluation::network},
@@ -557,6 +559,9 @@ inline const auto planner_keys = std::tuple{
         "prior_form", [](auto& c) -> auto& { return c.planner.prior_form; }, prior_form_names),
     key(
         "prior_depth", [](auto& c) -> auto& { return c.planner.prior_depth; }),
+    key(
+        "network_precision", [](auto& c) -> auto& { return c.planner.network_precision; },
+        network_precision_names),
     key(
         "leaf_evaluation", [](auto& c) -> auto& { return c.planner.leaf_evaluation; },
         leaf_evaluation_names),
@@ -969,6 +974,15 @@ inline void resolve(HighwayConfig& c, const PlannerRegistry& registry) {
                           std::string("\"rollout\" with planner.prior_form = \"") +
                               detail::enum_name(c.planner.prior_form, detail::prior_form_names) +
                               "\" (the network's values come with the memoized form)");
+  }
+  if (c.planner.network_precision != nn::Precision::float32) {
+    if (!entry.needs_model)
+      detail::config_fail("planner.network_precision", "\"bf16\"",
+                          "\"float32\" with planner.kind = \"" + c.planner.kind +
+                              "\" (only nn-mcts and nn run a network)");
+    if (!nn::precision_supported(c.planner.network_precision))
+      detail::config_fail("planner.network_precision", "\"bf16\"",
+                          "\"float32\" on this machine, which has no AVX-512 BF16");
   }
   if (c.planner.config.tree_reuse.enabled && c.planner.kind != "mcts" &&
       c.planner.kind != "mcts-nudging")

@@ -67,6 +67,9 @@ struct PlannerSettings {
   /// or whole tree levels that the search never expands (docs/nn.md has the measurements).
   lanefree::PriorForm prior_form = lanefree::PriorForm::memoized;
   std::size_t prior_depth = 3;  ///< K of the precomputed form: 241 states for K = 3
+  /// The arithmetic of the network's hidden layers (nn::BasicMlp::set_precision): float32, or
+  /// bf16 on AVX-512 BF16 machines (about 1.7x faster per row in batches; docs/nn.md).
+  nn::Precision network_precision = nn::Precision::float32;
   /// How nn-mcts evaluates a leaf: the rollout (the paper's), the network's value head, or a
   /// mix (needs a model with a value head and the memoized form).
   lanefree::LeafEvaluation leaf_evaluation = lanefree::LeafEvaluation::rollout;
@@ -107,17 +110,22 @@ inline std::string default_model_path() {
 #endif
 }
 
-/// Loads a lane-free network model once per path and process, shared read-only by every
-/// worker's planner. Throws nn::ModelFormatError (a std::runtime_error) naming the problem.
-inline std::shared_ptr<const nn::Mlp> shared_model(const std::string& path) {
+/// Loads a lane-free network model once per path, precision and process, shared read-only by
+/// every worker's planner. Throws nn::ModelFormatError (a std::runtime_error) naming the
+/// problem, std::invalid_argument for bf16 on a machine without AVX-512 BF16.
+inline std::shared_ptr<const nn::Mlp> shared_model(
+    const std::string& path, nn::Precision precision = nn::Precision::float32) {
   static std::mutex mutex;
-  static std::map<std::string, std::shared_ptr<const nn::Mlp>> cache;
+  static std::map<std::pair<std::string, nn::Precision>, std::shared_ptr<const nn::Mlp>> cache;
   const std::lock_guard<std::mutex> lock(mutex);
-  auto& slot = cache[path];
-  if (!slot)
-    slot = std::make_shared<const nn::Mlp>(
+  auto& slot = cache[{path, precision}];
+  if (!slot) {
+    nn::Mlp net =
         nn::load(path, {.input_size = static_cast<Eigen::Index>(lanefree::feature_count),
-                        .output_size = static_cast<Eigen::Index>(lanefree::action_count)}));
+                        .output_size = static_cast<Eigen::Index>(lanefree::action_count)});
+    if (precision != nn::Precision::float32) net.set_precision(precision);
+    slot = std::make_shared<const nn::Mlp>(std::move(net));
+  }
   return slot;
 }
 
@@ -361,7 +369,8 @@ inline void register_builtin_planners(PlannerRegistry& registry) {
                       default_model(s);
                     },
                 .make = [](const PlannerSettings& s) -> std::unique_ptr<AgentPlanner> {
-                  return std::make_unique<NnMctsAgentPlanner>(s, shared_model(s.model_path));
+                  return std::make_unique<NnMctsAgentPlanner>(
+                      s, shared_model(s.model_path, s.network_precision));
                 }});
   registry.add({.name = "nn",
                 .description =
@@ -374,7 +383,8 @@ inline void register_builtin_planners(PlannerRegistry& registry) {
                       default_model(s);
                     },
                 .make = [](const PlannerSettings& s) -> std::unique_ptr<AgentPlanner> {
-                  return std::make_unique<NnAgentPlanner>(s, shared_model(s.model_path));
+                  return std::make_unique<NnAgentPlanner>(
+                      s, shared_model(s.model_path, s.network_precision));
                 }});
 }
 

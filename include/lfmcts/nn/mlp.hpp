@@ -27,6 +27,7 @@
 /// Instruction set: the float products run on the path simd::active() names (simd.hpp): the
 /// AVX2 or AVX-512 kernels of detail/simd_gemm.hpp, chosen at run time, or Eigen ("generic").
 
+#include <lfmcts/nn/detail/bf16_gemm.hpp>
 #include <lfmcts/nn/detail/gemm.hpp>
 #include <lfmcts/nn/detail/simd_gemm.hpp>
 #include <lfmcts/nn/simd.hpp>
@@ -35,9 +36,12 @@
 
 #include <algorithm>
 #include <cstddef>
+#include <cstdint>
+#include <optional>
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <type_traits>
 #include <vector>
 
@@ -78,6 +82,29 @@ struct BasicDenseLayer {
   Eigen::Index outputs() const noexcept { return weights.rows(); }
 };
 
+/// The arithmetic of a float network's hidden layers (BasicMlp<float>::set_precision).
+enum class Precision {
+  float32,  ///< float weights and activations (the default)
+  bf16      ///< the layers after the first in bfloat16 (AVX-512 BF16), float sums
+};
+
+/// Name of a precision: "float32" or "bf16".
+inline const char* to_string(Precision precision) noexcept {
+  return precision == Precision::bf16 ? "bf16" : "float32";
+}
+
+/// The precision of a name ("float32", "bf16"); nullopt for anything else.
+inline std::optional<Precision> parse_precision(std::string_view name) noexcept {
+  if (name == "float32") return Precision::float32;
+  if (name == "bf16") return Precision::bf16;
+  return std::nullopt;
+}
+
+/// Whether this machine and build can run `precision` (float32 always; bf16 needs AVX-512 BF16).
+inline bool precision_supported(Precision precision) noexcept {
+  return precision == Precision::float32 || detail::bf16::supported();
+}
+
 template <class Scalar>
 class BasicMlp;
 
@@ -105,6 +132,7 @@ class BasicWorkspace {
   Matrix values_;                                  // 1 x capacity: the value head's outputs
   Matrix column_, value_;    // the value head of a batch: one hidden column and its value
   detail::PackBuffer pack_;  // packing blocks of the SIMD paths (float)
+  std::vector<std::uint32_t> bf16_panel_;  // a column panel of the bf16 products (float)
   Eigen::Index capacity_ = 0;
   Eigen::Index last_batch_ = 0;  // batch of the last forward()
   bool values_valid_ = false;    // the last forward() computed the value head's outputs
@@ -304,8 +332,41 @@ class BasicMlp {
     column /= column.sum();
   }
 
-  /// Mutable access to the layers, for training; callers keep the shapes unchanged.
-  std::vector<Layer>& mutable_layers() noexcept { return layers_; }
+  /// Mutable access to the layers, for training; callers keep the shapes unchanged. Drops the
+  /// bf16 copy of the weights: precision() is float32 again (call set_precision() after the
+  /// change).
+  std::vector<Layer>& mutable_layers() noexcept {
+    precision_ = Precision::float32;
+    bf16_weights_.clear();
+    return layers_;
+  }
+
+  /// The arithmetic of the hidden layers' products: float32 (the default), or bf16, where every
+  /// layer after the first takes its weights and inputs in bfloat16 (8 bits of mantissa,
+  /// rounded to nearest even) and sums in float on AVX-512 BF16 (detail/bf16_gemm.hpp). The
+  /// first layer (the normalised features), the bias, the ReLU, the softmax and the value head
+  /// stay float. A state's output is then the same bits in any batch, as with float32, but not
+  /// the same bits as float32's. Float networks only. Throws std::invalid_argument for bf16 on
+  /// a machine without AVX-512 BF16 (precision_supported()).
+  void set_precision(Precision precision) {
+    static_assert(std::is_same_v<Scalar, float>, "BasicMlp::set_precision: float networks only");
+    if (precision == Precision::bf16 && !detail::bf16::supported())
+      throw std::invalid_argument(
+          "BasicMlp::set_precision: \"bf16\" needs AVX-512 BF16, which this machine or build "
+          "does not have: allowed here is \"float32\"");
+    bf16_weights_.clear();
+    if (precision == Precision::bf16) {
+      bf16_weights_.resize(layers_.size());
+      for (std::size_t l = 1; l < layers_.size(); ++l) {
+        const Layer& layer = layers_[l];
+        bf16_weights_[l] = detail::bf16::pack_weights(layer.weights.data(), layer.weights.rows(),
+                                                      layer.outputs(), layer.inputs());
+      }
+    }
+    precision_ = precision;
+  }
+  /// The precision set_precision() set (float32 by default).
+  Precision precision() const noexcept { return precision_; }
 
  private:
   /// forward() of the columns of `inputs` together, into the first columns of the buffers
@@ -327,6 +388,13 @@ class BasicMlp {
       if constexpr (std::is_same_v<Scalar, float>) {
         // One pass: bias, product and ReLU in the kernel's store.
         const bool relu = layer.activation == Activation::relu;
+        if (l > 0 && precision_ == Precision::bf16) {
+          detail::bf16::gemm(layer.outputs(), batch, layer.inputs(), bf16_weights_[l].data(),
+                             in.data(), in.outerStride(), out.data(), out.outerStride(),
+                             layer.bias.data(), relu, workspace.bf16_panel_.data());
+          if (!relu) softmax_columns(out);
+          continue;
+        }
         if (detail::simd_gemm(path, layer.outputs(), batch, layer.inputs(),
                               {layer.weights.data(), layer.weights.rows(), false},
                               {in.data(), in.outerStride(), false}, out.data(), out.outerStride(),
@@ -410,6 +478,8 @@ class BasicMlp {
   Vector scale_;
   Layer value_head_;
   bool has_value_head_ = false;
+  Precision precision_ = Precision::float32;
+  std::vector<std::vector<std::uint32_t>> bf16_weights_;  // [l] layer l packed (l >= 1), bf16
 };
 
 template <class Scalar>
@@ -435,7 +505,12 @@ void BasicWorkspace<Scalar>::reserve(const BasicMlp<Scalar>& net, Eigen::Index m
   const bool batch_values = net.has_value_head() && columns > 1;
   column_.resize(batch_values ? layers.back().inputs() : 0, batch_values ? 1 : 0);
   value_.resize(batch_values ? 1 : 0, batch_values ? 1 : 0);
-  if constexpr (std::is_same_v<Scalar, float>) pack_.reserve(detail::simd_pack_floats(columns));
+  if constexpr (std::is_same_v<Scalar, float>) {
+    pack_.reserve(detail::simd_pack_floats(columns));
+    Eigen::Index depth = 0;
+    for (const auto& layer : layers) depth = std::max(depth, layer.inputs());
+    bf16_panel_.assign(detail::bf16::panel_words(depth), 0u);
+  }
   capacity_ = columns;
 }
 
