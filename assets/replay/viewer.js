@@ -351,10 +351,16 @@
   }
 
   // ------------------------------------------------------------------ panels
+  // The demand of every entrance: the main one's flow, then each further entrance's by name.
+  function flows(c) {
+    const es = Array.isArray(c.entrances) ? c.entrances : [];
+    return c.demand.flow_veh_per_h + " veh/h" + es.map((e) =>
+      " + " + esc(e.name) + " " + (e.demand ? e.demand.flow_veh_per_h : "?") + " veh/h").join("");
+  }
   function runName(run) {
     const c = run.cfg;
     return (RUNS.length > 1 ? "run " + (run.index + 1) + ": " : "") + run.summary.planner + ", " +
-      c.planner.iterations + " iterations, " + c.demand.flow_veh_per_h + " veh/h, seed " + c.simulation.seed;
+      c.planner.iterations + " iterations, " + flows(c) + ", seed " + c.simulation.seed;
   }
   function header() {
     const d = RUNS[0].cfg.description;
@@ -371,7 +377,7 @@
       const item = (k, v) => "<span>" + k + " <b>" + v + "</b></span>";
       div.innerHTML = (RUNS.length > 1 ? "<span class=tag>run " + (run.index + 1) + "</span>" : "") +
         item("planner", esc(s.planner)) + item("iterations", c.planner.iterations) +
-        item("flow", c.demand.flow_veh_per_h + " veh/h") + item("seed", c.simulation.seed) +
+        item("flow", flows(c)) + item("seed", c.simulation.seed) +
         item("simulated", num(s.simulated_time_s, 0) + " s") +
         item("collisions", s.collisions + found(s.collisions, run.counts.collisions)) +
         item("gap collisions (&lt; " + run.gap + " m)", safety.gap_collisions === undefined

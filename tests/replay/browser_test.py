@@ -368,6 +368,15 @@ def case_compare(a, work):
           "collisions only in run 1 (mcts, front only): %s" % hit)
     check(any(r.startswith("run 1") or "run 1 collision" in r for r in s["events"]["rows"]),
           "the event list names the run: %s" % s["events"]["rows"])
+    # The header names every entrance's demand: the on-ramp scenario's main road and ramp.
+    ramp = os.path.join(a.source, "examples", "scenarios", "on_ramp.json")
+    ramp_dir, ramp_page = os.path.join(work, "ramp"), os.path.join(work, "ramp.html")
+    run([a.highway, "--config", ramp, "--duration", "2", "--quiet", "--out", ramp_dir,
+         "--replay", ramp_page])
+    dom = chromium(["--dump-dom"], url_of(ramp_page, None)).stdout
+    check("flow <b>5400 veh/h + ramp 1200 veh/h</b>" in dom,
+          "the on-ramp replay's header gives both entrances' flows: %s" %
+          re.findall(r"flow <b>[^<]*</b>", dom))
 
 
 def main():

@@ -483,10 +483,16 @@ header h1 { font-size: 15px; margin: 0 0 2px; font-weight: 600; }
   }
 
   // ------------------------------------------------------------------ panels
+  // The demand of every entrance: the main one's flow, then each further entrance's by name.
+  function flows(c) {
+    const es = Array.isArray(c.entrances) ? c.entrances : [];
+    return c.demand.flow_veh_per_h + " veh/h" + es.map((e) =>
+      " + " + esc(e.name) + " " + (e.demand ? e.demand.flow_veh_per_h : "?") + " veh/h").join("");
+  }
   function runName(run) {
     const c = run.cfg;
     return (RUNS.length > 1 ? "run " + (run.index + 1) + ": " : "") + run.summary.planner + ", " +
-      c.planner.iterations + " iterations, " + c.demand.flow_veh_per_h + " veh/h, seed " + c.simulation.seed;
+      c.planner.iterations + " iterations, " + flows(c) + ", seed " + c.simulation.seed;
   }
   function header() {
     const d = RUNS[0].cfg.description;
@@ -503,7 +509,7 @@ header h1 { font-size: 15px; margin: 0 0 2px; font-weight: 600; }
       const item = (k, v) => "<span>" + k + " <b>" + v + "</b></span>";
       div.innerHTML = (RUNS.length > 1 ? "<span class=tag>run " + (run.index + 1) + "</span>" : "") +
         item("planner", esc(s.planner)) + item("iterations", c.planner.iterations) +
-        item("flow", c.demand.flow_veh_per_h + " veh/h") + item("seed", c.simulation.seed) +
+        item("flow", flows(c)) + item("seed", c.simulation.seed) +
         item("simulated", num(s.simulated_time_s, 0) + " s") +
         item("collisions", s.collisions + found(s.collisions, run.counts.collisions)) +
         item("gap collisions (&lt; " + run.gap + " m)", safety.gap_collisions === undefined
@@ -598,11 +604,11 @@ header h1 { font-size: 15px; margin: 0 0 2px; font-weight: 600; }
       ["acceleration", "ax " + run.ax[i].toFixed(2) + ", ay " + run.ay[i].toFixed(2) + " m/s\u00b2"],
       ["action", a < 0 ? "none" : a + " " + (ACTIONS[a] || "")],
       ["size", run.vlen[v] + " x " + run.vwid[v] + " m"],
-      ["state", run.flags[i] & 2 ? "<span class=k-collision>overlapping</span>" : run.flags[i] & 1 ? "<span class=k-gap>gap collision</span>" : "clear"],
+)lfmcts_html",
+    R"lfmcts_html(      ["state", run.flags[i] & 2 ? "<span class=k-collision>overlapping</span>" : run.flags[i] & 1 ? "<span class=k-gap>gap collision</span>" : "clear"],
     ];
     info.innerHTML = "<h2>Vehicle " + S.follow.id + " (followed; esc to stop)</h2><dl>" +
-)lfmcts_html",
-    R"lfmcts_html(      rows.map(([k, val]) => "<dt>" + k + "</dt><dd>" + val + "</dd>").join("") +
+      rows.map(([k, val]) => "<dt>" + k + "</dt><dd>" + val + "</dd>").join("") +
       "</dl><canvas id=chart></canvas>";
     infoKey = "";
     chart(run, v, fol.f);
