@@ -100,10 +100,9 @@ TEST_CASE("bf16: rounding to nearest even, by hand", "[nn][bf16]") {
 }
 
 TEST_CASE("bf16: names, and the error where the machine has no AVX-512 BF16", "[nn][bf16]") {
-  CHECK(nn::parse_precision("float32") == nn::Precision::float32);
-  CHECK(nn::parse_precision("bf16") == nn::Precision::bf16);
-  CHECK_FALSE(nn::parse_precision("fp16").has_value());
+  CHECK(std::string(nn::to_string(nn::Precision::float32)) == "float32");
   CHECK(std::string(nn::to_string(nn::Precision::bf16)) == "bf16");
+  CHECK(std::string(nn::to_string(static_cast<nn::Precision>(7))) == "?");
   CHECK(nn::precision_supported(nn::Precision::float32));
   nn::Mlp net = random_network({6, 8, 3}, 1);
   CHECK(net.precision() == nn::Precision::float32);
@@ -172,4 +171,10 @@ TEST_CASE("bf16: a column's output is the same bits in any batch", "[nn][bf16]")
   const Eigen::MatrixXf pb = net.forward(x, batched);
   CHECK((pe - pb).cwiseAbs().maxCoeff() < 0.05);
   CHECK((pe - pb).cwiseAbs().maxCoeff() > 0.0);  // it is not the float pass
+  // A workspace that served the float network of the same shape serves the bf16 one as well
+  // (a float network's workspace has no bf16 panel until a bf16 network asks for it): the same
+  // bits as the bf16 network's own workspace.
+  const Eigen::MatrixXf pw = net.forward(x, ws);
+  CHECK(std::memcmp(pw.data(), pb.data(), static_cast<std::size_t>(pb.size()) * sizeof(float)) ==
+        0);
 }

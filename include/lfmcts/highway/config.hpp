@@ -198,8 +198,7 @@ inline constexpr std::pair<const char*, lanefree::PriorForm> prior_form_names[] 
     {"memoized", lanefree::PriorForm::memoized},
     {"batched", lanefree::PriorForm::batched},
     {"precomputed", lanefree::PriorForm::precomputed}};
-inline constexpr std::pair<const char*, nn::Precision> network_precision_names[] = {
-    {"float32", nn::Precision::float32}, {"bf16", nn::Precision::bf16}};
+using nn::precision_names;  // the network's table (nn/mlp.hpp)
 inline constexpr std::pair<const char*, lanefree::LeafEvaluation> leaf_evaluation_names[] = {
     {"rollout", lanefree::LeafEvaluation::rollout},
     {"network", lanefree::LeafEvaluation::network},
@@ -561,7 +560,7 @@ inline const auto planner_keys = std::tuple{
         "prior_depth", [](auto& c) -> auto& { return c.planner.prior_depth; }),
     key(
         "network_precision", [](auto& c) -> auto& { return c.planner.network_precision; },
-        network_precision_names),
+        precision_names),
     key(
         "leaf_evaluation", [](auto& c) -> auto& { return c.planner.leaf_evaluation; },
         leaf_evaluation_names),

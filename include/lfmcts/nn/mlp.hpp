@@ -37,12 +37,11 @@
 #include <algorithm>
 #include <cstddef>
 #include <cstdint>
-#include <optional>
 #include <span>
 #include <stdexcept>
 #include <string>
-#include <string_view>
 #include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace lfmcts::nn {
@@ -88,16 +87,16 @@ enum class Precision {
   bf16      ///< the layers after the first in bfloat16 (AVX-512 BF16), float sums
 };
 
-/// Name of a precision: "float32" or "bf16".
-inline const char* to_string(Precision precision) noexcept {
-  return precision == Precision::bf16 ? "bf16" : "float32";
-}
+/// The names of the precisions, for printing and for parsing (the highway configuration's
+/// `planner.network_precision` reads this table).
+inline constexpr std::pair<const char*, Precision> precision_names[] = {
+    {"float32", Precision::float32}, {"bf16", Precision::bf16}};
 
-/// The precision of a name ("float32", "bf16"); nullopt for anything else.
-inline std::optional<Precision> parse_precision(std::string_view name) noexcept {
-  if (name == "float32") return Precision::float32;
-  if (name == "bf16") return Precision::bf16;
-  return std::nullopt;
+/// Name of a precision: "float32" or "bf16" ("?" for a value outside the enum).
+constexpr const char* to_string(Precision precision) noexcept {
+  for (const auto& [name, p] : precision_names)
+    if (p == precision) return name;
+  return "?";
 }
 
 /// Whether this machine and build can run `precision` (float32 always; bf16 needs AVX-512 BF16).
@@ -132,7 +131,7 @@ class BasicWorkspace {
   Matrix values_;                                  // 1 x capacity: the value head's outputs
   Matrix column_, value_;    // the value head of a batch: one hidden column and its value
   detail::PackBuffer pack_;  // packing blocks of the SIMD paths (float)
-  std::vector<std::uint32_t> bf16_panel_;  // a column panel of the bf16 products (float)
+  std::vector<std::uint32_t> bf16_panel_;  // a column panel of the bf16 products (bf16 nets)
   Eigen::Index capacity_ = 0;
   Eigen::Index last_batch_ = 0;  // batch of the last forward()
   bool values_valid_ = false;    // the last forward() computed the value head's outputs
@@ -336,7 +335,6 @@ class BasicMlp {
   /// bf16 copy of the weights: precision() is float32 again (call set_precision() after the
   /// change).
   std::vector<Layer>& mutable_layers() noexcept {
-    precision_ = Precision::float32;
     bf16_weights_.clear();
     return layers_;
   }
@@ -363,10 +361,11 @@ class BasicMlp {
                                                       layer.outputs(), layer.inputs());
       }
     }
-    precision_ = precision;
   }
   /// The precision set_precision() set (float32 by default).
-  Precision precision() const noexcept { return precision_; }
+  Precision precision() const noexcept {
+    return bf16_weights_.empty() ? Precision::float32 : Precision::bf16;
+  }
 
  private:
   /// forward() of the columns of `inputs` together, into the first columns of the buffers
@@ -388,7 +387,7 @@ class BasicMlp {
       if constexpr (std::is_same_v<Scalar, float>) {
         // One pass: bias, product and ReLU in the kernel's store.
         const bool relu = layer.activation == Activation::relu;
-        if (l > 0 && precision_ == Precision::bf16) {
+        if (l > 0 && !bf16_weights_.empty()) {
           detail::bf16::gemm(layer.outputs(), batch, layer.inputs(), bf16_weights_[l].data(),
                              in.data(), in.outerStride(), out.data(), out.outerStride(),
                              layer.bias.data(), relu, workspace.bf16_panel_.data());
@@ -478,8 +477,9 @@ class BasicMlp {
   Vector scale_;
   Layer value_head_;
   bool has_value_head_ = false;
-  Precision precision_ = Precision::float32;
-  std::vector<std::vector<std::uint32_t>> bf16_weights_;  // [l] layer l packed (l >= 1), bf16
+  // [l] layer l's weights packed in bf16 (l >= 1); empty for a float32 network, so that its
+  // emptiness is the precision.
+  std::vector<std::vector<std::uint32_t>> bf16_weights_;
 };
 
 template <class Scalar>
@@ -488,6 +488,15 @@ void BasicWorkspace<Scalar>::reserve(const BasicMlp<Scalar>& net, Eigen::Index m
   // must not allocate once warm.
   const auto& layers = net.layers();
   auto rows_of = [&](std::size_t l) { return l == 0 ? net.input_size() : layers[l - 1].outputs(); };
+  if constexpr (std::is_same_v<Scalar, float>) {
+    // The bf16 products' column panel: for a bf16 network only (a float32 one needs none).
+    if (net.precision() == Precision::bf16) {
+      Eigen::Index depth = 0;
+      for (const auto& layer : layers) depth = std::max(depth, layer.inputs());
+      const std::size_t words = detail::bf16::panel_words(depth);
+      if (bf16_panel_.size() < words) bf16_panel_.assign(words, 0u);
+    }
+  }
   bool same_shape = buffers_.size() == layers.size() + 1 &&
                     (!net.has_value_head() || values_.cols() == capacity_);
   for (std::size_t l = 0; same_shape && l < buffers_.size(); ++l)
@@ -507,9 +516,6 @@ void BasicWorkspace<Scalar>::reserve(const BasicMlp<Scalar>& net, Eigen::Index m
   value_.resize(batch_values ? 1 : 0, batch_values ? 1 : 0);
   if constexpr (std::is_same_v<Scalar, float>) {
     pack_.reserve(detail::simd_pack_floats(columns));
-    Eigen::Index depth = 0;
-    for (const auto& layer : layers) depth = std::max(depth, layer.inputs());
-    bf16_panel_.assign(detail::bf16::panel_words(depth), 0u);
   }
   capacity_ = columns;
 }

@@ -22,6 +22,7 @@
 /// The kernels carry GCC / Clang `target` attributes like simd_gemm.hpp's: they compile without
 /// any -m flag and run only when supported() says so.
 
+#include <lfmcts/nn/detail/simd_gemm.hpp>
 #include <lfmcts/nn/simd.hpp>
 
 #include <algorithm>
@@ -106,12 +107,7 @@ inline std::vector<std::uint32_t> pack_weights(const float* w, Index ldw, Index 
 
 #if LFMCTS_NN_X86_KERNELS
 
-/// The first `rows` of 16 lanes (all for rows >= 16, none for rows <= 0).
-LFMCTS_NN_TARGET_BF16 inline __mmask16 lanes(Index rows) {
-  if (rows >= 16) return static_cast<__mmask16>(0xFFFF);
-  if (rows <= 0) return 0;
-  return static_cast<__mmask16>((1u << rows) - 1u);
-}
+using avx512::lanes;
 
 /// Packs `cols` (<= nr) columns of B (depth k, leading dimension ldb) into a panel: word
 /// p * nr + j holds column j's (b[2p], b[2p+1]) in bf16 (VCVTNE2PS2BF16: round to nearest
@@ -134,13 +130,11 @@ LFMCTS_NN_TARGET_BF16 inline void pack_panel(const float* b, Index ldb, Index co
 }
 
 /// C tile (rows x N, rows <= 32) = sum over the pairs of a_p b_p^T, one chain of VDPBF16PS per
-/// element in pair order from zero; then + bias, then ReLU.
+/// element in pair order from zero; then + bias, then ReLU (avx512::store_tile()).
 template <int N>
 LFMCTS_NN_TARGET_BF16 inline void tile(Index n_pairs, const std::uint32_t* a,
                                        const std::uint32_t* b, float* c, Index ldc, Index rows,
                                        const float* bias, bool relu) {
-  const __mmask16 m0 = lanes(rows), m1 = lanes(rows - 16);
-  const bool upper = rows > 16;
   __m512 c0[N], c1[N];
 #pragma GCC unroll 16
   for (int j = 0; j < N; ++j) {
@@ -162,21 +156,7 @@ LFMCTS_NN_TARGET_BF16 inline void tile(Index n_pairs, const std::uint32_t* a,
     a += mr;
     b += nr;
   }
-  const __m512 zero = _mm512_setzero_ps();
-  const __m512 b0 = _mm512_maskz_loadu_ps(m0, bias);
-  const __m512 b1 = upper ? _mm512_maskz_loadu_ps(m1, bias + 16) : zero;
-#pragma GCC unroll 16
-  for (int j = 0; j < N; ++j) {
-    float* cj = c + j * ldc;
-    __m512 v0 = _mm512_add_ps(c0[j], b0);
-    if (relu) v0 = _mm512_maskz_max_ps(static_cast<__mmask16>(0xFFFF), v0, zero);
-    _mm512_mask_storeu_ps(cj, m0, v0);
-    if (upper) {
-      __m512 v1 = _mm512_add_ps(c1[j], b1);
-      if (relu) v1 = _mm512_maskz_max_ps(static_cast<__mmask16>(0xFFFF), v1, zero);
-      _mm512_mask_storeu_ps(cj + 16, m1, v1);
-    }
-  }
+  avx512::store_tile<N>(c0, c1, c, ldc, rows, bias, relu);  // the float tile's store
 }
 
 LFMCTS_NN_TARGET_BF16 inline void kernel(Index cols, Index n_pairs, const std::uint32_t* a,

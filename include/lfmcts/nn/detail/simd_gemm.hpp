@@ -117,6 +117,33 @@ LFMCTS_NN_TARGET_AVX512 inline __m512 max0(__m512 v) {
   return _mm512_maskz_max_ps(static_cast<__mmask16>(0xFFFF), v, _mm512_setzero_ps());
 }
 
+/// Stores a 32 x N tile's sums (c0: rows 0-15, c1: rows 16-31 of each column) into the first
+/// `rows` rows of C (leading dimension ldc), + bias (none when null), then ReLU. The float
+/// tile's and the bf16 tile's (bf16_gemm.hpp) store.
+template <int N>
+[[gnu::always_inline]] LFMCTS_NN_TARGET_AVX512 inline void store_tile(
+    const __m512 (&c0)[N], const __m512 (&c1)[N], float* c, SimdIndex ldc, SimdIndex rows,
+    const float* bias, bool relu) {
+  const __mmask16 m0 = lanes(rows), m1 = lanes(rows - 16);
+  const bool upper = rows > 16;
+  const __m512 zero = _mm512_setzero_ps();
+  const bool with_bias = bias != nullptr;
+  const __m512 b0 = with_bias ? _mm512_maskz_loadu_ps(m0, bias) : zero;
+  const __m512 b1 = with_bias && upper ? _mm512_maskz_loadu_ps(m1, bias + 16) : zero;
+#pragma GCC unroll 16
+  for (int j = 0; j < N; ++j) {
+    float* cj = c + j * ldc;
+    __m512 v0 = with_bias ? _mm512_add_ps(c0[j], b0) : c0[j];
+    if (relu) v0 = max0(v0);
+    _mm512_mask_storeu_ps(cj, m0, v0);
+    if (upper) {
+      __m512 v1 = with_bias ? _mm512_add_ps(c1[j], b1) : c1[j];
+      if (relu) v1 = max0(v1);
+      _mm512_mask_storeu_ps(cj + 16, m1, v1);
+    }
+  }
+}
+
 /// C tile (rows x N) = [C if accumulate, else 0] + sum_p a_p b_p^T, in one chain of FMAs per
 /// element in depth order; then + bias (given on the last depth block only), then ReLU. The
 /// sums are matvec()'s and skinny()'s, term for term: every kernel computes an element of C the
@@ -150,22 +177,7 @@ LFMCTS_NN_TARGET_AVX512 inline void tile(SimdIndex depth, const float* a, SimdIn
     a += astep;
     b += nr;
   }
-  const __m512 zero = _mm512_setzero_ps();
-  const bool with_bias = bias != nullptr;
-  const __m512 b0 = with_bias ? _mm512_maskz_loadu_ps(m0, bias) : zero;
-  const __m512 b1 = with_bias && upper ? _mm512_maskz_loadu_ps(m1, bias + 16) : zero;
-#pragma GCC unroll 16
-  for (int j = 0; j < N; ++j) {
-    float* cj = c + j * ldc;
-    __m512 v0 = with_bias ? _mm512_add_ps(c0[j], b0) : c0[j];
-    if (relu) v0 = max0(v0);
-    _mm512_mask_storeu_ps(cj, m0, v0);
-    if (upper) {
-      __m512 v1 = with_bias ? _mm512_add_ps(c1[j], b1) : c1[j];
-      if (relu) v1 = max0(v1);
-      _mm512_mask_storeu_ps(cj + 16, m1, v1);
-    }
-  }
+  store_tile<N>(c0, c1, c, ldc, rows, bias, relu);
 }
 
 LFMCTS_NN_TARGET_AVX512 inline void kernel(SimdIndex cols, SimdIndex depth, const float* a,
