@@ -10,7 +10,8 @@ earlier first-play rules), robust-alphazero, robust-mix (the default with planne
 with planner.avoid_dead_ends), robust-front, robust-holdout and
 robust-holdout-before (the hold-out scenes), robust-seeds (seeds 4-13 of MCTS (nudging) and the
 default at 100 iterations in three cells, merged into those cells with seeds 1-3), robust-proven
-(the default with planner.avoid_proven_losses, those three cells, seeds 1-13). Counts are per run (300 s): overlaps (rectangles
+(the default with planner.avoid_proven_losses, those three cells, seeds 1-13), robust-widening
+(the default with planner.full_widening_visits at 40 instead of 20). Counts are per run (300 s): overlaps (rectangles
 that touch) with the seeds' values in brackets, gap collisions (bumper gap below 2.5 m in
 lateral overlap) and the mean speed, means over the seeds.
 """
@@ -26,7 +27,7 @@ SCENES = ["stopped-mid", "stopped-right", "stopped-left", "slow5", "slow12", "tw
 ORDER = ["MCTS (nudging)", "NN-MCTS (default)", "NN-MCTS, earlier default",
          "NN-MCTS, unvisited first", "NN-MCTS, AlphaZero PUCT", "NN-MCTS, prior mix 0.1",
          "NN-MCTS, prior mix 0.25", "NN-MCTS, prior mix 0.5", "NN-MCTS, dead-end check",
-         "NN-MCTS, proven-loss solver",
+         "NN-MCTS, proven-loss solver", "NN-MCTS, widening at 40 visits",
          "NN alone", "MCTS (front only)"]
 REFERENCE = "MCTS (nudging)"
 DEFAULT = "NN-MCTS (default)"
@@ -52,6 +53,8 @@ def label(grid, row):
         return "NN-MCTS, dead-end check"
     if grid == "robust-proven":
         return "NN-MCTS, proven-loss solver"
+    if grid == "robust-widening":
+        return "NN-MCTS, widening at %d visits" % int(float(row["planner.full_widening_visits"]))
     return DEFAULT
 
 
