@@ -21,6 +21,7 @@
 // input, 130 / 143 interrupted.
 #include <signal.h>
 
+#include <lfmcts/lanefree/features.hpp>
 #include <lfmcts/nn/nn.hpp>
 
 #ifndef LFMCTS_HAVE_ZLIB
@@ -37,6 +38,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -153,26 +155,43 @@ int main(int argc, char** argv) {
     return fail("--calibration needs a validation split: --val-split must be > 0");
 
   nn::Dataset data;
+  namespace lf = lfmcts::lanefree;
   for (const auto& file : data_files) {
     try {
+      // The first file's feature set, 62 or 68 features, is every file's.
+      const nn::DatasetExpectations expect{
+          .feature_count =
+              data.size() > 0 ? std::optional<Eigen::Index>(data.feature_count()) : std::nullopt,
+          .action_count = 15};
 #if LFMCTS_HAVE_ZLIB
-      data.append(nn::read_dataset_any(file, {.feature_count = 62, .action_count = 15}));
+      nn::Dataset part = nn::read_dataset_any(file, expect);
 #else
       if (nn::is_gzip_file(file))
         return fail("--data " + file +
                     ": is gzip-compressed, and this nn_train was built without zlib "
                     "(LFMCTS_WITH_ZLIB=OFF); allowed an uncompressed dataset file (gunzip it)");
-      data.append(nn::read_dataset(file, {.feature_count = 62, .action_count = 15}));
+      nn::Dataset part = nn::read_dataset(file, expect);
 #endif
+      if (part.feature_count() != static_cast<Eigen::Index>(lf::feature_count) &&
+          part.feature_count() != static_cast<Eigen::Index>(lf::max_feature_count))
+        return fail("--data " + file + ": has features=" + std::to_string(part.feature_count()) +
+                    "; allowed 62 (the paper's inputs) or 68 (with the boundaries, "
+                    "highway --set output.features=boundaries)");
+      data.append(part);
     } catch (const std::exception& e) {
-      return fail(std::string("--data ") + e.what());
+      return fail(std::string("--data ") + e.what() +
+                  (data.size() > 0 ? " (every file needs the first file's features)" : ""));
     }
   }
   if (data.size() < 2)
     return fail("--data: the files hold " + std::to_string(data.size()) +
                 " records, at least 2 are needed");
+  const lf::FeatureSet feature_set =
+      data.feature_count() == static_cast<Eigen::Index>(lf::max_feature_count)
+          ? lf::FeatureSet::boundaries
+          : lf::FeatureSet::paper;
 
-  std::string shape = "62";
+  std::string shape = std::to_string(data.feature_count());
   for (int h : config.hidden_sizes) shape += " -> " + std::to_string(h);
   shape += " -> 15";
   const bool with_value = config.value_head && data.has_values();
@@ -237,6 +256,9 @@ int main(int argc, char** argv) {
       {"final_validation_value_mse",
        with_value ? nlohmann::json(result.history.back().validation_value_mse) : nlohmann::json()},
       {"data_config", search_config}};
+  // A model of the boundary set says so (model format version 3); the paper's stays version 2.
+  if (feature_set != lf::FeatureSet::paper)
+    result.model.set_input_features(lf::to_string(feature_set));
   try {
     nn::save(result.model, out_file, metadata);
     if (!calibration_file.empty()) {

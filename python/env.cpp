@@ -29,7 +29,6 @@ namespace lfmcts::python {
 namespace {
 
 namespace lf = lfmcts::lanefree;
-constexpr std::size_t features = lf::feature_count;
 
 py::str name_of(std::uint32_t id) {
   return py::str("veh_" + std::to_string(id));
@@ -131,6 +130,7 @@ class PyEnvironment {
       if (env_.is_new(k)) names_[k] = name_of(env_.agents()[k]);
     const py::array_t<float> obs = observation_array();
     const std::span<const float> final_rows = env_.final_observations();
+    const std::size_t features = env_.feature_count();
     const std::size_t ended = final_rows.size() / features;
     py::array_t<float> finals(
         {static_cast<py::ssize_t>(ended), static_cast<py::ssize_t>(features)});
@@ -176,6 +176,7 @@ class PyEnvironment {
   /// The observations of agents(), one row each: a fresh (n, features) array.
   py::array_t<float> observation_array() const {
     const std::span<const float> rows = env_.observations();
+    const std::size_t features = env_.feature_count();
     py::array_t<float> out(
         {static_cast<py::ssize_t>(rows.size() / features), static_cast<py::ssize_t>(features)});
     if (!rows.empty()) std::memcpy(out.mutable_data(), rows.data(), rows.size_bytes());
@@ -199,6 +200,7 @@ class PyEnvironment {
   }
   py::object config() const { return to_python(hw::to_json(env_.config())); }
   std::size_t capacity() const { return env_.config().simulation.capacity; }
+  std::size_t feature_count() const { return env_.feature_count(); }
 
  private:
   static hw::HighwayConfig checked(hw::HighwayConfig c) {
@@ -341,6 +343,7 @@ void bind_environments(py::module_& m) {
       .def_property_readonly("time_s", &PyEnvironment::time_s)
       .def_property_readonly("done", &PyEnvironment::done)
       .def_property_readonly("capacity", &PyEnvironment::capacity)
+      .def_property_readonly("feature_count", &PyEnvironment::feature_count)
       .def("summary", &PyEnvironment::summary)
       .def("config", &PyEnvironment::config);
   m.def(

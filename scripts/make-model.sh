@@ -22,6 +22,10 @@
 # open road: every flow and seed then runs on the open road and in each scene. --gate-scene FILE
 # does the same for the gating benchmark, whose sums then cover the open road and every gate
 # scene. A scene's name in the shard ids is its file name without .json.
+# Inputs (issue 33): --features boundaries records the 68 inputs of lanefree::FeatureSet::boundaries
+# (the paper's 62 and the distances to the road's boundaries ahead, docs/nn.md) in self-play,
+# so the models are model format version 3 and see a road whose width changes; the default,
+# paper, is the 62.
 # Every generation lives in OUT/gen-<g>/ and is done when its gen.json exists; a rerun skips done
 # generations and resumes the sweeps of an interrupted one (done shards are kept), so the
 # pipeline resumes after an interruption. OUT/generations.md is the per-generation table.
@@ -30,7 +34,7 @@
 #                              [--selfplay-iterations N] [--bench-iterations N]
 #                              [--bench-duration S] [--leaf-evaluation E] [--out DIR]
 #                              [--jobs J] [--scene FILE]... [--gate-scene FILE]...
-#                              [--install]
+#                              [--features paper|boundaries] [--install]
 # Defaults: G 0, 300 s, 7 seeds (about 1 M decisions per generation), 20 epochs, 200 and 100
 # iterations, leaf evaluation "rollout" (NN-MCTS of generations >= 1 and of the gate: rollout,
 # network or mixed, planner.leaf_evaluation), OUT build/selfplay, J the cores. --install copies the last kept model to
@@ -46,6 +50,7 @@ selfplay_iterations=200
 bench_iterations=100
 bench_duration=300
 leaf_evaluation=rollout
+features=paper
 out=$root/build/selfplay
 jobs=$(nproc)
 install=0
@@ -71,6 +76,9 @@ while [ $# -gt 0 ]; do
     --leaf-evaluation)
       case "$2" in rollout | network | mixed) leaf_evaluation=$2 ;; *) die2 "--leaf-evaluation = $2: allowed rollout, network, mixed" ;; esac
       shift 2 ;;
+    --features)
+      case "$2" in paper | boundaries) features=$2 ;; *) die2 "--features = $2: allowed paper, boundaries" ;; esac
+      shift 2 ;;
     --out) out=$2; [[ "$out" = /* ]] || out=$caller/$out; shift 2 ;;
     --jobs) int_arg "$1" "$2" 1; jobs=$2; shift 2 ;;
     --scene | --gate-scene)
@@ -87,7 +95,7 @@ while [ $# -gt 0 ]; do
       fi
       shift 2 ;;
     --install) install=1; shift ;;
-    *) die2 "unknown argument '$1' (allowed: --generations G, --duration S, --seeds N, --epochs E, --selfplay-iterations N, --bench-iterations N, --bench-duration S, --leaf-evaluation E, --out DIR, --jobs J, --scene FILE, --gate-scene FILE, --install)" ;;
+    *) die2 "unknown argument '$1' (allowed: --generations G, --duration S, --seeds N, --epochs E, --selfplay-iterations N, --bench-iterations N, --bench-duration S, --leaf-evaluation E, --out DIR, --jobs J, --scene FILE, --gate-scene FILE, --features F, --install)" ;;
   esac
 done
 
@@ -108,10 +116,10 @@ selfplay() {
   mkdir -p "$dir"
   jq -n --arg planner "$planner" --argjson it "$iterations" --argjson seeds "[$seed_list]" \
     --argjson duration "$duration" --arg model "$model" --arg leaf "$leaf_evaluation" \
-    --argjson scenes "$scenes" '
+    --argjson scenes "$scenes" --arg features "$features" '
     {description: "self-play of make-model.sh", planners: [$planner],
      flows: [5400, 9400, 12000], iterations: [$it], seeds: $seeds, duration_s: $duration,
-     config: ({output: {dataset: true}} +
+     config: ({output: {dataset: true, features: $features}} +
               (if $model == "" then {} else {planner: {leaf_evaluation: $leaf}} end))} +
     (if $model == "" then {} else {model: $model} end) +
     (if $scenes == {} then {} else {scenes: ({open: {}} + $scenes)} end)' \

@@ -20,13 +20,15 @@ try:
 except ImportError:  # no Gymnasium here: HighwayEnv is a plain class with its API
     _gymnasium = None
 
-OBSERVATION_SIZE = _lfmcts.feature_count
+OBSERVATION_SIZE = _lfmcts.feature_count  # the paper's 62; an env's own: its observation_space
 ACTION_COUNT = _lfmcts.action_count
 NEUTRAL_ACTION = 7
 
 
-def _observation_space():
-    return Box(-np.inf, np.inf, shape=(OBSERVATION_SIZE,), dtype=np.float32)
+def _observation_space(size=OBSERVATION_SIZE):
+    # size: the env's feature count, from output.features (by default the model's set: 62, or
+    # 68 for a model whose input_features is "boundaries")
+    return Box(-np.inf, np.inf, shape=(size,), dtype=np.float32)
 
 
 def _action_space():
@@ -94,7 +96,7 @@ class HighwayParallelEnv:
     def __init__(self, config=None, out_dir=None):
         self._core = _lfmcts._Environment(config, None if out_dir is None else str(out_dir))
         self._seeds = _Seeds(self._core.config()["simulation"]["seed"])
-        self._observation_space = _observation_space()
+        self._observation_space = _observation_space(self._core.feature_count)
         self._action_space = _action_space()
         self._started = False
         self.render_mode = None
@@ -212,7 +214,7 @@ class HighwayEnv(_GymBase):
         self._road = effective["road"]
         self._demand = effective["demand"]
         self._duration_s = effective["simulation"]["duration_s"]
-        self.observation_space = _observation_space()
+        self.observation_space = _observation_space(self._core.feature_count)
         self.action_space = _action_space()
         self.render_mode = None
         self._ego = None

@@ -147,3 +147,64 @@ TEST_CASE("bad network inputs are rejected with exit status 2 and no output", "[
     CHECK(!fs::exists(out / "summary.json"));
   }
 }
+
+TEST_CASE("the boundary inputs end to end: record, train a version 3 model, plan with it",
+          "[e2e][nn]") {
+  const std::string narrowing = scenarios + "narrowing.json";
+  const fs::path dir = scratch("boundaries");
+  const std::string brief = " --duration 6 --iterations 30 --quiet --seed 4";
+  // Self-play that records the 68 inputs.
+  Result r = run("--config " + narrowing + " --planner mcts-nudging" + brief +
+                     " --set output.features=boundaries --record " + (dir / "data.csv").string(),
+                 "boundaries_record");
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  const auto data =
+      lfmcts::nn::read_dataset(dir / "data.csv", {.feature_count = 68, .action_count = 15});
+  REQUIRE(data.size() > 10);
+  // Before the narrowing (x < 200 m) every record's distance to the left boundary at the ego
+  // (feature 63) is 10.2 m minus the ego's y (feature 0); 50 m ahead it is never more.
+  for (Eigen::Index j = 0; j < data.size(); ++j) {
+    CHECK(data.features(63, j) == Approx(10.2f - data.features(0, j)).margin(1e-4));
+    CHECK(data.features(67, j) <= data.features(63, j) + 1e-4f);
+  }
+  // nn_train makes a version 3 model that names its inputs.
+  const fs::path model = dir / "model.json";
+  r = run_program(nn_train_binary,
+                  "--data " + (dir / "data.csv").string() + " --out " + model.string() +
+                      " --epochs 1 --hidden 16 --seed 1 --quiet",
+                  "boundaries_train");
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  const auto doc = nlohmann::json::parse(slurp(model));
+  CHECK(doc["version"] == 3);
+  CHECK(doc["input_features"] == "boundaries");
+  CHECK(doc["layer_sizes"][0] == 68);
+  // Both network planners run with it, and a run that records takes the model's inputs.
+  for (const std::string planner : {"nn", "nn-mcts"}) {
+    const fs::path out = dir / planner;
+    r = run("--config " + narrowing + " --planner " + planner + " --model " + model.string() +
+                brief + " --out " + out.string() + " --record " + (out / "rec.csv").string(),
+            "boundaries_" + planner);
+    INFO(r.err);
+    REQUIRE(r.status == 0);
+    CHECK(summary_of(out)["planner"] == planner);
+    CHECK(slurp(out / "rec.csv").rfind("# lfmcts-dataset v2 features=68 actions=15\n", 0) == 0);
+  }
+  // Files of the two sets do not mix, and other sets are refused.
+  const fs::path paper = dir / "paper.csv";
+  REQUIRE(
+      run("--planner mcts-nudging" + brief + " --record " + paper.string(), "paper_rec").status ==
+      0);
+  r = run_program(nn_train_binary,
+                  "--data " + (dir / "data.csv").string() + " --data " + paper.string() +
+                      " --out " + (dir / "mixed.json").string() + " --epochs 1 --quiet",
+                  "boundaries_mixed");
+  CHECK(r.status == 2);
+  CHECK(r.err.find("every file needs the first file's features") != std::string::npos);
+  CHECK_FALSE(fs::exists(dir / "mixed.json"));
+  r = run("--planner mcts-nudging" + brief + " --set output.features=lanes", "bad_features");
+  CHECK(r.status == 2);
+  CHECK(r.err.find("output.features") != std::string::npos);
+  CHECK(r.err.find("\"model\", \"paper\", \"boundaries\"") != std::string::npos);
+}

@@ -2,6 +2,8 @@
 #include <array>
 #include <catch2/catch.hpp>
 #include <lfmcts/lanefree/features.hpp>
+#include <memory>
+#include <string>
 #include <vector>
 
 using namespace lfmcts::lanefree;
@@ -141,4 +143,54 @@ TEST_CASE("features: scene helper equals the domain path", "[lanefree][features]
   LaneFreeDomain d;
   encode_features(d, d.reset(scene), b);
   CHECK(a == b);
+}
+
+TEST_CASE("features: the boundary set adds the distances to both boundaries ahead",
+          "[lanefree][features]") {
+  STATIC_REQUIRE(feature_count_of(FeatureSet::paper) == 62);
+  STATIC_REQUIRE(feature_count_of(FeatureSet::boundaries) == 68);
+  STATIC_REQUIRE(fi::right_boundary(0) == 62);
+  STATIC_REQUIRE(fi::left_boundary(2) == 67);
+  // Constant from x = 0 to 100, then the left boundary closes from 10.2 to 6.8 m at x = 140.
+  auto profile = std::make_shared<const RoadProfile>(
+      std::vector<RoadPoint>{{0.0, 0.0, 10.2}, {100.0, 0.0, 10.2}, {140.0, 0.0, 6.8}});
+  const Road narrowing{.length_m = 500.0, .width_m = 10.2, .profile = profile};
+  const std::vector<Vehicle> others{car(130.0, 3.0, 20.0, 1)};
+  LaneFreeDomain d;
+  const NodeState root = d.reset(Scene{car(100.0, 5.0, 25.0, 0), others, narrowing});
+  std::array<float, 68> f{};
+  encode_features(d, root, f, FeatureSet::boundaries);
+  std::array<float, 62> paper{};
+  encode_features(d, root, paper);
+  for (std::size_t i = 0; i < 62; ++i) CHECK(f[i] == paper[i]);
+  // By hand, the ego's centre at y = 5: at x = 100 the road is [0, 10.2]; at 125, 25/40 of
+  // the way, the left boundary is at 10.2 - 0.625 * 3.4 = 8.075; from 140 on it is 6.8.
+  CHECK(f[fi::right_boundary(0)] == 5.0f);
+  CHECK(f[fi::left_boundary(0)] == Approx(5.2f));
+  CHECK(f[fi::right_boundary(1)] == 5.0f);
+  CHECK(f[fi::left_boundary(1)] == Approx(3.075f));
+  CHECK(f[fi::right_boundary(2)] == 5.0f);
+  CHECK(f[fi::left_boundary(2)] == Approx(1.8f));
+  std::array<float, 67> small{};
+  CHECK_THROWS_AS(encode_features(d, root, small, FeatureSet::boundaries), std::length_error);
+
+  // A state 4 steps down the tree at 25 m/s is 25 m on (x = 125): the look-ahead moves along.
+  NodeState s = root;
+  for (int k = 0; k < 4; ++k) s = d.step(s, 7);  // the neutral action keeps speed and line
+  REQUIRE(s.px_m == Approx(125.0));
+  encode_features(d, s, f, FeatureSet::boundaries);
+  CHECK(f[fi::left_boundary(0)] == Approx(3.075f));
+  CHECK(f[fi::left_boundary(1)] == Approx(1.8f));
+  CHECK(f[fi::left_boundary(2)] == Approx(1.8f));
+
+  // On the paper's road of constant width W the distances are py and W - py at every d.
+  const NodeState flat = d.reset(Scene{car(100.0, 3.5, 25.0, 0), others, Road{}});
+  encode_features(d, flat, f, FeatureSet::boundaries);
+  for (std::size_t k = 0; k < boundary_lookahead_m.size(); ++k) {
+    CHECK(f[fi::right_boundary(k)] == 3.5f);
+    CHECK(f[fi::left_boundary(k)] == Approx(6.7f));
+  }
+  CHECK(parse_feature_set("boundaries") == FeatureSet::boundaries);
+  CHECK(std::string(to_string(FeatureSet::paper)) == "paper");
+  CHECK_THROWS_WITH(parse_feature_set("lanes"), Catch::Contains("allowed paper, boundaries"));
 }

@@ -2,10 +2,12 @@
 // greedy network policy. The network is a small randomly initialised one (62 -> 32 -> 15):
 // these tests are about the plumbing, not about a trained model.
 #include <algorithm>
+#include <array>
 #include <catch2/catch.hpp>
 #include <lfmcts/lanefree/nn_prior.hpp>
 #include <lfmcts/lanefree/planner.hpp>
 #include <lfmcts/nn/train.hpp>
+#include <memory>
 #include <vector>
 
 using namespace lfmcts::lanefree;
@@ -176,4 +178,45 @@ TEST_CASE("nn prior: a network of the wrong shape is rejected", "[lanefree][nn]"
   CHECK_THROWS_WITH(GreedyNetworkPolicy(wrong_out), Contains("14 outputs"));
   CHECK(parse_prior_form("batched") == PriorForm::batched);
   CHECK_THROWS_WITH(parse_prior_form("eager"), Contains("allowed memoized, batched, precomputed"));
+}
+
+TEST_CASE("nn prior: a network of the boundary set sees the road ahead", "[lanefree][nn]") {
+  using Catch::Matchers::Contains;
+  lfmcts::nn::Rng rng(11);
+  lfmcts::nn::Mlp net = lfmcts::nn::make_initialised_mlp({68, 16, 15}, rng);
+  LaneFreeDomain domain(MdpParams{});
+  // 68 inputs without the name are not the paper's 62, and the name needs the 68 inputs.
+  CHECK_THROWS_WITH(NetworkPredictor(net, domain), Contains("needs 62 features (the paper set)"));
+  net.set_input_features("boundaries");
+  CHECK(feature_set_of(net) == FeatureSet::boundaries);
+  lfmcts::nn::Mlp paper_sized = lfmcts::nn::make_initialised_mlp({62, 16, 15}, rng);
+  paper_sized.set_input_features("boundaries");
+  CHECK_THROWS_WITH(GreedyNetworkPolicy(paper_sized),
+                    Contains("needs 68 features (the boundaries set)"));
+  paper_sized.set_input_features("lanes");
+  CHECK_THROWS_WITH(GreedyNetworkPolicy(paper_sized),
+                    Contains("input_features is \"lanes\"; allowed paper, boundaries"));
+
+  // Its prediction is the network's on the 68 features, and a narrowing ahead changes it.
+  auto profile = std::make_shared<const RoadProfile>(
+      std::vector<RoadPoint>{{0.0, 0.0, 10.2}, {110.0, 0.0, 10.2}, {140.0, 0.0, 6.8}});
+  const Road narrowing{.length_m = 500.0, .width_m = 10.2, .profile = profile};
+  const std::vector<Vehicle> none;
+  const Vehicle ego{.px_m = 100.0, .py_m = 5.0, .vx_mps = 25.0, .desired_speed_mps = 30.0};
+  NetworkPredictor predictor(net, domain);
+  CHECK(predictor.feature_set() == FeatureSet::boundaries);
+  std::array<float, 68> features{};
+  std::array<float, action_count> p{}, q{}, flat{};
+  const NodeState root = domain.reset(Scene{ego, none, narrowing});
+  predictor.predict(root, p);
+  encode_features(domain, root, features, FeatureSet::boundaries);
+  lfmcts::nn::Workspace ws;
+  net.predict(features, q, ws);
+  for (std::size_t i = 0; i < action_count; ++i) CHECK(p[i] == q[i]);
+  predictor.predict(domain.reset(Scene{ego, none, Road{}}), flat);
+  CHECK_FALSE(std::equal(p.begin(), p.end(), flat.begin()));
+  GreedyNetworkPolicy greedy(net);
+  std::array<float, action_count> g{};
+  greedy.decide(Scene{ego, none, narrowing}, g);
+  for (std::size_t i = 0; i < action_count; ++i) CHECK(g[i] == p[i]);
 }

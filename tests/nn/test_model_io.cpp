@@ -101,6 +101,40 @@ TEST_CASE("model_io: save then load is bit-exact", "[nn][model_io]") {
   CHECK(nlohmann::json::parse(in)["metadata"]["note"] == "test");
 }
 
+TEST_CASE("model_io: a network that names its inputs is version 3, with or without a value head",
+          "[nn][model_io]") {
+  Mlp net = test_network({6, 5, 3});
+  REQUIRE(to_json(net)["version"] == 1);
+  REQUIRE_FALSE(to_json(net).contains("input_features"));
+  net.set_input_features("boundaries");
+  const nlohmann::json doc = to_json(net);
+  CHECK(doc["version"] == 3);
+  CHECK(doc["input_features"] == "boundaries");
+  CHECK_FALSE(doc.contains("value_head"));
+  const Mlp back = from_json(doc);
+  CHECK(back.input_features() == "boundaries");
+  CHECK_FALSE(back.has_value_head());
+  CHECK(bitwise_equal(back.layers()[0].weights, net.layers()[0].weights));
+
+  Mlp::Layer head;
+  head.weights = Eigen::MatrixXf::Constant(1, 5, 0.25f);
+  head.bias = Eigen::VectorXf::Constant(1, -0.5f);
+  head.activation = Activation::linear;
+  Mlp valued(net.layers(), net.input_mean(), net.input_scale(), head);
+  REQUIRE(valued.has_value_head());
+  REQUIRE(to_json(valued)["version"] == 2);
+  valued.set_input_features("boundaries");
+  const Mlp valued_back = from_json(to_json(valued));
+  CHECK(to_json(valued)["version"] == 3);
+  CHECK(valued_back.has_value_head());
+  CHECK(valued_back.input_features() == "boundaries");
+  CHECK(bitwise_equal(valued_back.value_head().weights, valued.value_head().weights));
+  // Versions 1 and 2 do not name their inputs: a stray field there is not read.
+  nlohmann::json v2 = to_json(test_network({6, 5, 3}));
+  v2["input_features"] = "boundaries";
+  CHECK(from_json(v2).input_features().empty());
+}
+
 TEST_CASE("model_io: bad model files are rejected with a message naming the problem",
           "[nn][model_io]") {
   const nlohmann::json good = to_json(test_network({4, 3, 2}));
@@ -121,8 +155,16 @@ TEST_CASE("model_io: bad model files are rejected with a message naming the prob
     doc["format"] = "keras";
     expect_rejected(doc, "\"format\": expected \"lfmcts-mlp\", got \"keras\"");
     doc = good;
-    doc["version"] = 3;
-    expect_rejected(doc, "\"version\": expected 1 or 2");
+    doc["version"] = 4;
+    expect_rejected(doc, "\"version\": expected 1, 2 or 3");
+    doc = good;
+    doc["version"] = 3;  // version 3 names its inputs
+    expect_rejected(doc, "missing field \"input_features\"");
+    for (const nlohmann::json& bad :
+         {nlohmann::json(""), nlohmann::json(7), nlohmann::json(std::string(65, 'x'))}) {
+      doc["input_features"] = bad;
+      expect_rejected(doc, "\"input_features\": expected a name of 1 to 64 characters");
+    }
     doc = good;
     doc["version"] = 2;  // version 2 is version 1 with a value head
     expect_rejected(doc, "missing field \"value_head\"");

@@ -201,6 +201,36 @@ def test_highway_env_single_agent():
     assert np.array_equal(env.reset(seed=3)[0], first)
 
 
+def test_observations_hold_the_boundary_inputs_when_asked():
+    # The narrowing of examples/scenarios/narrowing.json: the left boundary closes from
+    # 10.2 m to 6.8 m between x = 200 and 250 m.
+    road = {"length_m": 500, "profile": [
+        {"x_m": 0, "right_m": 0, "left_m": 10.2}, {"x_m": 200, "right_m": 0, "left_m": 10.2},
+        {"x_m": 250, "right_m": 0, "left_m": 6.8}]}
+    config = dict(CONFIG, road=road, output={"features": "boundaries"})
+    env = lfmcts.HighwayParallelEnv(config)
+    obs, _ = env.reset(seed=2)
+    assert env.observation_space(env.agents[0]).shape == (68,)
+    for _ in range(40):
+        obs, *_ = env.step({})
+    rows = env.observation_array()
+    assert rows.shape == (len(env.agents), 68)
+    state = env.state()  # [id, px, py, ...] of every vehicle, in the order of the agents
+    assert [f"veh_{int(i)}" for i in state[:, 0]] == env.agents
+    x = state[:, 1]
+    before, beyond = x < 150, x > 250  # 50 m or more before the taper; past its end
+    assert before.any() and beyond.any()
+    # Features 62 .. 67: py - right and left - py at the ego, 25 m and 50 m ahead.
+    np.testing.assert_allclose(rows[:, 62], rows[:, 0], atol=1e-5)
+    np.testing.assert_allclose(rows[before, 63], 10.2 - rows[before, 0], atol=1e-5)
+    np.testing.assert_allclose(rows[before, 67], 10.2 - rows[before, 0], atol=1e-5)
+    np.testing.assert_allclose(rows[beyond, 63], 6.8 - rows[beyond, 0], atol=1e-5)
+    # A planner without a model observes the paper's 62 by default.
+    assert lfmcts.HighwayEnv(CONFIG).observation_space.shape == (62,)
+    with pytest.raises(Exception, match="output.features"):
+        lfmcts.HighwayParallelEnv(dict(CONFIG, output={"features": "lanes"}))
+
+
 def test_bad_configurations_and_arguments_raise(highway, config_file):
     bad = {"planner": {"kind": "mcts-nudging", "iterations": -1}}
     done = highway("--config", config_file(bad))

@@ -55,7 +55,20 @@ done
 [ "$(ls sc/gen-1/bench-new/shards | grep -c _stopped_)" -eq 6 ] && [ "$(ls sc/gen-1/bench-new/shards | grep -c _open_)" -eq 6 ] ||
   fail "the gate does not cover the open road and the scene: $(ls sc/gen-1/bench-new/shards)"
 ok
+# The boundary inputs: self-play records 68 features, and the model is version 3 and says so.
+LFMCTS_SKIP_BUILD=1 LFMCTS_BIN=$BIN bash "$MAKE" --duration 6 --seeds 1 --epochs 1 --jobs 2 \
+  --out bd --features boundaries >features.out 2>&1 || fail "--features run: $(tail -5 features.out)"
+head -n 1 "$(find bd/gen-0/selfplay/shards -name dataset.csv | head -n 1)" | grep -q '^# lfmcts-dataset v2 features=68 actions=15$' ||
+  fail "self-play did not record the 68 inputs"
+[ "$(jq -r '.version' bd/gen-0/model.json)" = 3 ] && [ "$(jq -r '.input_features' bd/gen-0/model.json)" = boundaries ] &&
+  [ "$(jq -r '.layer_sizes[0]' bd/gen-0/model.json)" = 68 ] || fail "model 0 of --features boundaries is not a version 3 boundaries model"
+ok
 # Bad arguments: exit 2 naming the option.
+set +e
+out=$(LFMCTS_SKIP_BUILD=1 bash "$MAKE" --features lanes 2>&1); rc=$?
+set -e
+[ "$rc" = 2 ] && grep -q -- "--features = lanes: allowed paper, boundaries" <<<"$out" || fail "bad --features: $rc $out"
+ok
 set +e
 out=$(LFMCTS_SKIP_BUILD=1 bash "$MAKE" --generations x 2>&1); rc=$?
 set -e

@@ -41,6 +41,13 @@ enum class Compression : std::uint8_t {
   gzip,  ///< trajectories.csv.gz, fcd.xml.gz, dataset.csv.gz (gzip_stream.hpp, needs zlib)
 };
 
+/// Which network inputs a recorded dataset and the Python environment's observations hold.
+enum class FeatureChoice : std::uint8_t {
+  model,       ///< the set of the planner's network model (nn-mcts, nn), else the paper's
+  paper,       ///< the paper's 62 (lanefree::FeatureSet::paper)
+  boundaries,  ///< the 62 and the 6 boundary distances (lanefree::FeatureSet::boundaries)
+};
+
 /// The largest output.every.
 inline constexpr std::uint64_t max_output_every = 1'000'000;
 
@@ -56,6 +63,8 @@ struct OutputConfig {
   std::uint64_t every = 1;
   /// gzip: trajectories.csv.gz, fcd.xml.gz and dataset.csv.gz instead.
   Compression compress = Compression::none;
+  /// The inputs dataset.csv records and the Python environment observes (output_feature_set).
+  FeatureChoice features = FeatureChoice::model;
 };
 
 /// The whole configuration of one highway run.
@@ -206,6 +215,10 @@ inline constexpr std::pair<const char*, lanefree::LeafEvaluation> leaf_evaluatio
 
 inline constexpr std::pair<const char*, Compression> compression_names[] = {
     {"none", Compression::none}, {"gzip", Compression::gzip}};
+inline constexpr std::pair<const char*, FeatureChoice> feature_choice_names[] = {
+    {"model", FeatureChoice::model},
+    {"paper", FeatureChoice::paper},
+    {"boundaries", FeatureChoice::boundaries}};
 
 /// What output.every allows.
 inline constexpr const char* output_every_allowed =
@@ -647,7 +660,9 @@ inline const auto output_keys = std::tuple{
         },
         [](const HighwayConfig& c) { return json(c.output.every); }),
     key(
-        "compress", [](auto& c) -> auto& { return c.output.compress; }, compression_names)};
+        "compress", [](auto& c) -> auto& { return c.output.compress; }, compression_names),
+    key(
+        "features", [](auto& c) -> auto& { return c.output.features; }, feature_choice_names)};
 
 /// Reads a scripted vehicle's `profile` (if present) into its schedule.
 inline void read_profile(const json& v, const std::string& path, Schedule& schedule) {
@@ -1046,6 +1061,22 @@ inline nlohmann::ordered_json to_json(const HighwayConfig& c) {
     j["entrances"] = entrances;
   }
   return j;
+}
+
+/// The inputs that output.features asks for, in a resolved configuration: "model" is the set
+/// the network model of planner.model names (set for nn-mcts and nn: shared_model loads it,
+/// once per process), or the paper's when there is no model. Throws what shared_model throws.
+inline lanefree::FeatureSet output_feature_set(const HighwayConfig& c) {
+  switch (c.output.features) {
+    case FeatureChoice::paper:
+      return lanefree::FeatureSet::paper;
+    case FeatureChoice::boundaries:
+      return lanefree::FeatureSet::boundaries;
+    default:
+      break;
+  }
+  if (c.planner.model_path.empty()) return lanefree::FeatureSet::paper;
+  return lanefree::feature_set_of(*shared_model(c.planner.model_path, c.planner.network_precision));
 }
 
 }  // namespace lfmcts::highway

@@ -9,7 +9,7 @@
 /// schedule. A step with no actions is a step of run_highway(), bit for bit.
 ///
 /// What an agent sees and earns:
-///   - its observation is the network's input (lanefree::encode_scene_features: feature_count
+///   - its observation is the network's input (lanefree::encode_scene_features: feature_count()
 ///     floats) for its Scene when it acts: itself and the vehicles within the view range;
 ///   - its reward for a step is the MDP's reward (reward.hpp, paper equation 5) at its state
 ///     right after the motion, among the real vehicles around it then: the field term over the
@@ -77,16 +77,21 @@ struct AgentOutcome {
 /// The simulator of a resolved configuration (resolve()), driven a step at a time.
 class Environment {
  public:
-  static constexpr std::size_t feature_count = lanefree::feature_count;
-
   /// Throws ConfigError for a configuration the simulator rejects, as the constructor of a
-  /// Simulator does; the planners are made as run_highway() makes them.
+  /// Simulator does; the planners are made as run_highway() makes them. The observations are
+  /// the inputs of output.features (output_feature_set: by default the planner's model's).
   Environment(HighwayConfig config, const PlannerRegistry& registry)
       : config_(std::move(config)),
         maker_(planner_maker(registry, config_.planner)),
-        domain_(config_.planner.config.mdp) {
+        domain_(config_.planner.config.mdp),
+        set_(output_feature_set(config_)),
+        feature_count_(lanefree::feature_count_of(set_)) {
     config_.simulation.validate();
   }
+
+  /// The inputs an observation holds, and how many (62 or 68).
+  lanefree::FeatureSet feature_set() const noexcept { return set_; }
+  std::size_t feature_count() const noexcept { return feature_count_; }
 
   Environment(const Environment&) = delete;
   Environment& operator=(const Environment&) = delete;
@@ -151,7 +156,7 @@ class Environment {
 
   /// The vehicles that act in the next step, in road order (front first).
   std::span<const std::uint32_t> agents() const noexcept { return agents_; }
-  /// Their observations: agents().size() rows of feature_count floats, row-major.
+  /// Their observations: agents().size() rows of feature_count() floats, row-major.
   std::span<const float> observations() const noexcept { return observations_; }
   /// Whether agents()[k] appeared in the last step (or, after begin(), is there at the start).
   bool is_new(std::size_t k) const noexcept { return agent_trips_[k] >= trips_before_; }
@@ -255,7 +260,7 @@ class Environment {
     const std::size_t n = sim_->done() ? 0 : on_road.size();
     agents_.resize(n);
     agent_trips_.resize(n);
-    observations_.resize(n * feature_count);
+    observations_.resize(n * feature_count_);
     encoded_.assign(n, 0);
     for (std::size_t k = 0; k < n; ++k) {
       agents_[k] = on_road[k].vehicle.id;
@@ -275,7 +280,7 @@ class Environment {
   }
 
   std::span<float> observation_row(std::size_t k) {
-    return std::span<float>(observations_).subspan(k * feature_count, feature_count);
+    return std::span<float>(observations_).subspan(k * feature_count_, feature_count_);
   }
 
   /// Whether two scenes hold the same vehicles in the same order (then the domain observes
@@ -287,7 +292,7 @@ class Environment {
 
   void encode(const lanefree::Scene& s, std::span<float> out) {
     const lanefree::NodeState root = domain_.reset(s);
-    lanefree::encode_features(domain_, root, out);
+    lanefree::encode_features(domain_, root, out, set_);
   }
 
   /// Rewards on the moved state; ends from the trip records; rows of the observations.
@@ -327,7 +332,7 @@ class Environment {
         if (now != npos &&
             same_scene(s, detail::scene_at(sim_->agents(), now, config_.simulation.view_range_m,
                                            config_.simulation.road, view_now_))) {
-          lanefree::encode_features(domain_, state, observation_row(now));
+          lanefree::encode_features(domain_, state, observation_row(now), set_);
           encoded_[now] = 1;
         }
       }
@@ -342,12 +347,13 @@ class Environment {
                                            : AgentEnd::none;  // on the road as the run ended
       o.terminated = o.end != AgentEnd::none;
       o.truncated = !o.terminated && over;
-      o.row = static_cast<std::uint32_t>(final_observations_.size() / feature_count);
-      final_observations_.resize(final_observations_.size() + feature_count, 0.0f);
+      o.row = static_cast<std::uint32_t>(final_observations_.size() / feature_count_);
+      final_observations_.resize(final_observations_.size() + feature_count_, 0.0f);
       if (observed)  // its final observation: the state after the motion
         lanefree::encode_features(domain_, state,
                                   std::span<float>(final_observations_)
-                                      .subspan(final_observations_.size() - feature_count));
+                                      .subspan(final_observations_.size() - feature_count_),
+                                  set_);
     }
   }
 
@@ -370,6 +376,8 @@ class Environment {
   HighwayConfig config_;
   Simulator::PlannerMaker maker_;
   lanefree::LaneFreeDomain domain_;
+  lanefree::FeatureSet set_;
+  std::size_t feature_count_;
   std::unique_ptr<Simulator> sim_;
   Snapshot snapshot_;
   std::unique_ptr<RunOutputs> outputs_;  // the current run's files, until it ends

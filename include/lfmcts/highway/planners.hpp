@@ -121,8 +121,12 @@ inline std::shared_ptr<const nn::Mlp> shared_model(
   auto& slot = cache[{path, precision}];
   if (!slot) {
     nn::Mlp net =
-        nn::load(path, {.input_size = static_cast<Eigen::Index>(lanefree::feature_count),
-                        .output_size = static_cast<Eigen::Index>(lanefree::action_count)});
+        nn::load(path, {.output_size = static_cast<Eigen::Index>(lanefree::action_count)});
+    try {  // the inputs of the set the model names (62 for versions 1 and 2)
+      lanefree::check_network_shape(net);
+    } catch (const std::invalid_argument& e) {
+      throw nn::ModelFormatError("model file " + path + ": " + e.what());
+    }
     if (precision != nn::Precision::float32) net.set_precision(precision);
     slot = std::make_shared<const nn::Mlp>(std::move(net));
   }
@@ -414,8 +418,10 @@ inline std::unique_ptr<AgentPlanner> make_checked_planner(const PlannerRegistry&
     return entry.make(settings);
   } catch (const std::exception& e) {
     if (!entry.needs_model) throw;
-    throw ConfigError("planner.model (--model) = " + settings.model_path + ": " + e.what() +
-                      "; allowed: an lfmcts-mlp model file of 62 inputs and 15 outputs");
+    throw ConfigError(
+        "planner.model (--model) = " + settings.model_path + ": " + e.what() +
+        "; allowed: an lfmcts-mlp model file of 62 inputs (68 with \"input_features\": "
+        "\"boundaries\") and 15 outputs");
   }
 }
 

@@ -15,6 +15,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -31,22 +32,27 @@ namespace lfmcts::highway {
 class DatasetRecorder final : public DecisionObserver, public StepObserver {
  public:
   /// `params` observes the scene for the features (its visibility); `workers` is the
-  /// simulator's worker count; `config_json` (one line) goes into the file's header.
+  /// simulator's worker count; `config_json` (one line) goes into the file's header; `set` is
+  /// the features recorded (the file's F: 62 or 68).
   DatasetRecorder(const std::filesystem::path& path, const lanefree::MdpParams& params,
-                  std::size_t workers, std::string config_json = {})
-      : writer_(path, static_cast<Eigen::Index>(lanefree::feature_count),
+                  std::size_t workers, std::string config_json = {},
+                  lanefree::FeatureSet set = lanefree::FeatureSet::paper)
+      : writer_(path, static_cast<Eigen::Index>(lanefree::feature_count_of(set)),
                 static_cast<Eigen::Index>(lanefree::action_count),
                 nn::DatasetFormat{2, std::move(config_json)}),
-        buffers_(workers) {
+        buffers_(workers),
+        set_(set) {
     make_domains(params, workers);
   }
   /// The same, written into `sink` (e.g. a GzipFile of gzip_stream.hpp).
   DatasetRecorder(std::unique_ptr<OutputSink> sink, const lanefree::MdpParams& params,
-                  std::size_t workers, std::string config_json = {})
-      : writer_(std::move(sink), static_cast<Eigen::Index>(lanefree::feature_count),
+                  std::size_t workers, std::string config_json = {},
+                  lanefree::FeatureSet set = lanefree::FeatureSet::paper)
+      : writer_(std::move(sink), static_cast<Eigen::Index>(lanefree::feature_count_of(set)),
                 static_cast<Eigen::Index>(lanefree::action_count),
                 nn::DatasetFormat{2, std::move(config_json)}),
-        buffers_(workers) {
+        buffers_(workers),
+        set_(set) {
     make_domains(params, workers);
   }
 
@@ -58,7 +64,7 @@ class DatasetRecorder final : public DecisionObserver, public StepObserver {
     r.action = decision.action;
     lanefree::LaneFreeDomain& domain = *domains_[worker];
     const lanefree::NodeState root = domain.reset(scene);
-    lanefree::encode_features(domain, root, r.features);
+    lanefree::encode_features(domain, root, r.features, set_);
     const auto& visits = decision.search->visit_distribution;
     std::copy_n(visits.begin(), std::min(visits.size(), r.visits.size()), r.visits.begin());
     const auto& children = decision.search->children;
@@ -76,12 +82,16 @@ class DatasetRecorder final : public DecisionObserver, public StepObserver {
     }
     std::sort(merged_.begin(), merged_.end(),
               [](const Record& a, const Record& b) { return a.id < b.id; });
-    for (const Record& r : merged_) writer_.append(r.features, r.action, r.visits, r.q, r.value);
+    const std::size_t f = lanefree::feature_count_of(set_);
+    for (const Record& r : merged_)
+      writer_.append(std::span<const float>(r.features).first(f), r.action, r.visits, r.q, r.value);
     records_ += merged_.size();
   }
 
   /// Finishes the file under its name.
   void commit() { writer_.close(); }
+  /// The features recorded.
+  lanefree::FeatureSet feature_set() const noexcept { return set_; }
   std::uint64_t records() const noexcept { return records_; }
 
  private:
@@ -92,7 +102,7 @@ class DatasetRecorder final : public DecisionObserver, public StepObserver {
   struct Record {
     std::uint32_t id = 0;
     std::int32_t action = 0;
-    std::array<float, lanefree::feature_count> features{};
+    std::array<float, lanefree::max_feature_count> features{};
     std::array<float, lanefree::action_count> visits{};
     std::array<float, lanefree::action_count> q{};
     float value = 0.0f;
@@ -101,6 +111,7 @@ class DatasetRecorder final : public DecisionObserver, public StepObserver {
   std::vector<std::unique_ptr<lanefree::LaneFreeDomain>> domains_;  // one per worker
   std::vector<std::vector<Record>> buffers_;                        // one per worker
   std::vector<Record> merged_;
+  lanefree::FeatureSet set_;
   std::uint64_t records_ = 0;
 };
 

@@ -140,10 +140,11 @@ class RunOutputs {
             dataset_path->has_parent_path() ? dataset_path->parent_path() : ".";
         recorder_ = std::make_unique<DatasetRecorder>(
             options.gzip_sink(dir, dataset_path->filename().string()), c.planner.config.mdp,
-            sim.workers(), to_json(c).dump());
+            sim.workers(), to_json(c).dump(), output_feature_set(c));
       } else {
-        recorder_ = std::make_unique<DatasetRecorder>(*dataset_path, c.planner.config.mdp,
-                                                      sim.workers(), to_json(c).dump());
+        recorder_ =
+            std::make_unique<DatasetRecorder>(*dataset_path, c.planner.config.mdp, sim.workers(),
+                                              to_json(c).dump(), output_feature_set(c));
       }
       sim.set_decision_observer(recorder_.get());
       sim.add_observer(recorder_.get());

@@ -1,11 +1,20 @@
 #pragma once
 /// @file features.hpp
-/// The network's 62 inputs for one tree state (paper appendix A.1).
+/// The network's inputs for one tree state: the paper's 62 (appendix A.1), and a set of 68 that
+/// also sees the road's boundaries (ours, for roads whose width varies).
 ///
-/// Layout (floats, in this order):
+/// Layout of the paper's set, FeatureSet::paper (floats, in this order):
 ///   [0, 6)    ego {py, vx, vy, w, l, vd}
 ///   [6, 34)   4 front slots, nearest first, each {dx, dy, vx, vy, w, l, vd}
 ///   [34, 62)  4 back slots, nearest first, same 7 values
+/// FeatureSet::boundaries is those 62, then for each look-ahead d in {0, 25, 50} m (the last
+/// is the default visibility) the distances from the ego's centre to the right and the left
+/// boundary at x = px + d:
+///   [62, 68)  {py - right(px), left(px) - py, py - right(px + 25), left(px + 25) - py,
+///              py - right(px + 50), left(px + 50) - py}
+/// (Road::at; on a road of constant width W they are py and W - py at every d). A model file
+/// says which set it takes (model format version 3, "input_features": "boundaries"; versions
+/// 1 and 2 take the paper's).
 /// with dx = px_j - px_ego, dy = py_j - py_ego, and absolute speeds vx, vy of the neighbour.
 /// A neighbour is "front" when dx >= 0 (so one exactly level with the ego is in front) and
 /// "back" when dx < 0; only |dx| <= visibility_m counts; the nearest are those of smallest |dx|,
@@ -21,16 +30,48 @@
 #include <array>
 #include <cmath>
 #include <cstddef>
+#include <cstdint>
 #include <span>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 
 #include "domain.hpp"
 
 namespace lfmcts::lanefree {
 
-/// Number of inputs of the network.
+/// The input sets a lane-free network can take (see the file comment).
+enum class FeatureSet : std::uint8_t {
+  paper,       ///< the paper's 62
+  boundaries,  ///< the 62, then 6 distances to the boundaries
+};
+
+/// Number of inputs of the paper's set (and the first 62 of every set).
 inline constexpr std::size_t feature_count = 62;
+/// Look-ahead distances of the boundary inputs (m ahead of the ego's centre).
+inline constexpr std::array<double, 3> boundary_lookahead_m{0.0, 25.0, 50.0};
+/// Inputs the boundary set adds: right and left distance at each look-ahead.
+inline constexpr std::size_t boundary_feature_count = 2 * boundary_lookahead_m.size();
+/// The most inputs of any set (buffers sized for every set).
+inline constexpr std::size_t max_feature_count = feature_count + boundary_feature_count;
+
+/// Number of inputs of `set`.
+constexpr std::size_t feature_count_of(FeatureSet set) noexcept {
+  return set == FeatureSet::boundaries ? max_feature_count : feature_count;
+}
+
+/// Name of a set as configurations and model files ("input_features") spell it.
+inline const char* to_string(FeatureSet set) noexcept {
+  return set == FeatureSet::boundaries ? "boundaries" : "paper";
+}
+
+/// Parses "paper" or "boundaries"; std::invalid_argument naming the allowed values otherwise.
+inline FeatureSet parse_feature_set(std::string_view name) {
+  if (name == "paper") return FeatureSet::paper;
+  if (name == "boundaries") return FeatureSet::boundaries;
+  throw std::invalid_argument("feature set \"" + std::string(name) +
+                              "\": allowed paper, boundaries");
+}
 /// Values of the ego block.
 inline constexpr std::size_t ego_feature_count = 6;
 /// Values per neighbour slot.
@@ -38,7 +79,7 @@ inline constexpr std::size_t neighbour_feature_count = 7;
 /// Neighbour slots on each side.
 inline constexpr std::size_t slots_per_side = 4;
 
-/// Offsets inside the 62 values.
+/// Offsets inside the values.
 namespace feature_index {
 inline constexpr std::size_t ego_py = 0, ego_vx = 1, ego_vy = 2, ego_w = 3, ego_l = 4, ego_vd = 5;
 /// First value of neighbour slot s (0..3 front, 4..7 back).
@@ -46,17 +87,25 @@ constexpr std::size_t slot(std::size_t s) noexcept {
   return ego_feature_count + neighbour_feature_count * s;
 }
 inline constexpr std::size_t dx = 0, dy = 1, vx = 2, vy = 3, w = 4, l = 5, vd = 6;  ///< in a slot
+/// The boundary set's distance to the right (left) boundary at look-ahead k.
+constexpr std::size_t right_boundary(std::size_t k) noexcept {
+  return feature_count + 2 * k;
+}
+constexpr std::size_t left_boundary(std::size_t k) noexcept {
+  return feature_count + 2 * k + 1;
+}
 }  // namespace feature_index
 
 static_assert(ego_feature_count + 2 * slots_per_side * neighbour_feature_count == feature_count);
 
-/// Writes the 62 features of `state` into out[0, 62). Throws std::length_error unless
-/// out.size() >= 62.
+/// Writes the features of `state` in `set` into out[0, n), n = feature_count_of(set). Throws
+/// std::length_error unless out.size() >= n.
 inline void encode_features(const LaneFreeDomain& domain, const NodeState& state,
-                            std::span<float> out) {
-  if (out.size() < feature_count)
+                            std::span<float> out, FeatureSet set = FeatureSet::paper) {
+  if (out.size() < feature_count_of(set))
     throw std::length_error("lfmcts::lanefree::encode_features: buffer of " +
-                            std::to_string(out.size()) + " floats, need 62");
+                            std::to_string(out.size()) + " floats, need " +
+                            std::to_string(feature_count_of(set)));
   const Vehicle& ego = domain.ego();
   const double visibility = domain.params().visibility_m;
   float* f = out.data();
@@ -119,27 +168,35 @@ inline void encode_features(const LaneFreeDomain& domain, const NodeState& state
     write(s, s < front_n ? &front[s] : nullptr, 1.0);
     write(slots_per_side + s, s < back_n ? &back[s] : nullptr, -1.0);
   }
+  if (set != FeatureSet::boundaries) return;
+  const Road& road = domain.road();
+  for (std::size_t k = 0; k < boundary_lookahead_m.size(); ++k) {
+    const LateralBounds b = road.at(state.px_m + boundary_lookahead_m[k]);
+    f[feature_index::right_boundary(k)] = static_cast<float>(state.py_m - b.lo_m);
+    f[feature_index::left_boundary(k)] = static_cast<float>(b.hi_m - state.py_m);
+  }
 }
 
-/// Writes the features of every state, row i at out[62 i, 62 i + 62). Throws std::length_error
-/// unless out.size() >= 62 * states.size(). No allocation.
+/// Writes the features of every state, row i at out[n i, n i + n), n = feature_count_of(set).
+/// Throws std::length_error unless out.size() >= n * states.size(). No allocation.
 inline void encode_features(const LaneFreeDomain& domain, std::span<const NodeState> states,
-                            std::span<float> out) {
-  if (out.size() < feature_count * states.size())
+                            std::span<float> out, FeatureSet set = FeatureSet::paper) {
+  const std::size_t n = feature_count_of(set);
+  if (out.size() < n * states.size())
     throw std::length_error("lfmcts::lanefree::encode_features: buffer of " +
-                            std::to_string(out.size()) + " floats, need 62 * " +
-                            std::to_string(states.size()));
+                            std::to_string(out.size()) + " floats, need " + std::to_string(n) +
+                            " * " + std::to_string(states.size()));
   for (std::size_t i = 0; i < states.size(); ++i)
-    encode_features(domain, states[i], out.subspan(i * feature_count, feature_count));
+    encode_features(domain, states[i], out.subspan(i * n, n), set);
 }
 
 /// The features of a scene's ego at the root (observes the scene with `params`; no allocation,
 /// but the domain object lives on the stack, about 10 KB).
-inline void encode_scene_features(const Scene& scene, const MdpParams& params,
-                                  std::span<float> out) {
+inline void encode_scene_features(const Scene& scene, const MdpParams& params, std::span<float> out,
+                                  FeatureSet set = FeatureSet::paper) {
   LaneFreeDomain domain(params);
   const NodeState root = domain.reset(scene);
-  encode_features(domain, root, out);
+  encode_features(domain, root, out, set);
 }
 
 }  // namespace lfmcts::lanefree

@@ -65,13 +65,31 @@ inline PriorForm parse_prior_form(std::string_view name) {
                               "\": allowed memoized, batched, precomputed");
 }
 
-/// Throws std::invalid_argument unless the network maps the 62 features to the 15 actions.
-inline void check_network_shape(const nn::Mlp& net) {
-  if (net.input_size() != static_cast<Eigen::Index>(feature_count) ||
+/// The feature set a network takes: the one its model file names ("input_features", model
+/// format version 3), the paper's when it names none. Throws std::invalid_argument for a name
+/// the domain does not know.
+inline FeatureSet feature_set_of(const nn::Mlp& net) {
+  if (net.input_features().empty()) return FeatureSet::paper;
+  try {
+    return parse_feature_set(net.input_features());
+  } catch (const std::invalid_argument&) {
+    throw std::invalid_argument("lane-free network: its model's input_features is \"" +
+                                net.input_features() + "\"; allowed paper, boundaries");
+  }
+}
+
+/// The network's feature set (feature_set_of); throws std::invalid_argument unless the network
+/// maps that set's features to the 15 actions.
+inline FeatureSet check_network_shape(const nn::Mlp& net) {
+  const FeatureSet set = feature_set_of(net);
+  const std::size_t n = feature_count_of(set);
+  if (net.input_size() != static_cast<Eigen::Index>(n) ||
       net.output_size() != static_cast<Eigen::Index>(action_count))
     throw std::invalid_argument("lane-free network: it maps " + std::to_string(net.input_size()) +
                                 " inputs to " + std::to_string(net.output_size()) +
-                                " outputs; the domain needs 62 features to 15 actions");
+                                " outputs; the domain needs " + std::to_string(n) +
+                                " features (the " + to_string(set) + " set) to 15 actions");
+  return set;
 }
 
 /// Encodes tree states and runs the network on them. Holds the workspace and feature buffer.
@@ -80,23 +98,21 @@ class NetworkPredictor {
   /// `domain` is the searched domain (for example Planner::domain()): the features of a tree
   /// state depend on the root's neighbours, which the domain holds. Both must outlive this.
   NetworkPredictor(const nn::Mlp& net, const LaneFreeDomain& domain)
-      : net_(&net), domain_(&domain) {
-    check_network_shape(net);
-  }
+      : net_(&net), domain_(&domain), set_(check_network_shape(net)) {}
 
   /// One state's 15 probabilities into out.
   void predict(const NodeState& state, std::span<float> out) {
     ++single_calls_;
-    features_.resize(feature_count);
-    encode_features(*domain_, state, features_);
+    features_.resize(feature_count_of(set_));
+    encode_features(*domain_, state, features_, set_);
     net_->predict(features_, out, workspace_);
   }
 
   /// One state's 15 probabilities into out and its value (the network needs a value head).
   void predict_with_value(const NodeState& state, std::span<float> out, float& value) {
     ++single_calls_;
-    features_.resize(feature_count);
-    encode_features(*domain_, state, features_);
+    features_.resize(feature_count_of(set_));
+    encode_features(*domain_, state, features_, set_);
     net_->predict(features_, out, std::span<float>(&value, 1), workspace_);
   }
 
@@ -104,10 +120,13 @@ class NetworkPredictor {
   void predict(std::span<const NodeState> states, std::span<float> out) {
     ++batch_calls_;
     batch_states_ += states.size();
-    features_.resize(states.size() * feature_count);
-    encode_features(*domain_, states, features_);
+    features_.resize(states.size() * feature_count_of(set_));
+    encode_features(*domain_, states, features_, set_);
     net_->predict(features_, out, workspace_);
   }
+
+  /// The network's feature set.
+  FeatureSet feature_set() const noexcept { return set_; }
 
   std::uint64_t single_calls() const noexcept { return single_calls_; }
   std::uint64_t batch_calls() const noexcept { return batch_calls_; }
@@ -116,6 +135,7 @@ class NetworkPredictor {
  private:
   const nn::Mlp* net_;
   const LaneFreeDomain* domain_;
+  FeatureSet set_;
   nn::Workspace workspace_;
   std::vector<float> features_;
   std::uint64_t single_calls_ = 0, batch_calls_ = 0, batch_states_ = 0;
@@ -128,7 +148,7 @@ class NetworkPredictor {
 /// of its unbatched memoized one. One per thread.
 class NetworkBatch {
  public:
-  explicit NetworkBatch(const nn::Mlp& net) : net_(&net) { check_network_shape(net); }
+  explicit NetworkBatch(const nn::Mlp& net) : net_(&net), set_(check_network_shape(net)) {}
 
   /// Row k of `out` (15 values) gets the probabilities of requests[k].state, whose search is
   /// over *domains[searches[k]] (the features of a tree state depend on its root's neighbours).
@@ -137,10 +157,11 @@ class NetworkBatch {
                std::span<const ExpansionRequest<NodeState>> requests,
                std::span<const std::size_t> searches, std::span<float> out) {
     const std::size_t n = requests.size();
-    features_.resize(n * feature_count);
+    const std::size_t f = feature_count_of(set_);
+    features_.resize(n * f);
     for (std::size_t k = 0; k < n; ++k)
       encode_features(*domains[searches[k]], requests[k].state,
-                      std::span<float>(features_).subspan(k * feature_count, feature_count));
+                      std::span<float>(features_).subspan(k * f, f), set_);
     net_->predict(features_, out, workspace_);
     ++calls_;
     rows_ += n;
@@ -151,6 +172,7 @@ class NetworkBatch {
 
  private:
   const nn::Mlp* net_;
+  FeatureSet set_;
   nn::Workspace workspace_;
   std::vector<float> features_;
   std::uint64_t calls_ = 0, rows_ = 0;
@@ -319,15 +341,14 @@ class NetworkGuide {
 class GreedyNetworkPolicy {
  public:
   explicit GreedyNetworkPolicy(const nn::Mlp& net, MdpParams params = {})
-      : net_(&net), domain_(std::move(params)) {
-    check_network_shape(net);
-  }
+      : net_(&net), set_(check_network_shape(net)), domain_(std::move(params)) {}
 
   /// The chosen action; `probabilities` (if not empty, 15 values) receives the distribution.
   Action decide(const Scene& scene, std::span<float> probabilities = {}) {
     const NodeState root = domain_.reset(scene);
-    encode_features(domain_, root, features_);
-    net_->predict(features_, probabilities_, workspace_);
+    const std::span<float> features = std::span<float>(features_).first(feature_count_of(set_));
+    encode_features(domain_, root, features, set_);
+    net_->predict(features, probabilities_, workspace_);
     if (!probabilities.empty())
       std::copy(probabilities_.begin(), probabilities_.end(), probabilities.begin());
     return most_probable(probabilities_);
@@ -339,12 +360,12 @@ class GreedyNetworkPolicy {
     if (actions.size() != scenes.size())
       throw std::invalid_argument("GreedyNetworkPolicy::decide: " + std::to_string(scenes.size()) +
                                   " scenes but " + std::to_string(actions.size()) + " actions");
-    batch_features_.resize(scenes.size() * feature_count);
+    const std::size_t f = feature_count_of(set_);
+    batch_features_.resize(scenes.size() * f);
     batch_probabilities_.resize(scenes.size() * action_count);
     for (std::size_t i = 0; i < scenes.size(); ++i) {
       const NodeState root = domain_.reset(scenes[i]);
-      encode_features(domain_, root,
-                      std::span<float>(batch_features_).subspan(i * feature_count, feature_count));
+      encode_features(domain_, root, std::span<float>(batch_features_).subspan(i * f, f), set_);
     }
     net_->predict(batch_features_, batch_probabilities_, workspace_);
     for (std::size_t i = 0; i < scenes.size(); ++i)
@@ -354,6 +375,7 @@ class GreedyNetworkPolicy {
 
  private:
   const nn::Mlp* net_;
+  FeatureSet set_;
   LaneFreeDomain domain_;  // observes the scene: same neighbour choice as the search
   nn::Workspace workspace_;
   static Action most_probable(std::span<const float> p) {
@@ -363,7 +385,7 @@ class GreedyNetworkPolicy {
     return best;
   }
 
-  std::array<float, feature_count> features_{};
+  std::array<float, max_feature_count> features_{};
   std::array<float, action_count> probabilities_{};
   std::vector<float> batch_features_, batch_probabilities_;
 };

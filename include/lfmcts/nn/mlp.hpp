@@ -199,6 +199,13 @@ class BasicMlp {
   /// Mutable access to the value head, for training; callers keep its shape.
   Layer& mutable_value_head() noexcept { return value_head_; }
 
+  /// The name of what the inputs mean, as the model file says ("input_features", model format
+  /// version 3); empty for a network that does not say (versions 1 and 2). The network does
+  /// not read it: a domain does (the lane-free one: lanefree::feature_set_of).
+  const std::string& input_features() const noexcept { return input_features_; }
+  /// Names what the inputs mean (empty: unsaid).
+  void set_input_features(std::string name) { input_features_ = std::move(name); }
+
   /// The layers, first to last.
   const std::vector<Layer>& layers() const noexcept { return layers_; }
   /// Per-feature input mean (x_norm = (x - mean) * scale).
@@ -477,6 +484,7 @@ class BasicMlp {
   Vector scale_;
   Layer value_head_;
   bool has_value_head_ = false;
+  std::string input_features_;
   // [l] layer l's weights packed in bf16 (l >= 1); empty for a float32 network, so that its
   // emptiness is the precision.
   std::vector<std::vector<std::uint32_t>> bf16_weights_;

@@ -8,13 +8,17 @@
 ///     "activations": ["relu", "relu", "relu", "softmax"], // one per layer
 ///     "input_normalization": { "mean": [n_0 numbers], "scale": [n_0 numbers] },
 ///     "layers": [ { "weights": [[n_0 numbers] x n_1 rows], "bias": [n_1 numbers] }, ... ],
-///     "value_head": { "weights": [[n_{L-1} numbers]], "bias": [1 number] },  // version 2
+///     "value_head": { "weights": [[n_{L-1} numbers]], "bias": [1 number] },  // version 2, 3
+///     "input_features": "boundaries",                      // version 3
 ///     "metadata": { ... }                                  // optional, free-form, not read
 ///   }
 ///
 /// Version 2 is version 1 plus the value head (a linear 1 x n_{L-1} layer on the last hidden
-/// activations). A network without a value head is written as version 1, so older readers
-/// still read it; both versions are read.
+/// activations). Version 3 adds "input_features", a non-empty string naming what the inputs
+/// mean (the lane-free domain's "boundaries": lanefree/features.hpp), and makes the value head
+/// optional. A network is written in the oldest version that holds it: 3 when it names its
+/// inputs, else 2 with a value head, else 1, so older readers still read what they can. All
+/// three versions are read.
 /// weights[o][i] is the weight from input i to output o (row o of W). Floats are written as
 /// the shortest decimal that reparses to the same double, and every float32 is exactly a double,
 /// so save() then load() gives bit-identical weights.
@@ -57,9 +61,15 @@ struct ModelExpectations {
 
 /// Identifier in the "format" field.
 inline constexpr const char* model_format_name = "lfmcts-mlp";
-/// Newest version: written by to_json() for a network with a value head (version 1 otherwise);
-/// from_json() reads versions 1 and 2.
-inline constexpr int model_format_version = 2;
+/// Newest version: written by to_json() for a network that names its inputs (2 for one with a
+/// value head, 1 otherwise); from_json() reads versions 1, 2 and 3.
+inline constexpr int model_format_version = 3;
+
+/// The version to_json() writes for `net`: the oldest that holds it.
+inline int model_version_for(const Mlp& net) noexcept {
+  if (!net.input_features().empty()) return 3;
+  return net.has_value_head() ? 2 : 1;
+}
 
 namespace detail {
 
@@ -122,12 +132,12 @@ inline nlohmann::json vector_json(const Eigen::VectorXf& v) {
 
 }  // namespace detail
 
-/// The model as a JSON document (format "lfmcts-mlp", version 2 with a value head, else 1).
+/// The model as a JSON document (format "lfmcts-mlp", version model_version_for(net)).
 inline nlohmann::json to_json(const Mlp& net, const nlohmann::json& metadata = nlohmann::json()) {
   using nlohmann::json;
   json doc;
   doc["format"] = model_format_name;
-  doc["version"] = net.has_value_head() ? 2 : 1;
+  doc["version"] = model_version_for(net);
   json sizes = json::array();
   for (auto n : net.layer_sizes()) sizes.push_back(n);
   doc["layer_sizes"] = sizes;
@@ -149,6 +159,7 @@ inline nlohmann::json to_json(const Mlp& net, const nlohmann::json& metadata = n
         {"weights",
          json::array({detail::vector_json(net.value_head().weights.row(0).transpose())})},
         {"bias", detail::vector_json(net.value_head().bias)}};
+  if (!net.input_features().empty()) doc["input_features"] = net.input_features();
   if (!metadata.is_null()) doc["metadata"] = metadata;
   return doc;
 }
@@ -165,11 +176,21 @@ inline Mlp from_json(const nlohmann::json& doc, const ModelExpectations& expect 
     model_error("\"format\": expected \"" + std::string(model_format_name) + "\", got " +
                 detail::brief(format));
   const auto& version = require(doc, "version", "");
-  if (!version.is_number_integer() ||
-      (version.get<std::int64_t>() != 1 && version.get<std::int64_t>() != 2))
-    model_error("\"version\": expected 1 or 2 (the versions this build reads), got " +
+  if (!version.is_number_integer() || version.get<std::int64_t>() < 1 ||
+      version.get<std::int64_t>() > model_format_version)
+    model_error("\"version\": expected 1, 2 or 3 (the versions this build reads), got " +
                 detail::brief(version));
-  const bool with_value = version.get<std::int64_t>() == 2;
+  const std::int64_t v = version.get<std::int64_t>();
+  const bool with_value = v == 2 || (v == 3 && doc.contains("value_head"));
+  std::string input_features;
+  if (v == 3) {
+    const auto& names = require(doc, "input_features", "");
+    if (!names.is_string() || names.get<std::string>().empty() ||
+        names.get<std::string>().size() > 64)
+      model_error("\"input_features\": expected a name of 1 to 64 characters (version 3), got " +
+                  detail::brief(names));
+    input_features = names.get<std::string>();
+  }
 
   const auto& sizes_json = require(doc, "layer_sizes", "");
   if (!sizes_json.is_array() || sizes_json.size() < 2)
@@ -247,13 +268,17 @@ inline Mlp from_json(const nlohmann::json& doc, const ModelExpectations& expect 
     value.bias = detail::read_vector(require(head, "bias", "value_head"), 1, "\"value_head.bias\"");
     value.activation = Activation::linear;
     try {
-      return Mlp(std::move(layers), std::move(mean), std::move(scale), std::move(value));
+      Mlp net(std::move(layers), std::move(mean), std::move(scale), std::move(value));
+      net.set_input_features(std::move(input_features));
+      return net;
     } catch (const std::invalid_argument& e) {
       model_error(e.what());
     }
   }
   try {
-    return Mlp(std::move(layers), std::move(mean), std::move(scale));
+    Mlp net(std::move(layers), std::move(mean), std::move(scale));
+    net.set_input_features(std::move(input_features));
+    return net;
   } catch (const std::invalid_argument& e) {
     model_error(e.what());  // unreachable after the checks above, kept as a backstop
   }
