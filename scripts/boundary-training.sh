@@ -20,8 +20,9 @@
 # shards, and a model already trained is not trained again.
 #
 # usage: scripts/boundary-training.sh [--out DIR] [--jobs J] [--seeds N] [--results DIR]
-#   DIR (default build/boundary-training) holds the runs; --results DIR copies the models, the
-#   merged CSVs and the tables there (results/boundaries in the repository).
+#   DIR (default build/boundary-training) holds the runs; --results DIR copies mix-68 (the model
+#   and its calibration), mix-62's calibration, the merged CSVs and the tables there
+#   (results/boundaries in the repository).
 # Environment: LFMCTS_BIN (the highway and nn_train binaries; default build/release/apps).
 set -euo pipefail
 root=$(cd "$(dirname "$0")/.." && pwd)
@@ -104,7 +105,7 @@ if [ -n "$results" ]; then
   mkdir -p "$results"
   cp "$mix68" "$results/mix-68.json"
   cp "$out/mix/gen-0/model.calibration.json" "$results/mix-68.calibration.json"
-  cp "$mix62" "$results/mix-62.json"
+  # mix-62 is its calibration only: the model is mix-68's records without 6 columns, 4 MB more.
   cp "$out/mix-62/model.calibration.json" "$results/mix-62.calibration.json"
   for m in shipped mix-62 mix-68; do cp "$out/study-$m/results.csv" "$results/study-$m.csv"; done
   cp "$table" "$results/tables.md"
