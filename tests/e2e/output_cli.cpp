@@ -91,7 +91,7 @@ TEST_CASE("output e2e: the output keys round-trip through --print-config", "[e2e
   REQUIRE(r.status == 0);
   const auto j = nlohmann::json::parse(r.out);
   CHECK(j["output"] == nlohmann::json::parse(R"({"trajectories": true, "fcd": false,
-      "dataset": false, "every": 7, "compress": "gzip"})"));
+      "dataset": false, "every": 7, "compress": "gzip", "features": "model"})"));
   const fs::path again = write_config("print_output_again", r.out);
   const Result r2 = run("--config " + again.string() + " --print-config", "print_output2");
   REQUIRE(r2.status == 0);
