@@ -42,7 +42,7 @@ void print_summary(const ls::BridgeResult& r, const hw::HighwayConfig& c,
       "control %s, %.0f s simulated\n",
       lfmcts::version_string, r.sumo_version.c_str(), c.planner.kind.c_str(),
       static_cast<unsigned long long>(c.planner.config.search.iterations),
-      o.sumocfg ? o.sumocfg->c_str() : "generated highway", ls::actuation_name(o.actuation),
+      o.sumocfg ? o.sumocfg->c_str() : "generated road", ls::actuation_name(o.actuation),
       o.control->str().c_str(), m.simulated_time_s);
   std::printf("  collisions          %llu (SUMO), %llu (from positions)\n",
               static_cast<unsigned long long>(m.collisions),
@@ -51,6 +51,24 @@ void print_summary(const ls::BridgeResult& r, const hw::HighwayConfig& c,
               static_cast<unsigned long long>(m.safety.gap_collisions),
               c.simulation.metrics.collision_gap_m, c.simulation.metrics.ttc_threshold_s,
               static_cast<unsigned long long>(m.safety.ttc_events));
+  std::printf(
+      "  boundary events     %llu (partly off the road); inserted partly outside their "
+      "entrance: %llu lfmcts (moved inside), %llu lfmcts (no room, left there), %llu SUMO's\n",
+      static_cast<unsigned long long>(m.boundary_events),
+      static_cast<unsigned long long>(s.moved_inside),
+      static_cast<unsigned long long>(s.left_outside),
+      static_cast<unsigned long long>(s.sumo_outside));
+  for (const hw::EntranceMetrics& e : m.entrances) {
+    if (m.entrances.size() < 2) break;
+    std::printf("  entrance %-10s %llu entered, %llu exited", e.name.c_str(),
+                static_cast<unsigned long long>(e.vehicles_entered),
+                static_cast<unsigned long long>(e.vehicles_exited));
+    if (e.merges)
+      std::printf(", %llu merged, %llu not merged by x = %.0f m",
+                  static_cast<unsigned long long>(e.merged),
+                  static_cast<unsigned long long>(e.not_merged), e.merge_by_m);
+    std::printf("\n");
+  }
   std::printf("  mean speed          %.3f m/s\n", m.mean_speed_mps());
   std::printf("  mean delay          %.3f s (over %llu exited vehicles)\n", m.mean_delay_s(),
               static_cast<unsigned long long>(m.vehicles_exited));
@@ -97,7 +115,7 @@ int main(int argc, char** argv) {
   run_flags::RunFlags flags;
   std::string sumocfg, control, actuation = "place", edge, binary, out_dir;
   std::vector<std::string> sumo_args;
-  double lateral = 0.8, runout = 1000.0, share = 0.0, timeout = 60.0;
+  double lateral = 0.8, runout = 1000.0, share = 0.0, timeout = 60.0, taper_step = 100.0;
   bool gui = false, quiet = false, print_config = false;
   app.add_option("--sumocfg", sumocfg,
                  "SUMO configuration to run (default: the generated open highway)");
@@ -113,7 +131,12 @@ int main(int argc, char** argv) {
                  "place: moveToXY + setSpeed (our integrator); accel: setAcceleration + "
                  "changeSublane (SUMO's)")
       ->check(CLI::IsMember({"place", "accel"}));
-  app.add_option("--edge", edge, "the road edge of a --sumocfg (default: its only edge)");
+  app.add_option("--edge", edge,
+                 "the road's edges of a --sumocfg, in driving order, comma-separated (default: "
+                 "its only edge)");
+  app.add_option("--taper-step", taper_step,
+                 "a generated road.profile's tapers become lane steps this long at most (m), "
+                 "default 100");
   auto* lateral_opt =
       app.add_option("--lateral-resolution", lateral, "SUMO's sublane width (m), default 0.8");
   app.add_option("--runout", runout, "generated edge length beyond the road's end (m)");
@@ -156,6 +179,7 @@ int main(int argc, char** argv) {
     options.scenario.lateral_resolution_m = lateral;
     options.lateral_resolution_given = lateral_opt->count() > 0;
     options.scenario.runout_m = runout;
+    options.scenario.taper_step_m = taper_step;
     options.scenario.sumo_share = share;
     options.sumo_binary = binary;
     options.gui = gui;

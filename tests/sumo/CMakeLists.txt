@@ -1,6 +1,7 @@
 # The SUMO bridge. Scenario generation is plain text: tested with or without SUMO.
 add_executable(test_sumo_scenario scenario.cpp)
 target_link_libraries(test_sumo_scenario PRIVATE lfmcts_catch_main lfmcts::lfmcts lfmcts_dev_flags)
+target_compile_definitions(test_sumo_scenario PRIVATE LFMCTS_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 catch_discover_tests(test_sumo_scenario TEST_PREFIX "sumo: ")
 # SUMO's collision output, read from a hand-written file: no SUMO needed either.
 add_executable(test_sumo_collision_output collision_output.cpp)

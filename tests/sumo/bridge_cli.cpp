@@ -395,3 +395,110 @@ TEST_CASE("mixed traffic: lfmcts agents among SUMO's Krauss drivers, each driven
   CHECK(trips.find(",planner,") != std::string::npos);
   CHECK(trips.find(",sumo,") != std::string::npos);
 }
+
+TEST_CASE("the on-ramp in SUMO: ramp vehicles depart on the acceleration lane, merge and exit",
+          "[sumo]") {
+  const fs::path out = scratch("sumo_ramp");
+  const Result r = run_bridge("--config " + scenarios +
+                                  "on_ramp.json --duration 40 --iterations 50 --quiet --no-fcd "
+                                  "--out " +
+                                  out.string(),
+                              "ramp");
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  const auto s = summary_of(out);
+  CHECK(s["sumo"]["edges"] == nlohmann::json::array({"highway_0", "highway_1", "highway_2"}));
+  CHECK(s["sumo"]["road_width_m"] == 10.2);  // the road's narrowest cross-section
+  const auto& ramp = s["entrances"]["ramp"];
+  CHECK(ramp["arrivals"] == 14);  // 1200 veh/h: arrivals at 0, 3, ..., 39 s
+  CHECK(ramp["vehicles_entered"] == 14);
+  CHECK(ramp["merged"].get<int>() >= 10);
+  CHECK(ramp["not_merged"] == 0);
+  CHECK(ramp["vehicles_exited"].get<int>() >= 5);
+  CHECK(s["entrances"]["main"]["vehicles_entered"].get<int>() ==
+        s["vehicles_entered"].get<int>() - 14);
+  CHECK(s["collisions_from_positions"] == 0);
+  CHECK(s["boundary_events"] == 0);
+  // Placed across the joins of the chain, SUMO's positions are still our integrator's.
+  CHECK(s["prediction"]["checked"].get<int>() > 2000);
+  CHECK(s["prediction"]["max_abs_dx_m"].get<double>() < 1e-9);
+  CHECK(s["prediction"]["max_abs_dy_m"].get<double>() < 1e-9);
+  // Every ramp vehicle is first seen at x = 130 m on the acceleration area, [-3.4, 0] m (its
+  // rectangle inside, moved there if SUMO put it partly off the road).
+  std::ifstream csv(out / "trajectories.csv");
+  std::string line;
+  std::getline(csv, line);
+  std::map<std::string, std::pair<double, double>> first;
+  while (std::getline(csv, line)) {
+    std::vector<std::string> f;
+    std::stringstream ss(line);
+    for (std::string cell; std::getline(ss, cell, ',');) f.push_back(cell);
+    first.emplace(f[1], std::pair{std::stod(f[2]), std::stod(f[3])});
+  }
+  int at_ramp = 0;
+  for (const auto& [id, p] : first) {
+    if (std::abs(p.first - 130.0) > 1e-6) continue;
+    ++at_ramp;
+    CHECK(p.second >= -3.4 + 0.8 - 1e-9);
+    CHECK(p.second <= 0.0 - 0.8 + 1e-9);
+  }
+  CHECK(at_ramp == 14);
+}
+
+TEST_CASE("a network whose road is several edges: --edge lists them, the road follows their lanes",
+          "[sumo]") {
+  // The generated narrowing's files, run as a user's scenario: three edges, the first and last
+  // with a lane [6.8, 10.2] beside the core lane [0, 6.8].
+  const fs::path gen = scratch("sumo_edges_generated");
+  REQUIRE(run_bridge("--config " + scenarios +
+                         "narrowing.json --duration 10 --control none --quiet --no-fcd --out " +
+                         gen.string(),
+                     "edges_gen")
+              .status == 0);
+  const std::string cfg = (gen / "scenario" / "highway.sumocfg").string();
+  const fs::path out = scratch("sumo_edges");
+  const Result r =
+      run_bridge("--sumocfg " + cfg +
+                     " --edge highway_0,highway_1,highway_2 --duration 10 --iterations 20 "
+                     "--quiet --no-fcd --out " +
+                     out.string(),
+                 "edges");
+  INFO(r.err);
+  REQUIRE(r.status == 0);
+  const auto s = summary_of(out);
+  CHECK(s["sumo"]["edges"].size() == 3);
+  CHECK(s["sumo"]["road_length_m"] == 1500.0);  // the whole chain, run-out included
+  CHECK(s["sumo"]["road_width_m"] == 6.8);
+  // The road: 10.2 m to the first join at 200 m, narrowed within the 0.5 m before it, 6.8 m to
+  // the second join at 400 m, widened within the 0.5 m after it.
+  const nlohmann::json expected = nlohmann::json::parse(R"([
+      {"x_m": 0, "right_m": 0, "left_m": 10.2}, {"x_m": 199.5, "right_m": 0, "left_m": 10.2},
+      {"x_m": 200, "right_m": 0, "left_m": 6.8}, {"x_m": 200.5, "right_m": 0, "left_m": 6.8},
+      {"x_m": 399.5, "right_m": 0, "left_m": 6.8}, {"x_m": 400, "right_m": 0, "left_m": 6.8},
+      {"x_m": 400.5, "right_m": 0, "left_m": 10.2}, {"x_m": 1500, "right_m": 0, "left_m": 10.2}])");
+  REQUIRE(s["sumo"]["road_profile"].size() == expected.size());
+  for (std::size_t k = 0; k < expected.size(); ++k)
+    for (const char* key : {"x_m", "right_m", "left_m"})
+      CHECK(s["sumo"]["road_profile"][k][key].get<double>() ==
+            Approx(expected[k][key].get<double>()).margin(1e-9));
+  CHECK(s["controlled_vehicles"].get<int>() > 5);
+  CHECK(s["prediction"]["max_abs_dx_m"].get<double>() < 1e-9);
+  // Edges that are not a chain, a missing one, and no --edge at all: one line, exit 2.
+  for (const auto& [edges, message] :
+       {std::pair{std::string(" --edge highway_0,highway_2"),
+                  std::string("--edge = highway_0,highway_2: highway_2 does not follow "
+                              "highway_0 along the road")},
+        std::pair{std::string(" --edge highway_0,nope"),
+                  std::string("--edge = highway_0,nope: \"nope\" is not an edge of the network")},
+        std::pair{std::string(""),
+                  std::string("--edge: required, the network has 3 edges (highway_0, "
+                              "highway_1, highway_2)")}}) {
+    const fs::path bad = scratch("sumo_edges_bad");
+    const Result b = run_bridge(
+        "--sumocfg " + cfg + edges + " --duration 5 --quiet --out " + bad.string(), "edges_bad");
+    CHECK(b.status == 2);
+    CHECK(b.err.find(message) != std::string::npos);
+    CHECK(lines(b.err) == 1);
+    CHECK(files_below(bad).empty());
+  }
+}

@@ -405,6 +405,24 @@ struct EntranceMetrics {
   double delay_sum_s = 0.0;  ///< over its exited vehicles
 };
 
+/// Adds each trip's events and speeds to the figures of the entrance it came in by (scripted
+/// and placed vehicles, entrance -1, to none): the involvement counts of EntranceMetrics.
+inline void add_trip_sums(std::vector<EntranceMetrics>& entrances, std::span<const Trip> trips) {
+  for (const Trip& t : trips) {
+    if (t.entrance < 0 || static_cast<std::size_t>(t.entrance) >= entrances.size()) continue;
+    EntranceMetrics& e = entrances[static_cast<std::size_t>(t.entrance)];
+    e.collisions += t.collisions;
+    e.gap_collisions += t.gap_collisions;
+    e.ttc_events += t.ttc_events;
+    e.entrance_zone_collisions += t.entrance_collisions;
+    e.entrance_zone_gap_collisions += t.entrance_gap_collisions;
+    e.entrance_zone_ttc_events += t.entrance_ttc_events;
+    e.boundary_events += t.boundary_events;
+    e.vx_sum_mps += t.vx_sum_mps;
+    e.speed_samples += t.speed_samples;
+  }
+}
+
 /// Totals of one run (or of the run so far).
 struct RunMetrics {
   std::uint64_t steps = 0;

@@ -686,19 +686,7 @@ class Simulator {
     }
     m.wall_time_s = wall_time_s_;
     m.amortised_decision_times = grouped_;
-    for (const Trip& t : trips_) {  // the entrances' sums over their vehicles' trips
-      if (t.entrance < 0) continue;
-      EntranceMetrics& e = m.entrances[static_cast<std::size_t>(t.entrance)];
-      e.collisions += t.collisions;
-      e.gap_collisions += t.gap_collisions;
-      e.ttc_events += t.ttc_events;
-      e.entrance_zone_collisions += t.entrance_collisions;
-      e.entrance_zone_gap_collisions += t.entrance_gap_collisions;
-      e.entrance_zone_ttc_events += t.entrance_ttc_events;
-      e.boundary_events += t.boundary_events;
-      e.vx_sum_mps += t.vx_sum_mps;
-      e.speed_samples += t.speed_samples;
-    }
+    add_trip_sums(m.entrances, trips_);  // the entrances' sums over their vehicles' trips
     return m;
   }
 

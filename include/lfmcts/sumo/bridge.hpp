@@ -80,11 +80,14 @@ struct TrackedVehicle {
   bool on_road = false;    ///< on the road edge with its centre before L
   bool finished = false;   ///< its trip on the road has ended
   bool predicted = false;  ///< `prediction` holds where it must be after this step
+  bool off_road = false;   ///< partly off the road's cross-section after the last step
+  bool merging = false;    ///< from an entrance with merge_by_m, its merge not yet decided
   lanefree::Kinematics prediction{};
   int speed_mode = 31, lane_change_mode = 1621;  ///< SUMO's, restored on release
   // Raw SUMO state of the last step.
   std::string road_id;
-  double lane_pos_m = 0.0, lat_pos_m = 0.0, speed_mps = 0.0, lat_speed_mps = 0.0;
+  double front_x = 0.0, front_y = 0.0;  ///< SUMO's position: the front bumper's centre
+  double speed_mps = 0.0, lat_speed_mps = 0.0;
 };
 
 namespace detail {
@@ -134,7 +137,12 @@ class Bridge {
     for (std::size_t w = 0; w < pool_.size(); ++w) planners_.push_back(entry.make(c_.planner));
     scratch_.resize(pool_.size());
     histograms_.resize(pool_.size());
-    if (!o_.sumocfg) demand_ = demand_vehicles(c_, o_.scenario);
+    if (!o_.sumocfg) {
+      sumo_road_ = sumo_road(c_, o_.scenario);
+      departures_ = entrance_departures(c_, sumo_road_);
+      demand_ = demand_vehicles(c_, o_.scenario);
+    }
+    set_up_entrances();
   }
 
   /// Runs to the end and writes the output files (with out_dir). Throws SumoFailure when SUMO
@@ -236,57 +244,129 @@ class Bridge {
   }
 
   // ---------------------------------------------------------------------------------------
-  // The road: one straight lane.
+  // The road: a chain of straight edges along one line (docs/sumo.md, "Scenarios").
   struct RoadFrame {
-    double x0 = 0.0, y0 = 0.0;  // lane start
-    double ux = 1.0, uy = 0.0;  // along the lane
-    double scale = 1.0;         // network length per lane length
-    double angle_deg = 90.0;    // SUMO heading of the lane
+    double x0 = 0.0, y0 = 0.0;  // the road frame's origin: the first edge's right border start
+    double ux = 1.0, uy = 0.0;  // along the road
+    double angle_deg = 90.0;    // SUMO heading of the road
+  };
+  /// One edge of the road in the road frame: its x range, lanes right to left, and SUMO's
+  /// lane length per metre of its shape (speeds are in lane lengths).
+  struct RoadEdge {
+    std::string id;
+    double x0 = 0.0, x1 = 0.0;
+    std::vector<lanefree::LateralBounds> lanes;
+    double scale = 1.0;
   };
 
+  static std::vector<std::string> split_edges(const std::string& text) {
+    std::vector<std::string> out;
+    std::size_t start = 0;
+    while (start <= text.size()) {
+      const std::size_t comma = text.find(',', start);
+      const std::size_t end = comma == std::string::npos ? text.size() : comma;
+      out.push_back(text.substr(start, end - start));
+      if (comma == std::string::npos) break;
+      start = comma + 1;
+    }
+    return out;
+  }
+
   void read_road() {
-    std::string edge = o_.edge.empty() ? std::string(road_edge_id) : o_.edge;
-    if (o_.sumocfg && o_.edge.empty()) {
+    const std::vector<std::string> all = call([] { return libtraci::Edge::getIDList(); });
+    std::vector<std::string> ids;
+    if (!o_.sumocfg) {
+      for (std::size_t k = 0; k < sumo_road_.pieces.size(); ++k)
+        ids.push_back(sumo_road_.edge_id(k));
+    } else if (o_.edge.empty()) {
       std::vector<std::string> edges;
-      for (const std::string& e : call([] { return libtraci::Edge::getIDList(); }))
+      for (const std::string& e : all)
         if (!e.empty() && e[0] != ':') edges.push_back(e);
       if (edges.size() != 1) {
         std::string list;
         for (std::size_t i = 0; i < edges.size() && i < 10; ++i) list += (i ? ", " : "") + edges[i];
         if (edges.size() > 10) list += ", ...";
         throw BadInput("--edge: required, the network has " + std::to_string(edges.size()) +
-                       " edges (" + list + "); allowed the id of its lane-free road");
+                       " edges (" + list +
+                       "); allowed the ids of its lane-free road's edges in driving order, "
+                       "comma-separated");
       }
-      edge = edges[0];
+      ids = edges;
+    } else {
+      ids = split_edges(o_.edge);
     }
-    std::vector<std::string> edges = call([] { return libtraci::Edge::getIDList(); });
-    if (std::find(edges.begin(), edges.end(), edge) == edges.end())
-      throw BadInput("--edge = " + edge + ": not an edge of the network; allowed an edge id");
-    const int lanes = call([&] { return libtraci::Edge::getLaneNumber(edge); });
-    if (lanes != 1)
-      throw BadInput("--edge = " + edge + ": it has " + std::to_string(lanes) +
-                     " lanes; allowed an edge with one (wide) lane, the lane-free road");
-    edge_ = edge;
-    lane_ = edge + "_0";
-    const auto shape = call([&] { return libtraci::Lane::getShape(lane_); }).value;
-    road_.length_m = call([&] { return libtraci::Lane::getLength(lane_); });
-    road_.width_m = call([&] { return libtraci::Lane::getWidth(lane_); });
-    if (shape.size() < 2) throw BadInput("--edge = " + edge + ": its lane has no shape");
-    const double dx = shape.back().x - shape.front().x, dy = shape.back().y - shape.front().y;
-    const double len = std::hypot(dx, dy);
-    frame_ = {shape.front().x,
-              shape.front().y,
-              dx / len,
-              dy / len,
-              len / road_.length_m,
-              90.0 - std::atan2(dy, dx) * 180.0 / 3.14159265358979323846};
-    for (const auto& p : shape) {
-      const double off = std::abs(-(p.x - frame_.x0) * frame_.uy + (p.y - frame_.y0) * frame_.ux);
-      if (off > 0.01)
-        throw BadInput("--edge = " + edge + ": its lane is not straight (a point " +
-                       detail::num(off) + " m off the line); allowed a straight edge");
+    const std::string flag = "--edge = " + (o_.edge.empty() ? ids.front() : o_.edge);
+    for (const std::string& id : ids) {
+      if (std::find(all.begin(), all.end(), id) == all.end() || id.empty() || id[0] == ':')
+        throw BadInput(flag + ": \"" + id +
+                       "\" is not an edge of the network; allowed edge ids in driving order, "
+                       "comma-separated");
+      if (std::count(ids.begin(), ids.end(), id) > 1)
+        throw BadInput(flag + ": \"" + id + "\" is given twice; allowed each edge once");
     }
-    if (!o_.sumocfg) road_.length_m = c_.simulation.road.length_m;  // the run-out is not road
+    road_edges_.clear();
+    for (std::size_t k = 0; k < ids.size(); ++k) {
+      const std::string& id = ids[k];
+      const int lanes = call([&] { return libtraci::Edge::getLaneNumber(id); });
+      RoadEdge edge{id, 0.0, 0.0, {}, 1.0};
+      for (int i = 0; i < lanes; ++i) {
+        const std::string lane = id + "_" + std::to_string(i);
+        const auto shape = call([&] { return libtraci::Lane::getShape(lane); }).value;
+        const double width = call([&] { return libtraci::Lane::getWidth(lane); });
+        const double length = call([&] { return libtraci::Lane::getLength(lane); });
+        if (shape.size() < 2) throw BadInput(flag + ": lane " + lane + " has no shape");
+        if (k == 0 && i == 0) {
+          const double dx = shape.back().x - shape.front().x, dy = shape.back().y - shape.front().y;
+          const double len = std::hypot(dx, dy);
+          frame_.ux = dx / len;
+          frame_.uy = dy / len;
+          frame_.angle_deg = 90.0 - std::atan2(dy, dx) * 180.0 / 3.14159265358979323846;
+          // The right border of the first lane: its centre line moved by half its width.
+          frame_.x0 = shape.front().x + 0.5 * width * frame_.uy;
+          frame_.y0 = shape.front().y - 0.5 * width * frame_.ux;
+          if (!o_.sumocfg) frame_ = {0.0, 0.0, 1.0, 0.0, 90.0};  // the network is the frame
+        }
+        double a0 = along(shape.front().x, shape.front().y);
+        double a1 = along(shape.back().x, shape.back().y);
+        const double c = across(shape.front().x, shape.front().y);
+        for (const auto& p : shape) {
+          const double off = std::abs(across(p.x, p.y) - c);
+          if (off > 0.01)
+            throw BadInput(flag + ": lane " + lane + " is not straight along the road (a point " +
+                           detail::num(off) +
+                           " m off its line); allowed straight edges along one line");
+        }
+        if (!(a1 > a0))
+          throw BadInput(flag + ": lane " + lane +
+                         " runs against the road's direction; allowed edges in driving order");
+        if (i == 0) {
+          edge.x0 = a0;
+          edge.x1 = a1;
+          edge.scale = length / (a1 - a0);
+        }
+        a0 = std::min(a0, edge.x0);
+        a1 = std::max(a1, edge.x1);
+        edge.x0 = a0;
+        edge.x1 = a1;
+        edge.lanes.push_back({c - 0.5 * width, c + 0.5 * width});
+      }
+      if (k > 0) {
+        const RoadEdge& prev = road_edges_.back();
+        if (edge.x0 < prev.x1 - 0.01 || edge.x0 > prev.x1 + 100.0)
+          throw BadInput(flag + ": " + id + " does not follow " + prev.id +
+                         " along the road (it starts at " + detail::num(edge.x0 - prev.x1) +
+                         " m from its end); allowed edges in driving order, each starting "
+                         "where the one before ends (up to a junction of 100 m)");
+      }
+      road_edges_.push_back(std::move(edge));
+    }
+    edge_ = road_edges_.front().id;
+    for (std::size_t k = 0; k < road_edges_.size(); ++k) edge_index_[road_edges_[k].id] = k;
+    if (!o_.sumocfg) {
+      road_ = c_.simulation.road;  // the network's lanes lie within it (scenario.hpp)
+    } else {
+      road_ = road_of(road_edges_);
+    }
     const double lateral =
         std::stod(call([] { return libtraci::Simulation::getOption("lateral-resolution"); }));
     if (!(lateral > 0.0))
@@ -296,6 +376,82 @@ class Bridge {
     lateral_resolution_m_ = lateral;
     ballistic_ =
         call([] { return libtraci::Simulation::getOption("step-method.ballistic"); }) == "true";
+  }
+
+  double along(double x, double y) const noexcept {
+    return (x - frame_.x0) * frame_.ux + (y - frame_.y0) * frame_.uy;
+  }
+  double across(double x, double y) const noexcept {
+    return -(x - frame_.x0) * frame_.uy + (y - frame_.y0) * frame_.ux;
+  }
+
+  /// A .sumocfg's road: from x = 0 (the first edge's start) to the last edge's end, within
+  /// each edge's lanes; at a join the narrower of the two edges' cross-sections, reached
+  /// within 0.5 m on the wider one's side (so the road never holds more than SUMO's lanes),
+  /// and that narrower one across a junction between them. Constant width when every edge
+  /// spans [0, W].
+  static lanefree::Road road_of(const std::vector<RoadEdge>& edges) {
+    auto band = [](const RoadEdge& e) {
+      lanefree::LateralBounds b{e.lanes.front().lo_m, e.lanes.front().hi_m};
+      for (const lanefree::LateralBounds& l : e.lanes) {
+        b.lo_m = std::min(b.lo_m, l.lo_m);
+        b.hi_m = std::max(b.hi_m, l.hi_m);
+      }
+      return b;
+    };
+    lanefree::Road road;
+    road.length_m = edges.back().x1;
+    const lanefree::LateralBounds first = band(edges.front());
+    bool constant = std::abs(first.lo_m) < 1e-6;
+    for (const RoadEdge& e : edges) {
+      const lanefree::LateralBounds b = band(e);
+      constant =
+          constant && std::abs(b.lo_m - first.lo_m) < 1e-6 && std::abs(b.hi_m - first.hi_m) < 1e-6;
+    }
+    if (constant) {
+      road.width_m = first.hi_m;
+      return road;
+    }
+    std::vector<lanefree::RoadPoint> pts;
+    auto put = [&](double x, lanefree::LateralBounds b) {
+      if (!pts.empty() && x <= pts.back().x_m + 1e-9) return;
+      pts.push_back({x, b.lo_m, b.hi_m});
+    };
+    for (std::size_t k = 0; k < edges.size(); ++k) {
+      const RoadEdge& e = edges[k];
+      const lanefree::LateralBounds b = band(e);
+      const double ramp = std::min(0.5, 0.25 * (e.x1 - e.x0));
+      if (k == 0)
+        put(e.x0, b);
+      else
+        put(e.x0 + ramp, b);
+      if (k + 1 == edges.size()) {
+        put(e.x1, b);
+        break;
+      }
+      put(e.x1 - ramp, b);
+      const lanefree::LateralBounds n = band(edges[k + 1]);
+      const lanefree::LateralBounds both{std::max(b.lo_m, n.lo_m), std::min(b.hi_m, n.hi_m)};
+      put(e.x1, both);
+      put(edges[k + 1].x0, both);
+    }
+    road.width_m = std::numeric_limits<double>::infinity();
+    for (const lanefree::RoadPoint& p : pts)
+      road.width_m = std::min(road.width_m, p.left_m - p.right_m);
+    road.profile = std::make_shared<const lanefree::RoadProfile>(std::move(pts));
+    return road;
+  }
+
+  /// The road edge and lane that hold road position (x, y), as moveToXY's hint.
+  std::pair<const std::string*, int> hint(double x, double y) const {
+    std::size_t k = 0;
+    while (k + 1 < road_edges_.size() && road_edges_[k + 1].x0 <= x) ++k;
+    const RoadEdge& e = road_edges_[k];
+    int lane = 0;
+    while (lane + 1 < static_cast<int>(e.lanes.size()) &&
+           e.lanes[static_cast<std::size_t>(lane)].hi_m <= y)
+      ++lane;
+    return {&e.id, lane};
   }
 
   // ---------------------------------------------------------------------------------------
@@ -314,8 +470,9 @@ class Bridge {
                                    ? std::string(planner_type_id)
                                    : std::string(sumo_type_id);
       call([&] {
-        libtraci::Vehicle::add(id, route_id, type, "now", "first", "base", detail::num(v.vx_mps),
-                               "current", detail::num(arrival_pos_m(c_, v.length_m)));
+        libtraci::Vehicle::add(
+            id, route_id, type, "now", "first", "base", detail::num(v.vx_mps), "current",
+            detail::num(arrival_pos_m(c_, v.length_m) - sumo_road_.pieces.back().x0_m));
       });
       call([&] { libtraci::Vehicle::setLength(id, v.length_m); });
       call([&] { libtraci::Vehicle::setWidth(id, v.width_m); });
@@ -440,14 +597,21 @@ class Bridge {
 
   /// Puts a vehicle's centre at road (x, y) with speed vx (moveToXY + setSpeed).
   void place(const std::string& id, double x, double y, double length, double vx, double vy) {
-    const double along = (x + 0.5 * length) * frame_.scale;
-    const double across = y - 0.5 * road_.width_m;
-    const double nx = frame_.x0 + along * frame_.ux - across * frame_.uy;
-    const double ny = frame_.y0 + along * frame_.uy + across * frame_.ux;
+    move_to(id, x, y, length, vx, vy);
+    call([&] { libtraci::Vehicle::setSpeed(id, vx); });
+  }
+
+  /// Puts a vehicle's centre at road (x, y), heading along (vx, vy) (moveToXY).
+  void move_to(const std::string& id, double x, double y, double length, double vx, double vy) {
+    const double front = x + 0.5 * length;
+    const double nx = frame_.x0 + front * frame_.ux - y * frame_.uy;
+    const double ny = frame_.y0 + front * frame_.uy + y * frame_.ux;
     const double heading =
         vx > 0.0 || vy != 0.0 ? std::atan2(vy, vx) * 180.0 / 3.14159265358979323846 : 0.0;
-    call([&] { libtraci::Vehicle::moveToXY(id, edge_, 0, nx, ny, frame_.angle_deg - heading, 2); });
-    call([&] { libtraci::Vehicle::setSpeed(id, vx); });
+    const auto [edge, lane] = hint(front, y);
+    call([&] {
+      libtraci::Vehicle::moveToXY(id, *edge, lane, nx, ny, frame_.angle_deg - heading, 2);
+    });
   }
 
   void apply(double t) {
@@ -497,6 +661,42 @@ class Bridge {
     trip.exit_time_s = exit_time_s;
     metrics_.delay_sum_s += trip.delay_s(road_.length_m);
     ++metrics_.vehicles_exited;
+    if (trip.entrance >= 0) {
+      highway::EntranceMetrics& em = metrics_.entrances[static_cast<std::size_t>(trip.entrance)];
+      ++em.vehicles_exited;
+      em.delay_sum_s += trip.delay_s(road_.length_m);
+    }
+  }
+
+  /// The entrance a departed vehicle came in by: the generated demand's, 0 (the main one) for
+  /// a .sumocfg's vehicles.
+  std::size_t entrance_of(std::uint32_t numeric) const {
+    if (o_.sumocfg) return 0;
+    const auto d =
+        std::lower_bound(demand_.begin(), demand_.end(), numeric,
+                         [](const DemandVehicle& v, std::uint32_t n) { return v.id < n; });
+    return d != demand_.end() && d->id == numeric ? d->entrance : 0;
+  }
+
+  /// metrics_.entrances (the main one, then entrances[]) and the safety monitor's zones, as
+  /// the highway sets them up.
+  void set_up_entrances() {
+    std::vector<double> starts{0.0};
+    highway::EntranceMetrics main;
+    main.name = "main";
+    metrics_.entrances.push_back(main);
+    for (const highway::EntranceConfig& e : c_.simulation.entrances) {
+      highway::EntranceMetrics m;
+      m.name = e.name;
+      m.x_m = e.x_m;
+      m.merges = e.merge_by_m.has_value();
+      if (e.merge_by_m) m.merge_by_m = *e.merge_by_m;
+      metrics_.entrances.push_back(m);
+      starts.push_back(e.x_m);
+    }
+    monitor_.set_entrance_zones(std::move(starts));
+    if (metrics_.entrances.size() > 1)
+      metrics_.safety.by_entrance.resize(metrics_.entrances.size());
   }
 
   // ---------------------------------------------------------------------------------------
@@ -524,8 +724,9 @@ class Bridge {
         return static_cast<const libsumo::TraCIDouble&>(*r.at(var)).value;
       };
       tv.road_id = static_cast<const libsumo::TraCIString&>(*r.at(libsumo::VAR_ROAD_ID)).value;
-      tv.lane_pos_m = number(libsumo::VAR_LANEPOSITION);
-      tv.lat_pos_m = number(libsumo::VAR_LANEPOSITION_LAT);
+      const auto& pos = static_cast<const libsumo::TraCIPosition&>(*r.at(libsumo::VAR_POSITION));
+      tv.front_x = pos.x;
+      tv.front_y = pos.y;
       tv.speed_mps = number(libsumo::VAR_SPEED);
       tv.lat_speed_mps = number(libsumo::VAR_SPEED_LAT);
       update(tv, t);
@@ -535,12 +736,22 @@ class Bridge {
     count_pairs();
     if (!o_.sumocfg) {
       std::uint64_t due = 0;
-      while (due < demand_.size() && demand_[due].depart_step <= std::min(step_, steps_ - 1)) ++due;
+      for (highway::EntranceMetrics& em : metrics_.entrances) em.arrivals = 0;
+      while (due < demand_.size() && demand_[due].depart_step <= std::min(step_, steps_ - 1))
+        ++metrics_.entrances[demand_[due++].entrance].arrivals;
       metrics_.arrivals = due;
       metrics_.insertion_backlog = due - metrics_.vehicles_entered;
+      for (highway::EntranceMetrics& em : metrics_.entrances) {
+        em.insertion_backlog = em.arrivals - em.vehicles_entered;
+        em.max_insertion_backlog = std::max(em.max_insertion_backlog, em.insertion_backlog);
+      }
     } else {
       metrics_.arrivals = metrics_.vehicles_entered + pending_;
       metrics_.insertion_backlog = pending_;
+      highway::EntranceMetrics& em = metrics_.entrances.front();
+      em.arrivals = metrics_.arrivals;
+      em.insertion_backlog = pending_;
+      em.max_insertion_backlog = std::max(em.max_insertion_backlog, pending_);
     }
     metrics_.max_insertion_backlog =
         std::max(metrics_.max_insertion_backlog, metrics_.insertion_backlog);
@@ -564,11 +775,16 @@ class Bridge {
     lanefree::Vehicle& v = tv.state.vehicle;
     const double x_prev = v.px_m;
     const bool was_on_road = tv.on_road;
-    const bool on_edge = tv.road_id == edge_;
+    // On the road: on one of its edges, or (a .sumocfg's) in a junction between two of them.
+    const auto edge = edge_index_.find(tv.road_id);
+    const bool on_edge =
+        edge != edge_index_.end() || (tv.on_road && !tv.road_id.empty() && tv.road_id[0] == ':');
     if (on_edge) {
-      v.px_m = tv.lane_pos_m - 0.5 * v.length_m;
-      v.py_m = 0.5 * road_.width_m + tv.lat_pos_m;
+      v.px_m = along(tv.front_x, tv.front_y) - 0.5 * v.length_m;
+      v.py_m = across(tv.front_x, tv.front_y);
     }
+    // SUMO's speeds are in lane lengths per second; ours in metres of the road.
+    const double scale = edge != edge_index_.end() ? road_edges_[edge->second].scale : 1.0;
     const bool placed = tv.predicted && o_.actuation == Actuation::place;
     if (tv.predicted) {
       tv.predicted = false;
@@ -576,7 +792,7 @@ class Bridge {
                                placed ? std::nullopt : std::optional<double>(tv.lat_speed_mps));
     }
     // SUMO reports no lateral speed for moved vehicles: theirs are our integrator's.
-    v.vx_mps = placed ? tv.prediction.vx_mps : tv.speed_mps;
+    v.vx_mps = placed ? tv.prediction.vx_mps : tv.speed_mps / scale;
     v.vy_mps = placed ? tv.prediction.vy_mps : tv.lat_speed_mps;
     if (tv.finished) return;
     if (was_on_road && (!on_edge || v.px_m >= road_.length_m)) {  // left the road
@@ -588,6 +804,36 @@ class Bridge {
       return;
     }
     if (!was_on_road && on_edge && v.px_m < road_.length_m) enter(tv, t);
+    if (!tv.on_road) return;
+    // Boundary events: a vehicle partly off the road's cross-section (onsets, as the highway's).
+    const bool off = lanefree::leaves_road(v, road_);
+    if (off && !tv.off_road) {
+      ++metrics_.boundary_events;
+      ++trips_[tv.state.trip].boundary_events;
+    }
+    tv.off_road = off;
+    if (tv.merging) decide_merge(tv);
+  }
+
+  /// Whether a vehicle from an entrance with merge_by_m has merged (wholly within the road's
+  /// cross-section at merge_by_m, front not past it), or can no longer (the highway's rule).
+  void decide_merge(TrackedVehicle& tv) {
+    highway::Trip& trip = trips_[tv.state.trip];
+    const auto e = static_cast<std::size_t>(trip.entrance);
+    const highway::EntranceConfig& en = c_.simulation.entrances[e - 1];
+    const lanefree::Vehicle& v = tv.state.vehicle;
+    const lanefree::LateralBounds band = road_.at(*en.merge_by_m);
+    const double half = 0.5 * v.width_m;
+    if (!tv.off_road && v.py_m - half >= band.lo_m && v.py_m + half <= band.hi_m) {
+      trip.merge = highway::MergeState::merged;
+      ++metrics_.entrances[e].merged;
+    } else if (v.px_m + 0.5 * v.length_m >= *en.merge_by_m) {
+      trip.merge = highway::MergeState::not_merged;
+      ++metrics_.entrances[e].not_merged;
+    } else {
+      return;
+    }
+    tv.merging = false;
   }
 
   void depart(const std::string& id, double t) {
@@ -602,8 +848,9 @@ class Bridge {
     all_ids_[id] = v.id;
     v.desired_speed_mps = desired_speed(id, v.id);
     tv.road_id = call([&] { return libtraci::Vehicle::getRoadID(id); });
-    tv.lane_pos_m = call([&] { return libtraci::Vehicle::getLanePosition(id); });
-    tv.lat_pos_m = call([&] { return libtraci::Vehicle::getLateralLanePosition(id); });
+    const libsumo::TraCIPosition pos = call([&] { return libtraci::Vehicle::getPosition(id); });
+    tv.front_x = pos.x;
+    tv.front_y = pos.y;
     tv.speed_mps = call([&] { return libtraci::Vehicle::getSpeed(id); });
     tv.lat_speed_mps = 0.0;
     const auto scripted = scripted_.find(id);
@@ -621,13 +868,67 @@ class Bridge {
       tv.speed_mode = call([&] { return libtraci::Vehicle::getSpeedMode(id); });
       tv.lane_change_mode = call([&] { return libtraci::Vehicle::getLaneChangeMode(id); });
     }
+    if (!o_.sumocfg && edge_index_.count(tv.road_id) && !scripted_.count(id)) move_inside(tv);
     call([&] {
-      libtraci::Vehicle::subscribe(
-          id, {libsumo::VAR_ROAD_ID, libsumo::VAR_LANEPOSITION, libsumo::VAR_LANEPOSITION_LAT,
-               libsumo::VAR_SPEED, libsumo::VAR_SPEED_LAT});
+      libtraci::Vehicle::subscribe(id, {libsumo::VAR_ROAD_ID, libsumo::VAR_POSITION,
+                                        libsumo::VAR_SPEED, libsumo::VAR_SPEED_LAT});
     });
     auto [it, inserted] = vehicles_.emplace(id, std::move(tv));
     if (inserted) update(it->second, t);
+  }
+
+  /// SUMO's "random_free" puts a vehicle's centre anywhere in its lane, so that it may stick
+  /// out of the road, or of its entrance's y range into the next lane, by up to half its
+  /// width. A generated vehicle lfmcts drives that was inserted so starts inside: its state is
+  /// moved to the nearest place within the range that keeps the entry's lateral gap
+  /// (demand.lateral_gap_m) to every vehicle beside it (within its length plus
+  /// demand.longitudinal_gap_m), as the highway inserts every vehicle wholly within its
+  /// entrance's range, and apply() places it from there before SUMO's next step. It stays
+  /// where SUMO put it when there is no such place, and SUMO's own drivers always do (moving
+  /// them would put them out of step with SUMO's models). All three are counted.
+  void move_inside(TrackedVehicle& tv) {
+    lanefree::Vehicle v = tv.state.vehicle;
+    v.px_m = along(tv.front_x, tv.front_y) - 0.5 * v.length_m;
+    v.py_m = across(tv.front_x, tv.front_y);
+    lanefree::LateralBounds b = lanefree::bounds_along(v, road_);
+    const lanefree::LateralBounds range = departures_[entrance_of(v.id)].y_range;
+    b.lo_m = std::max(b.lo_m, range.lo_m);
+    b.hi_m = std::min(b.hi_m, range.hi_m);
+    const double half = 0.5 * v.width_m;
+    if (v.py_m - half >= b.lo_m && v.py_m + half <= b.hi_m) return;
+    // The centres that keep the gaps: [lo, hi] without each neighbour's blocked interval.
+    const highway::DemandConfig& d = c_.simulation.demand;
+    std::vector<std::pair<double, double>> blocked;
+    for (const auto& [id, other] : vehicles_) {
+      if (&other == &tv || !other.on_road) continue;
+      const lanefree::Vehicle& o = other.state.vehicle;
+      if (std::abs(o.px_m - v.px_m) >= 0.5 * (o.length_m + v.length_m) + d.longitudinal_gap_m)
+        continue;
+      const double reach = 0.5 * (o.width_m + v.width_m) + d.lateral_gap_m;
+      blocked.emplace_back(o.py_m - reach, o.py_m + reach);
+    }
+    const double lo = b.lo_m + half, hi = b.hi_m - half;
+    std::vector<double> candidates{std::clamp(v.py_m, lo, std::max(lo, hi))};
+    for (const auto& [a, z] : blocked) candidates.insert(candidates.end(), {a, z});
+    double best = std::numeric_limits<double>::quiet_NaN();
+    for (const double y : candidates) {
+      if (y < lo || y > hi) continue;
+      const bool free = std::none_of(blocked.begin(), blocked.end(),
+                                     [&](const auto& iv) { return y > iv.first && y < iv.second; });
+      if (free && (std::isnan(best) || std::abs(y - v.py_m) < std::abs(best - v.py_m))) best = y;
+    }
+    if (tv.driver != Driver::planner) {
+      ++stats_.sumo_outside;
+      return;
+    }
+    if (std::isnan(best)) {
+      ++stats_.left_outside;
+      return;
+    }
+    const double front = v.px_m + 0.5 * v.length_m;
+    tv.front_x = frame_.x0 + front * frame_.ux - best * frame_.uy;
+    tv.front_y = frame_.y0 + front * frame_.uy + best * frame_.ux;
+    ++stats_.moved_inside;
   }
 
   std::uint32_t numeric_id(const std::string& id) {
@@ -662,12 +963,22 @@ class Bridge {
     trip.entry_x_m = tv.state.vehicle.px_m;
     trip.entry_speed_mps = tv.state.vehicle.vx_mps;
     trip.desired_speed_mps = tv.state.vehicle.desired_speed_mps;
+    const bool scripted = scripted_.count(tv.sumo_id) > 0;
+    if (!scripted) {
+      trip.entrance = static_cast<std::int32_t>(entrance_of(tv.state.vehicle.id));
+      highway::EntranceMetrics& em = metrics_.entrances[static_cast<std::size_t>(trip.entrance)];
+      ++em.vehicles_entered;
+      if (em.merges) {
+        trip.merge = highway::MergeState::pending;
+        tv.merging = true;
+      }
+    }
     tv.state.trip = static_cast<std::uint32_t>(trips_.size());
     tv.state.controller = trip.controller;
     trips_.push_back(trip);
     trip_drivers_.push_back(tv.driver);
     trip_sumo_ids_.push_back(tv.sumo_id);
-    if (scripted_.count(tv.sumo_id))
+    if (scripted)
       ++metrics_.scripted_vehicles;
     else
       ++metrics_.vehicles_entered;
@@ -701,14 +1012,27 @@ class Bridge {
   /// Every safety measure of the state after a step, by the safety monitor (safety.hpp), as
   /// the simulator counts them, with the user's metrics.* thresholds. SUMO's own collisions
   /// are read from its collision output at the end (collision_output.hpp).
+  ///
+  /// The rectangles measured are 1 nm smaller on every side than the vehicles: SUMO's sublane
+  /// drivers keep to a grid (--lateral-resolution), so two of them side by side often touch at
+  /// a zero gap that our frame's rounding turns into an overlap of 1e-16 m (y = 4.0 and 5.6,
+  /// 1.6 m wide: 5.6 - 4.0 = 1.5999999999999996). SUMO counts those as no collision, and so do
+  /// we; no gap that is not zero moves by more than 2 nm.
   void count_pairs() {
+    constexpr double touch_m = 1e-9;
     double max_length_m = 0.0;
-    for (const TrackedVehicle* tv : road_order_)
+    measured_.clear();
+    for (const TrackedVehicle* tv : road_order_) {
       max_length_m = std::max(max_length_m, tv->state.vehicle.length_m);
+      highway::AgentState a = tv->state;
+      a.vehicle.length_m -= 2.0 * touch_m;
+      a.vehicle.width_m -= 2.0 * touch_m;
+      measured_.push_back(a);
+    }
     stats_.collisions_from_positions += monitor_.measure(
-        road_order_.size(),
-        [this](std::size_t i) -> const highway::AgentState& { return road_order_[i]->state; },
-        max_length_m, metrics_.safety, std::span<highway::Trip>(trips_));
+        measured_.size(),
+        [this](std::size_t i) -> const highway::AgentState& { return measured_[i]; }, max_length_m,
+        metrics_.safety, std::span<highway::Trip>(trips_));
   }
 
   // ---------------------------------------------------------------------------------------
@@ -737,14 +1061,25 @@ class Bridge {
     r.metrics.simulated_time_s = time_s();
     r.metrics.vehicles_on_road = road_order_.size();
     r.metrics.wall_time_s = wall_time_s_;
+    highway::add_trip_sums(r.metrics.entrances, trips_);
     r.stats = stats_;
     r.trips = trips_;
     r.trip_drivers = trip_drivers_;
     r.trip_sumo_ids = trip_sumo_ids_;
     r.sumo_version = sumo_.version();
-    r.summary = summary_json(r, c_, o_,
-                             {sumo_.binary_path(), edge_, road_.length_m, road_.width_m,
-                              lateral_resolution_m_, ballistic_});
+    SumoRunFacts facts{sumo_.binary_path(),
+                       edge_,
+                       {},
+                       road_.length_m,
+                       road_.min_width_m(),
+                       road_.profile
+                           ? std::vector<lanefree::RoadPoint>(road_.profile->points().begin(),
+                                                              road_.profile->points().end())
+                           : std::vector<lanefree::RoadPoint>{},
+                       lateral_resolution_m_,
+                       ballistic_};
+    for (const RoadEdge& e : road_edges_) facts.edges.push_back(e.id);
+    r.summary = summary_json(r, c_, o_, facts);
     return r;
   }
 
@@ -762,7 +1097,11 @@ class Bridge {
   std::uint64_t step_ = 0;
   std::vector<DemandVehicle> demand_;
   std::map<std::string, highway::ScriptedVehicle> scripted_;
-  std::string edge_, lane_;
+  SumoRoad sumo_road_{};                       // the generated network's road
+  std::vector<EntranceDeparture> departures_;  // and where its entrances' vehicles depart
+  std::string edge_;                           // the road's first edge
+  std::vector<RoadEdge> road_edges_;
+  std::unordered_map<std::string, std::size_t> edge_index_;
   lanefree::Road road_{};
   RoadFrame frame_{};
   double lateral_resolution_m_ = 0.0;
@@ -771,6 +1110,7 @@ class Bridge {
   std::unordered_map<std::string, std::uint32_t> ids_;      // .sumocfg: numbers given
   std::unordered_map<std::string, std::uint32_t> all_ids_;  // every vehicle seen
   std::vector<TrackedVehicle*> road_order_;
+  std::vector<highway::AgentState> measured_;  // count_pairs()'s rectangles
   std::vector<std::size_t> order_;
   std::vector<std::string> removed_;
   std::size_t pending_ = 0;

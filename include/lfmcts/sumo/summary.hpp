@@ -38,6 +38,11 @@ struct BridgeStats {
   /// Onsets of strict overlaps of our own rectangles (the safety monitor's collisions; SUMO's
   /// are RunMetrics::collisions). The other safety measures are RunMetrics::safety.
   std::uint64_t collisions_from_positions = 0;
+  /// Generated lfmcts vehicles SUMO inserted partly off the road or their entrance's range,
+  /// moved inside (Bridge::move_inside).
+  std::uint64_t moved_inside = 0;
+  std::uint64_t left_outside = 0;  ///< lfmcts ones left where SUMO put them (no room inside)
+  std::uint64_t sumo_outside = 0;  ///< SUMO-driven ones (never moved)
   std::uint64_t controlled_vehicles = 0;
   std::uint64_t sumo_vehicles = 0;  ///< SUMO-driven vehicles seen on the road (and constant)
   // Deviation of SUMO's position after a step from our integrator's prediction.
@@ -87,8 +92,10 @@ struct BridgeResult {
 /// sublane width and whether it integrates ballistically.
 struct SumoRunFacts {
   std::string binary;
-  std::string edge;
-  double road_length_m = 0.0, road_width_m = 0.0;
+  std::string edge;                                ///< the road's first edge
+  std::vector<std::string> edges;                  ///< all of them, in driving order
+  double road_length_m = 0.0, road_width_m = 0.0;  ///< width: the narrowest
+  std::vector<lanefree::RoadPoint> road_profile;   ///< empty: constant width
   double lateral_resolution_m = 0.0;
   bool ballistic = false;
 };
@@ -108,6 +115,9 @@ inline nlohmann::ordered_json summary_json(const BridgeResult& r, const highway:
   const BridgeStats& s = r.stats;
   json j = highway::metrics_json(r.metrics);
   j["collisions_from_positions"] = s.collisions_from_positions;
+  j["inserted_outside"] = {{"lfmcts_moved_inside", s.moved_inside},
+                           {"lfmcts_left_there", s.left_outside},
+                           {"sumo_driven", s.sumo_outside}};
   // The safety measures are the simulator's (metrics_json), SUMO's collisions their
   // "collisions" and ours every other count; SUMO inserts, so conflicts at birth are not
   // measured (null).
@@ -138,14 +148,22 @@ inline nlohmann::ordered_json summary_json(const BridgeResult& r, const highway:
                         {"sumo_step", cost(s.sumo_step_us)},
                         {"bridge", cost(s.bridge_us)},
                         {"traci_calls", static_cast<double>(s.measured_traci_calls) / steps}};
+  json profile = nullptr;
+  if (!facts.road_profile.empty()) {
+    profile = json::array();
+    for (const lanefree::RoadPoint& p : facts.road_profile)
+      profile.push_back({{"x_m", p.x_m}, {"right_m", p.right_m}, {"left_m", p.left_m}});
+  }
   j["planner"] = c.planner.kind;
   j["version"] = lfmcts::version_string;
   j["sumo"] = {{"version", r.sumo_version},
                {"binary", facts.binary},
                {"scenario", o.sumocfg ? o.sumocfg->string() : std::string("generated")},
                {"edge", facts.edge},
+               {"edges", facts.edges},
                {"road_length_m", facts.road_length_m},
                {"road_width_m", facts.road_width_m},
+               {"road_profile", profile},
                {"lateral_resolution_m", facts.lateral_resolution_m},
                {"ballistic", facts.ballistic},
                {"actuation", actuation_name(o.actuation)},
