@@ -7,6 +7,10 @@
 #   narrowing (examples/scenarios/narrowing.json): 5400, 9400 and 12000 veh/h;
 #   the open road of constant width (the default configuration), 5400, 9400 and 12000 veh/h,
 #   the baseline: the same drivers on a network of one edge and one lane;
+#   and a control for SUMO's drivers alone: the narrowing as SUMO's own netconvert builds a
+#   lane drop (3 edges with internal junctions: [0, 200] m a 6.8 m and a 3.4 m lane, [200,
+#   400] m one 6.8 m lane, then two again; netconvert aligns the left borders, so this one
+#   closes on the right), run as a user's .sumocfg with --edge e0,e1,e2 --control none;
 # seeds 1..N, 300 s each. The same cells of the highway simulator are in results/scenarios/.
 # Every run resumes: a run directory with its summary.json is not run again.
 #
@@ -58,6 +62,57 @@ done
 cp "$root/examples/scenarios/narrowing.json" "$out/scenes/narrowing.json"
 echo '{}' > "$out/scenes/open.json"
 
+# The netconvert control: its network once, its routes per flow and seed (equally spaced
+# departures, desired speeds uniform [25, 35) m/s as speedFactor of a 35 m/s lane).
+nc=$out/scenes/netconvert
+mkdir -p "$nc"
+if [ ! -f "$nc/narrowing.net.xml" ]; then
+  cat > "$nc/narrowing.nod.xml" <<'XML'
+<nodes>
+  <node id="a" x="0" y="0"/><node id="b" x="200" y="0"/><node id="c" x="400" y="0"/>
+  <node id="d" x="1500" y="0"/>
+</nodes>
+XML
+  cat > "$nc/narrowing.edg.xml" <<'XML'
+<edges>
+  <edge id="e0" from="a" to="b" numLanes="2" speed="35"><lane index="0" width="6.8"/><lane index="1" width="3.4"/></edge>
+  <edge id="e1" from="b" to="c" numLanes="1" speed="35" width="6.8"/>
+  <edge id="e2" from="c" to="d" numLanes="2" speed="35"><lane index="0" width="6.8"/><lane index="1" width="3.4"/></edge>
+</edges>
+XML
+  SUMO_HOME=${SUMO_HOME:-/usr/share/sumo} netconvert -n "$nc/narrowing.nod.xml" \
+    -e "$nc/narrowing.edg.xml" -o "$nc/narrowing.net.xml" --no-turnarounds > "$nc/netconvert.log" 2>&1 ||
+    die2 "netconvert failed: $(tail -1 "$nc/netconvert.log")"
+fi
+for flow in 5400 9400 12000; do
+  for seed in $(seq 1 "$seeds"); do
+    "$py" - "$nc" "$flow" "$seed" "$duration" <<'PY'
+import random, sys
+d, flow, seed, duration = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), int(sys.argv[4])
+rng = random.Random(seed)
+name = f"{d}/narrowing_f{flow}_s{seed}"
+out = ['<routes>',
+       '  <vType id="sumo" length="3.5" width="1.6" minGap="2.5" minGapLat="0.4" '
+       'latAlignment="arbitrary" lcSpeedGainRight="1"/>',
+       '  <route id="r" edges="e0 e1 e2"/>']
+n = int(flow * duration / 3600) + 1
+for i in range(n):
+    t = i * 3600.0 / flow
+    if t >= duration:
+        break
+    out.append(f'  <vehicle id="{i}" type="sumo" route="r" depart="{t:.2f}" departLane="random" '
+               f'departPosLat="random_free" departSpeed="25" '
+               f'speedFactor="{rng.uniform(25, 35) / 35:.6f}"/>')
+out.append('</routes>')
+open(name + ".rou.xml", "w").write("\n".join(out) + "\n")
+open(name + ".sumocfg", "w").write(
+    '<configuration>\n  <input><net-file value="narrowing.net.xml"/>'
+    f'<route-files value="narrowing_f{flow}_s{seed}.rou.xml"/></input>\n'
+    '  <processing><lateral-resolution value="0.8"/></processing>\n</configuration>\n')
+PY
+  done
+done
+
 cells=()
 for seed in $(seq 1 "$seeds"); do
   for scene in ramp600 ramp2000; do
@@ -72,7 +127,11 @@ run_one() {  # scene flow seed driver
   [ -f "$dir/summary.json" ] && return 0
   local args=(--config "$out/scenes/$scene.json" --flow "$flow" --seed "$seed"
               --duration "$duration" --no-trajectories --no-fcd --quiet --out "$dir")
-  if [ "$driver" = sumo ]; then
+  if [ "$scene" = netconvert ]; then
+    args=(--sumocfg "$out/scenes/netconvert/narrowing_f${flow}_s${seed}.sumocfg" --edge e0,e1,e2
+          --control none --seed "$seed" --duration "$duration" --no-trajectories --no-fcd
+          --quiet --out "$dir")
+  elif [ "$driver" = sumo ]; then
     args+=(--sumo-share 1)
   else
     args+=(--planner mcts-nudging --iterations 200)
@@ -86,9 +145,14 @@ run_one() {  # scene flow seed driver
 }
 export -f run_one
 export out duration bridge
-printf '%s\n' "${cells[@]}" | while read -r scene flow seed; do
-  for driver in sumo mcts-nudging; do echo "$scene $flow $seed $driver"; done
-done | xargs -P "$jobs" -L 1 bash -c 'run_one "$@"' _
+{
+  printf '%s\n' "${cells[@]}" | while read -r scene flow seed; do
+    for driver in sumo mcts-nudging; do echo "$scene $flow $seed $driver"; done
+  done
+  for seed in $(seq 1 "$seeds"); do
+    for flow in 5400 9400 12000; do echo "netconvert $flow $seed sumo"; done
+  done
+} | xargs -P "$jobs" -L 1 bash -c 'run_one "$@"' _
 
 if [ -n "$results" ]; then
   mkdir -p "$results"

@@ -12,7 +12,7 @@ import re
 import statistics
 import sys
 
-NAME = re.compile(r"^(sumo|mcts-nudging)_(ramp600|ramp2000|narrowing|open)_f(\d+)_s(\d+)$")
+NAME = re.compile(r"^(sumo|mcts-nudging)_(ramp600|ramp2000|narrowing|open|netconvert)_f(\d+)_s(\d+)$")
 COLUMNS = ["driver", "scene", "flow_veh_per_h", "ramp_flow_veh_per_h", "seed", "overlaps",
            "sumo_collisions", "gap_collisions", "ttc_events", "boundary_events",
            "inserted_outside", "entered", "exited", "ramp_entered", "ramp_merged",
@@ -77,7 +77,10 @@ def main():
            "inserted partly outside their entrance's range (lfmcts ones are moved inside).",
            ""]
     titles = {"ramp600": "on-ramp, ramp 600 veh/h", "ramp2000": "on-ramp, ramp 2000 veh/h",
-              "narrowing": "narrowing", "open": "the open road (one edge, one lane)"}
+              "narrowing": "narrowing",
+              "netconvert": "the narrowing as netconvert builds a lane drop (closing on the "
+                            "right; SUMO's drivers only)",
+              "open": "the open road (one edge, one lane)"}
     for scene in titles:
         keys = sorted(k for k in cells if k[0] == scene)
         if not keys:
@@ -88,7 +91,7 @@ def main():
                 "TTC events", "boundary", "inserted outside"]
         if ramp:
             head += ["ramp entered", "merged", "not merged"]
-        head += ["exited", "speed m/s", "delay s"]
+        head += ["entered", "waiting at the end", "exited", "speed m/s", "delay s"]
         out += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
         for k in keys:
             rs = cells[k]
@@ -99,7 +102,8 @@ def main():
             if ramp:
                 vals += [f"{mean(rs, c):.1f}" for c in ("ramp_entered", "ramp_merged",
                                                         "ramp_not_merged")]
-            vals += [f"{mean(rs, 'exited'):.1f}", f"{mean(rs, 'mean_speed_mps'):.2f}",
+            vals += [f"{mean(rs, c):.1f}" for c in ("entered", "insertion_backlog", "exited")]
+            vals += [f"{mean(rs, 'mean_speed_mps'):.2f}",
                      f"{mean(rs, 'mean_delay_s'):.2f}"]
             out.append("| " + " | ".join(vals) + " |")
         out.append("")

@@ -1013,13 +1013,14 @@ class Bridge {
   /// the simulator counts them, with the user's metrics.* thresholds. SUMO's own collisions
   /// are read from its collision output at the end (collision_output.hpp).
   ///
-  /// The rectangles measured are 1 nm smaller on every side than the vehicles: SUMO's sublane
-  /// drivers keep to a grid (--lateral-resolution), so two of them side by side often touch at
-  /// a zero gap that our frame's rounding turns into an overlap of 1e-16 m (y = 4.0 and 5.6,
-  /// 1.6 m wide: 5.6 - 4.0 = 1.5999999999999996). SUMO counts those as no collision, and so do
-  /// we; no gap that is not zero moves by more than 2 nm.
+  /// The rectangles measured are 0.5 mm smaller on every side than the vehicles, SUMO's own
+  /// tolerance (its collision check ignores overlaps under NUMERICAL_EPS = 1 mm): SUMO's
+  /// sublane drivers keep to the lateral-resolution grid and stop half a millimetre short of
+  /// it at the road's edge (y = 0.8005 beside y = 2.4 for vehicles 1.6 m wide), or touch at a
+  /// zero gap that the frame's rounding turns into an overlap of 1e-16 m; SUMO counts neither
+  /// as a collision, and neither do we. Every gap measured moves by 1 mm at most.
   void count_pairs() {
-    constexpr double touch_m = 1e-9;
+    constexpr double touch_m = 0.5e-3;
     double max_length_m = 0.0;
     measured_.clear();
     for (const TrackedVehicle* tv : road_order_) {
