@@ -137,6 +137,41 @@ TEST_CASE("road profile: the road's field looks ahead for the narrowest cross-se
   CHECK(d.road_field(d.reset(Scene{car(150.0, 9.4, 25.0, 0), none, Road{}})) == 0.0);
 }
 
+TEST_CASE("road profile: the road's field counted from the decision looks no further than it",
+          "[lanefree][road]") {
+  // The ego at x = 150, y = 9 (left side 9.8), 25 m/s on the narrowing, 3 s of look-ahead.
+  // From every state (state): after 4 and 8 neutral steps (x = 175, 200) the window reaches
+  // 251.75 and 276.75 m, past the taper's end (left 6.8 from 250 m): f = -min(1, 3 / 1.6) = -1.
+  // From the decision (root): a state t = depth T into the search looks 3 - t s ahead, so the
+  // window ends at 150 + 1.75 + 75 = 226.75 m from every state: -0.886875, the root's value.
+  LaneFreeDomain state_from;
+  LaneFreeDomain root_from(MdpParams{.boundary_lookahead_from = LookaheadAnchor::root});
+  const std::vector<Vehicle> none;
+  NodeState a = state_from.reset(Scene{car(150.0, 9.0, 25.0, 0), none, narrowing()});
+  NodeState b = root_from.reset(Scene{car(150.0, 9.0, 25.0, 0), none, narrowing()});
+  CHECK(state_from.road_field(a) == Approx(-0.886875));
+  CHECK(root_from.road_field(b) == Approx(-0.886875));
+  for (int k = 1; k <= 8; ++k) {
+    a = state_from.step(a, neutral_action);
+    b = root_from.step(b, neutral_action);
+    REQUIRE(b.outcome == Outcome::none);
+    if (k % 4 != 0) continue;
+    INFO("k = " << k << ", x = " << b.px_m);
+    CHECK(state_from.road_field(a) == -1.0);
+    CHECK(root_from.road_field(b) == Approx(-0.886875));
+  }
+  // From t >= 3 s on no look-ahead at all: the root's own cross-section [148.25, 151.75] is
+  // 10.2 m wide, so a state there 20 steps deep has no field; from every state it still has.
+  NodeState deep = root_from.reset(Scene{car(150.0, 9.0, 25.0, 0), none, narrowing()});
+  deep.depth = 20;
+  CHECK(root_from.road_field(deep) == 0.0);
+  CHECK(state_from.road_field(deep) == Approx(-0.886875));
+  // A bad value is refused, naming the key.
+  MdpParams bad;
+  bad.boundary_lookahead_from = static_cast<LookaheadAnchor>(7);
+  CHECK_THROWS_WITH(bad.validate(), Catch::Contains("boundary_lookahead_from"));
+}
+
 TEST_CASE("road profile: a profile that is the constant road gives the constant road's MDP",
           "[lanefree][road]") {
   // With the road's field off, a two-point profile [0, 10.2] must classify, reward and roll

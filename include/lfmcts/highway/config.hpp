@@ -228,6 +228,8 @@ inline constexpr const char* output_every_allowed =
 inline constexpr std::pair<const char*, lanefree::RewardAccumulation> accumulation_names[] = {
     {"final_state", lanefree::RewardAccumulation::final_state},
     {"discounted_path", lanefree::RewardAccumulation::discounted_path}};
+inline constexpr std::pair<const char*, lanefree::LookaheadAnchor> lookahead_anchor_names[] = {
+    {"state", lanefree::LookaheadAnchor::state}, {"root", lanefree::LookaheadAnchor::root}};
 inline constexpr std::pair<const char*, lanefree::RolloutPolicy> rollout_policy_names[] = {
     {"uniform", lanefree::RolloutPolicy::uniform}, {"neutral", lanefree::RolloutPolicy::neutral}};
 
@@ -629,7 +631,11 @@ inline const auto reward_key_table = std::tuple{
         "discount", [](auto& c) -> auto& { return c.planner.config.mdp.discount; }),
     key(
         "boundary_lookahead_s",
-        [](auto& c) -> auto& { return c.planner.config.mdp.boundary_lookahead_s; })};
+        [](auto& c) -> auto& { return c.planner.config.mdp.boundary_lookahead_s; }),
+    key(
+        "boundary_lookahead_from",
+        [](auto& c) -> auto& { return c.planner.config.mdp.boundary_lookahead_from; },
+        lookahead_anchor_names)};
 
 inline const auto metrics_keys = std::tuple{
     key(

@@ -22,7 +22,10 @@
 /// [lo, hi] the narrowest cross-section over [px - l/2, px + l/2 + vx * boundary_lookahead_s]:
 /// the ego is pushed, in proportion, to where the road will still be when it gets there (a
 /// ramp vehicle merges before the acceleration area ends, a vehicle moves out of a closing
-/// part before it closes) instead of only when the exit enters the search's horizon.
+/// part before it closes) instead of only when the exit enters the search's horizon. With
+/// boundary_lookahead_from = root the window of a state t = depth T into the search is
+/// vx * max(0, boundary_lookahead_s - t): every state looks to the same time ahead of the
+/// decision, none beyond it.
 ///
 /// Observation (at the root, by reset()): every neighbour with |dx| <= visibility_m is kept for
 /// the features (both sides, whatever the nudging flag). The MDP state (collisions and r_f) uses
@@ -247,8 +250,10 @@ class LaneFreeDomain {
   double road_field(const State& s) const noexcept {
     if (profile_ == nullptr || !(params_.boundary_lookahead_s > 0.0)) return 0.0;
     const double half_l = 0.5 * ego_.length_m, half_w = 0.5 * ego_.width_m;
-    const LateralBounds b =
-        profile_->over(s.px_m - half_l, s.px_m + half_l + s.vx_mps * params_.boundary_lookahead_s);
+    double ahead_s = params_.boundary_lookahead_s;
+    if (params_.boundary_lookahead_from == LookaheadAnchor::root)
+      ahead_s = std::max(0.0, ahead_s - static_cast<double>(s.depth) * params_.time_step_s);
+    const LateralBounds b = profile_->over(s.px_m - half_l, s.px_m + half_l + s.vx_mps * ahead_s);
     const double v =
         std::max(0.0, b.lo_m - (s.py_m - half_w)) + std::max(0.0, s.py_m + half_w - b.hi_m);
     return -std::min(1.0, v / ego_.width_m);

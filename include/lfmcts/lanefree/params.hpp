@@ -15,6 +15,15 @@
 namespace lfmcts::lanefree {
 
 /// What value a leaf's evaluation backs up (JSON reward.accumulation).
+/// Where the road field's look-ahead window (boundary_lookahead_s) is counted from (ours).
+enum class LookaheadAnchor : std::uint8_t {
+  /// From every state: [px, px + vx tau_b] (deep states look as far ahead as the root).
+  state,
+  /// From the decision: a state t = depth T into the search looks tau_b - t ahead, and none
+  /// from t >= tau_b on, where the search itself meets the road it would have looked at.
+  root,
+};
+
 enum class RewardAccumulation : std::uint8_t {
   /// r(s) at the state where the rollout stops (the paper's section 3.4).
   final_state,
@@ -65,6 +74,8 @@ struct MdpParams {
   /// the narrowest cross-section (domain.hpp); 0 turns it off. No effect on a road of
   /// constant width (ours).
   double boundary_lookahead_s = 3.0;
+  /// Where that window is counted from (LookaheadAnchor; state: every state's own tau_b).
+  LookaheadAnchor boundary_lookahead_from = LookaheadAnchor::state;
   /// What a leaf evaluation backs up (final_state: the paper's).
   RewardAccumulation accumulation = RewardAccumulation::final_state;
   /// The discount of discounted_path, in (0, 1] (ours).
@@ -97,6 +108,10 @@ struct MdpParams {
     if (!(std::isfinite(boundary_lookahead_s) && boundary_lookahead_s >= 0.0 &&
           boundary_lookahead_s <= 60.0))
       fail("boundary_lookahead_s", std::to_string(boundary_lookahead_s), "0 .. 60 s");
+    if (boundary_lookahead_from != LookaheadAnchor::state &&
+        boundary_lookahead_from != LookaheadAnchor::root)
+      fail("boundary_lookahead_from", std::to_string(static_cast<int>(boundary_lookahead_from)),
+           "state or root");
     if (accumulation != RewardAccumulation::final_state &&
         accumulation != RewardAccumulation::discounted_path)
       fail("accumulation", std::to_string(static_cast<int>(accumulation)),
