@@ -147,6 +147,18 @@ struct EntranceConfig {
   DemandConfig demand{};
 };
 
+/// The merge rule (Trip::merge) for vehicle v from an entrance with merge_by_m: merged once
+/// wholly within `band`, the road's cross-section at merge_by_m, unless it is off the road or
+/// was pushed onto it there (`off`); not merged once its front reaches merge_by_m first;
+/// pending until then.
+inline MergeState merge_state(const lanefree::Vehicle& v, bool off, lanefree::LateralBounds band,
+                              double merge_by_m) noexcept {
+  const double half = 0.5 * v.width_m;
+  if (!off && v.py_m - half >= band.lo_m && v.py_m + half <= band.hi_m) return MergeState::merged;
+  if (v.px_m + 0.5 * v.length_m >= merge_by_m) return MergeState::not_merged;
+  return MergeState::pending;
+}
+
 /// Sanity limits of every simulation input (docs/highway.md, "Sanity limits"): far beyond any
 /// real scenario, they keep a typo from asking for an endless or unbounded run.
 struct SimulationLimits {
@@ -1215,20 +1227,11 @@ class Simulator {
     Trip& trip = trips_[a.trip];
     const std::size_t e = static_cast<std::size_t>(trip.entrance);
     const Entrance& en = entrances_[e];
-    const lanefree::Vehicle& v = a.vehicle;
-    const double half = 0.5 * v.width_m;
     // Pushed onto the road's cross-section by a boundary (clamped) is not merging.
-    const bool inside =
-        !a.clamped && v.py_m - half >= en.merge_band.lo_m && v.py_m + half <= en.merge_band.hi_m;
-    if (inside) {
-      trip.merge = MergeState::merged;
-      ++metrics_.entrances[e].merged;
-    } else if (v.px_m + 0.5 * v.length_m >= *en.merge_by_m) {
-      trip.merge = MergeState::not_merged;
-      ++metrics_.entrances[e].not_merged;
-    } else {
-      return;
-    }
+    trip.merge = merge_state(a.vehicle, a.clamped, en.merge_band, *en.merge_by_m);
+    if (trip.merge == MergeState::pending) return;
+    ++(trip.merge == MergeState::merged ? metrics_.entrances[e].merged
+                                        : metrics_.entrances[e].not_merged);
     a.merging = false;
   }
 

@@ -46,6 +46,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <tuple>
 #include <type_traits>
 #include <unordered_map>
 #include <utility>
@@ -140,7 +141,7 @@ class Bridge {
     if (!o_.sumocfg) {
       sumo_road_ = sumo_road(c_, o_.scenario);
       departures_ = entrance_departures(c_, sumo_road_);
-      demand_ = demand_vehicles(c_, o_.scenario);
+      demand_ = demand_vehicles(c_, o_.scenario, sumo_road_, departures_);
     }
     set_up_entrances();
   }
@@ -595,23 +596,23 @@ class Bridge {
     csv.on_step({t, step_, &view_});
   }
 
-  /// Puts a vehicle's centre at road (x, y) with speed vx (moveToXY + setSpeed).
-  void place(const std::string& id, double x, double y, double length, double vx, double vy) {
-    move_to(id, x, y, length, vx, vy);
-    call([&] { libtraci::Vehicle::setSpeed(id, vx); });
+  /// Network coordinates of road position (x, y).
+  std::pair<double, double> to_network(double x, double y) const noexcept {
+    return {frame_.x0 + x * frame_.ux - y * frame_.uy, frame_.y0 + x * frame_.uy + y * frame_.ux};
   }
 
-  /// Puts a vehicle's centre at road (x, y), heading along (vx, vy) (moveToXY).
-  void move_to(const std::string& id, double x, double y, double length, double vx, double vy) {
+  /// Puts a vehicle's centre at road (x, y) with speed vx, heading along (vx, vy) (moveToXY +
+  /// setSpeed).
+  void place(const std::string& id, double x, double y, double length, double vx, double vy) {
     const double front = x + 0.5 * length;
-    const double nx = frame_.x0 + front * frame_.ux - y * frame_.uy;
-    const double ny = frame_.y0 + front * frame_.uy + y * frame_.ux;
+    const auto [nx, ny] = to_network(front, y);
     const double heading =
         vx > 0.0 || vy != 0.0 ? std::atan2(vy, vx) * 180.0 / 3.14159265358979323846 : 0.0;
     const auto [edge, lane] = hint(front, y);
     call([&] {
       libtraci::Vehicle::moveToXY(id, *edge, lane, nx, ny, frame_.angle_deg - heading, 2);
     });
+    call([&] { libtraci::Vehicle::setSpeed(id, vx); });
   }
 
   void apply(double t) {
@@ -685,7 +686,11 @@ class Bridge {
     highway::EntranceMetrics main;
     main.name = "main";
     metrics_.entrances.push_back(main);
+    merge_bands_.assign(1, lanefree::LateralBounds{});
     for (const highway::EntranceConfig& e : c_.simulation.entrances) {
+      // The road's cross-section at merge_by_m (the generated road is the configuration's).
+      merge_bands_.push_back(e.merge_by_m ? c_.simulation.road.at(*e.merge_by_m)
+                                          : lanefree::LateralBounds{});
       highway::EntranceMetrics m;
       m.name = e.name;
       m.x_m = e.x_m;
@@ -820,19 +825,11 @@ class Bridge {
   void decide_merge(TrackedVehicle& tv) {
     highway::Trip& trip = trips_[tv.state.trip];
     const auto e = static_cast<std::size_t>(trip.entrance);
-    const highway::EntranceConfig& en = c_.simulation.entrances[e - 1];
-    const lanefree::Vehicle& v = tv.state.vehicle;
-    const lanefree::LateralBounds band = road_.at(*en.merge_by_m);
-    const double half = 0.5 * v.width_m;
-    if (!tv.off_road && v.py_m - half >= band.lo_m && v.py_m + half <= band.hi_m) {
-      trip.merge = highway::MergeState::merged;
-      ++metrics_.entrances[e].merged;
-    } else if (v.px_m + 0.5 * v.length_m >= *en.merge_by_m) {
-      trip.merge = highway::MergeState::not_merged;
-      ++metrics_.entrances[e].not_merged;
-    } else {
-      return;
-    }
+    trip.merge = highway::merge_state(tv.state.vehicle, tv.off_road, merge_bands_[e],
+                                      metrics_.entrances[e].merge_by_m);
+    if (trip.merge == highway::MergeState::pending) return;
+    ++(trip.merge == highway::MergeState::merged ? metrics_.entrances[e].merged
+                                                 : metrics_.entrances[e].not_merged);
     tv.merging = false;
   }
 
@@ -925,9 +922,7 @@ class Bridge {
       ++stats_.left_outside;
       return;
     }
-    const double front = v.px_m + 0.5 * v.length_m;
-    tv.front_x = frame_.x0 + front * frame_.ux - best * frame_.uy;
-    tv.front_y = frame_.y0 + front * frame_.uy + best * frame_.ux;
+    std::tie(tv.front_x, tv.front_y) = to_network(v.px_m + 0.5 * v.length_m, best);
     ++stats_.moved_inside;
   }
 
@@ -1098,9 +1093,10 @@ class Bridge {
   std::uint64_t step_ = 0;
   std::vector<DemandVehicle> demand_;
   std::map<std::string, highway::ScriptedVehicle> scripted_;
-  SumoRoad sumo_road_{};                       // the generated network's road
-  std::vector<EntranceDeparture> departures_;  // and where its entrances' vehicles depart
-  std::string edge_;                           // the road's first edge
+  SumoRoad sumo_road_{};                              // the generated network's road
+  std::vector<EntranceDeparture> departures_;         // and where its entrances' vehicles depart
+  std::vector<lanefree::LateralBounds> merge_bands_;  // per entrance: the road at merge_by_m
+  std::string edge_;                                  // the road's first edge
   std::vector<RoadEdge> road_edges_;
   std::unordered_map<std::string, std::size_t> edge_index_;
   lanefree::Road road_{};

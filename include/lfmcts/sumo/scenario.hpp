@@ -400,10 +400,9 @@ inline std::vector<EntranceDeparture> entrance_departures(const highway::Highway
 /// proportion to the room it has there; within the lane "random_free", or a position drawn
 /// uniformly within the entrance's range where the lane is wider than it.
 inline std::vector<DemandVehicle> demand_vehicles(const highway::HighwayConfig& c,
-                                                  const ScenarioOptions& o) {
+                                                  const ScenarioOptions& o, const SumoRoad& road,
+                                                  const std::vector<EntranceDeparture>& deps) {
   const highway::SimulationConfig& s = c.simulation;
-  const SumoRoad road = sumo_road(c, o);
-  const std::vector<EntranceDeparture> deps = entrance_departures(c, road);
   std::uint64_t next_id = 0;
   for (const highway::ScriptedVehicle& v : s.vehicles)
     next_id = std::max<std::uint64_t>(next_id, std::uint64_t{v.vehicle.id} + 1);
@@ -454,6 +453,13 @@ inline std::vector<DemandVehicle> demand_vehicles(const highway::HighwayConfig& 
     }
   }
   return out;
+}
+
+/// demand_vehicles() on the configuration's own network (sumo_road, entrance_departures).
+inline std::vector<DemandVehicle> demand_vehicles(const highway::HighwayConfig& c,
+                                                  const ScenarioOptions& o) {
+  const SumoRoad road = sumo_road(c, o);
+  return demand_vehicles(c, o, road, entrance_departures(c, road));
 }
 
 /// The lane's speed limit: every desired speed is a speedFactor <= 1 of it.
