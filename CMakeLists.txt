@@ -23,6 +23,10 @@ set(LFMCTS_SANITIZE OFF CACHE STRING
     "Sanitizers for our own targets: OFF, ON (AddressSanitizer and UndefinedBehaviorSanitizer) or thread (ThreadSanitizer)")
 option(LFMCTS_FUZZ "Build the libFuzzer targets of tests/fuzz (needs clang)" OFF)
 option(LFMCTS_WERROR "Treat warnings as errors on our own targets" ${PROJECT_IS_TOP_LEVEL})
+# The highway and core test programs compile in batches of 5 files per compiler run (CMake's
+# unity build): their files share the heavy headers, which a batch parses and instantiates once.
+# OFF compiles one file per run, quicker to rebuild after editing a single test.
+option(LFMCTS_UNITY_TESTS "Build test_highway and test_core in unity batches of 5 files" ON)
 
 # ---------------------------------------------------------------------------------------------
 # lfmcts::core: the generic search. Standard library only.

@@ -36,6 +36,16 @@ foreach(module core lanefree highway nn)
       LFMCTS_BINARY_DIR="${PROJECT_BINARY_DIR}")
     catch_discover_tests(test_${module} TEST_PREFIX "${module}: "
                          PROPERTIES ENVIRONMENT "LFMCTS_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+    # Four files of tests/highway/ compiled as one batch take 57 s of CPU against 160 s one by
+    # one (GCC 12, -O3): most of a file's time is parsing and instantiating the same headers.
+    # So file-scope names must not repeat within a module (shared ones live in its helpers).
+    if(LFMCTS_UNITY_TESTS AND module MATCHES "^(core|highway)$")
+      set_target_properties(test_${module} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 5)
+      # It replaces the global operator new and delete: alone, so that no other file's code
+      # inlines them.
+      set_source_files_properties(${module}/allocation_test.cpp ${module}/allocation.cpp
+                                  PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
+    endif()
   endif()
 endforeach()
 

@@ -54,28 +54,6 @@ struct NestedArms {
   }
 };
 
-/// The bandit of normalize_q_test.cpp: rewards scale * r + offset, two levels deep.
-struct ScaledBandit {
-  struct State {
-    int arm = -1;
-    int depth = 0;
-  };
-  std::vector<double> means;
-  double scale = 1.0;
-  double offset = 0.0;
-  std::size_t action_count() const { return means.size(); }
-  State step(const State& s, lfmcts::Action a) const {
-    return {s.arm < 0 ? static_cast<int>(a) : s.arm, s.depth + 1};
-  }
-  bool is_terminal(const State& s) const { return s.depth >= 2; }
-  double evaluate(const State& s, DefaultRng& rng) const {
-    if (s.arm < 0) return offset;
-    const double r =
-        lfmcts::uniform_real01(rng) < means[static_cast<std::size_t>(s.arm)] ? 1.0 : 0.0;
-    return scale * r + offset;
-  }
-};
-
 template <class D, class P, class Prior = lfmcts::UniformPrior>
 std::vector<std::uint32_t> root_visits(const D& d, SearchConfig config, P policy,
                                        std::uint64_t seed, Prior prior = {}) {
@@ -172,8 +150,8 @@ TEST_CASE("relative FPU: the parent's Q is normalised like the children's", "[se
   // With normalize_q, a search on rewards 64 r - 32 is the search on r: the parent's Q and the
   // reduction are on the same [0, 1] scale as the children's Q.
   const std::vector<double> means{0.2, 0.5, 0.55, 0.3};
-  const ScaledBandit unit{means, 1.0, 0.0};
-  const ScaledBandit scaled{means, 64.0, -32.0};
+  const toy::ScaledBandit unit{means, 1.0, 0.0};
+  const toy::ScaledBandit scaled{means, 64.0, -32.0};
   for (std::uint64_t seed : {1u, 2u, 3u}) {
     INFO("seed " << seed);
     const SearchConfig config{.iterations = 400,

@@ -6,35 +6,12 @@
 #include "toy_domains.hpp"
 
 namespace {
-/// The bandit of toy_domains.hpp with every reward r replaced by scale * r + offset (the same
-/// random draws), a two-level tree so that inner nodes' Q values matter too.
-struct ScaledBandit {
-  struct State {
-    int arm = -1;
-    int depth = 0;
-  };
-  std::vector<double> means;
-  double scale = 1.0;
-  double offset = 0.0;
-
-  std::size_t action_count() const { return means.size(); }
-  State step(const State& s, lfmcts::Action a) const {
-    return {s.arm < 0 ? static_cast<int>(a) : s.arm, s.depth + 1};
-  }
-  bool is_terminal(const State& s) const { return s.depth >= 2; }
-  double evaluate(const State& s, lfmcts::DefaultRng& rng) const {
-    if (s.arm < 0) return offset;
-    const double r =
-        lfmcts::uniform_real01(rng) < means[static_cast<std::size_t>(s.arm)] ? 1.0 : 0.0;
-    return scale * r + offset;
-  }
-};
-
-std::vector<std::uint32_t> root_visits(const ScaledBandit& d, bool normalize, std::uint64_t seed) {
-  lfmcts::Search<ScaledBandit> search(
+std::vector<std::uint32_t> root_visits(const toy::ScaledBandit& d, bool normalize,
+                                       std::uint64_t seed) {
+  lfmcts::Search<toy::ScaledBandit> search(
       lfmcts::SearchConfig{.iterations = 400, .expansion_threshold = 1, .normalize_q = normalize});
   lfmcts::DefaultRng rng(seed);
-  const lfmcts::SearchResult& r = search.run(d, ScaledBandit::State{}, rng);
+  const lfmcts::SearchResult& r = search.run(d, toy::ScaledBandit::State{}, rng);
   std::vector<std::uint32_t> v;
   for (const auto& c : r.children) v.push_back(c.visits);
   return v;
@@ -44,8 +21,8 @@ std::vector<std::uint32_t> root_visits(const ScaledBandit& d, bool normalize, st
 TEST_CASE("normalize_q: the search does not depend on the reward's scale and offset",
           "[core][normalize_q]") {
   const std::vector<double> means{0.2, 0.5, 0.55, 0.3};
-  const ScaledBandit unit{means, 1.0, 0.0};
-  const ScaledBandit scaled{means, 64.0, -32.0};  // powers of two: the same rounding
+  const toy::ScaledBandit unit{means, 1.0, 0.0};
+  const toy::ScaledBandit scaled{means, 64.0, -32.0};  // powers of two: the same rounding
   for (std::uint64_t seed : {1u, 2u, 3u}) {
     INFO("seed " << seed);
     CHECK(root_visits(unit, true, seed) == root_visits(scaled, true, seed));
@@ -59,7 +36,7 @@ TEST_CASE("normalize_q: an arm whose first rewards were bad is tried again",
   // Rewards on a scale of -10 (crash-like) to 1: with UCT c = 1 on raw Q, an arm that drew a few
   // -10s is starved; normalised, its exploration term is compared with Q on [0, 1].
   const std::vector<double> means{0.5, 0.45};
-  const ScaledBandit d{means, 11.0, -10.0};  // r in {-10, 1}
+  const toy::ScaledBandit d{means, 11.0, -10.0};  // r in {-10, 1}
   std::uint32_t raw_min = 1000, normalized_min = 1000;
   for (std::uint64_t seed = 1; seed <= 20; ++seed) {
     const auto raw = root_visits(d, false, seed);

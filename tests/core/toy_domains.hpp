@@ -99,4 +99,28 @@ struct TieTree {
   }
 };
 
+/// The Bandit above with every reward r replaced by scale * r + offset (the same
+/// random draws), a two-level tree so that inner nodes' Q values matter too.
+struct ScaledBandit {
+  struct State {
+    int arm = -1;
+    int depth = 0;
+  };
+  std::vector<double> means;
+  double scale = 1.0;
+  double offset = 0.0;
+
+  std::size_t action_count() const { return means.size(); }
+  State step(const State& s, lfmcts::Action a) const {
+    return {s.arm < 0 ? static_cast<int>(a) : s.arm, s.depth + 1};
+  }
+  bool is_terminal(const State& s) const { return s.depth >= 2; }
+  double evaluate(const State& s, lfmcts::DefaultRng& rng) const {
+    if (s.arm < 0) return offset;
+    const double r =
+        lfmcts::uniform_real01(rng) < means[static_cast<std::size_t>(s.arm)] ? 1.0 : 0.0;
+    return scale * r + offset;
+  }
+};
+
 }  // namespace toy

@@ -11,7 +11,6 @@
 using namespace hwtest;
 
 namespace {
-constexpr auto constant = hw::Controller::constant;
 
 /// tau 0.5 s, b 5 m/s^2, g_min 2.5 m, T_ttc 1.5 s: the defaults.
 const hw::SecureGapParams defaults{};

@@ -1,7 +1,13 @@
 #pragma once
 // Test-only planners and helpers for the highway tests (not shipped: nothing here is MCTS).
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
 #include <lfmcts/highway/highway.hpp>
+#include <limits>
 #include <memory>
+#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -10,6 +16,28 @@ namespace hwtest {
 
 namespace hw = lfmcts::highway;
 namespace lf = lfmcts::lanefree;
+
+inline constexpr auto constant = hw::Controller::constant;
+inline constexpr auto planner = hw::Controller::planner;
+inline constexpr double inf = std::numeric_limits<double>::infinity();
+
+/// A new, empty directory under the system's temporary one, named for this process and `name`
+/// (ctest runs each test case in a process of its own).
+inline std::filesystem::path fresh_dir(const std::string& name) {
+  const std::filesystem::path d = std::filesystem::temp_directory_path() /
+                                  ("lfmcts_highway_" + std::to_string(getpid()) + "_" + name);
+  std::filesystem::remove_all(d);
+  std::filesystem::create_directories(d);
+  return d;
+}
+
+/// The whole content of a file ("" when it cannot be read).
+inline std::string slurp(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
 
 /// The configuration of a JSON text, parsed and resolved with the built-in planners.
 inline hw::HighwayConfig resolved(const std::string& text) {

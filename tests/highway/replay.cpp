@@ -59,14 +59,6 @@ hw::ReplayVehicle rv(std::uint32_t id, double x, double y, double vx = 25.0) {
   return {.id = id, .x_m = x, .y_m = y, .vx_mps = vx, .desired_speed_mps = 25.0};
 }
 
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d =
-      fs::temp_directory_path() / ("lfmcts_replay_" + std::to_string(getpid()) + "_" + name);
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
-
 }  // namespace
 
 TEST_CASE("replay: base64 of the RFC 4648 test vectors", "[highway][replay]") {

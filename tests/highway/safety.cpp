@@ -11,9 +11,6 @@
 using namespace hwtest;
 
 namespace {
-constexpr auto constant = hw::Controller::constant;
-constexpr auto planner = hw::Controller::planner;
-constexpr double inf = std::numeric_limits<double>::infinity();
 
 const hw::Trip& trip_of(const hw::Simulator& sim, std::uint32_t id) {
   for (const hw::Trip& t : sim.trips())

@@ -15,8 +15,6 @@ using namespace hwtest;
 
 namespace {
 
-constexpr double inf = std::numeric_limits<double>::infinity();
-
 struct Agent {
   lf::Vehicle vehicle;
   std::uint32_t trip = 0;

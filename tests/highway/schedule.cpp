@@ -11,7 +11,6 @@
 using namespace hwtest;
 
 namespace {
-constexpr auto constant = hw::Controller::constant;
 constexpr auto scripted_kind = hw::Controller::scripted;
 
 /// The state of vehicle `id` at the start of each step (empty rows when it is not on the road).

@@ -7,10 +7,7 @@
 
 using namespace hwtest;
 
-namespace {
-constexpr auto constant = hw::Controller::constant;
-constexpr auto planner = hw::Controller::planner;
-}  // namespace
+namespace {}  // namespace
 
 TEST_CASE("simulator: constant-speed vehicles, metrics computed by hand", "[highway][metrics]") {
   // A: x 0 -> 500 at 25 m/s: on the road at t = 0 .. 19.75 (80 samples), exits at t = 20.
