@@ -144,8 +144,9 @@ TEST_CASE("road profile: the road's field counted from the decision looks no fur
   // 251.75 and 276.75 m, past the taper's end (left 6.8 from 250 m): f = -min(1, 3 / 1.6) = -1.
   // From the decision (root): a state t = depth T into the search looks 3 - t s ahead, so the
   // window ends at 150 + 1.75 + 75 = 226.75 m from every state: -0.886875, the root's value.
-  LaneFreeDomain state_from;
-  LaneFreeDomain root_from(MdpParams{.boundary_lookahead_from = LookaheadAnchor::root});
+  REQUIRE(MdpParams{}.boundary_lookahead_from == LookaheadAnchor::root);  // the default
+  LaneFreeDomain state_from(MdpParams{.boundary_lookahead_from = LookaheadAnchor::state});
+  LaneFreeDomain root_from;
   const std::vector<Vehicle> none;
   NodeState a = state_from.reset(Scene{car(150.0, 9.0, 25.0, 0), none, narrowing()});
   NodeState b = root_from.reset(Scene{car(150.0, 9.0, 25.0, 0), none, narrowing()});

@@ -23,9 +23,9 @@
 /// the ego is pushed, in proportion, to where the road will still be when it gets there (a
 /// ramp vehicle merges before the acceleration area ends, a vehicle moves out of a closing
 /// part before it closes) instead of only when the exit enters the search's horizon. With
-/// boundary_lookahead_from = root the window of a state t = depth T into the search is
-/// vx * max(0, boundary_lookahead_s - t): every state looks to the same time ahead of the
-/// decision, none beyond it.
+/// boundary_lookahead_from = root (the default) the window of a state t = depth T into the
+/// search is vx * max(0, boundary_lookahead_s - t): every state looks to the same time ahead
+/// of the decision, none beyond it; with state, every state looks boundary_lookahead_s ahead.
 ///
 /// Observation (at the root, by reset()): every neighbour with |dx| <= visibility_m is kept for
 /// the features (both sides, whatever the nudging flag). The MDP state (collisions and r_f) uses

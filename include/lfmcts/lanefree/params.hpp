@@ -14,7 +14,6 @@
 
 namespace lfmcts::lanefree {
 
-/// What value a leaf's evaluation backs up (JSON reward.accumulation).
 /// Where the road field's look-ahead window (boundary_lookahead_s) is counted from (ours).
 enum class LookaheadAnchor : std::uint8_t {
   /// From every state: [px, px + vx tau_b] (deep states look as far ahead as the root).
@@ -24,6 +23,7 @@ enum class LookaheadAnchor : std::uint8_t {
   root,
 };
 
+/// What value a leaf's evaluation backs up (JSON reward.accumulation).
 enum class RewardAccumulation : std::uint8_t {
   /// r(s) at the state where the rollout stops (the paper's section 3.4).
   final_state,
@@ -74,8 +74,9 @@ struct MdpParams {
   /// the narrowest cross-section (domain.hpp); 0 turns it off. No effect on a road of
   /// constant width (ours).
   double boundary_lookahead_s = 3.0;
-  /// Where that window is counted from (LookaheadAnchor; state: every state's own tau_b).
-  LookaheadAnchor boundary_lookahead_from = LookaheadAnchor::state;
+  /// Where that window is counted from (LookaheadAnchor; root: the decision, so a state t into
+  /// the search looks max(0, tau_b - t) ahead).
+  LookaheadAnchor boundary_lookahead_from = LookaheadAnchor::root;
   /// What a leaf evaluation backs up (final_state: the paper's).
   RewardAccumulation accumulation = RewardAccumulation::final_state;
   /// The discount of discounted_path, in (0, 1] (ours).
