@@ -273,9 +273,9 @@ class NetworkGuide {
                double value_mix = 0.5)
       : predictor_(net, domain), domain_(&domain), evaluation_(evaluation), mix_(value_mix) {
     if (evaluation != LeafEvaluation::rollout && !net.has_value_head())
-      throw std::invalid_argument(
-          std::string("leaf evaluation \"") + to_string(evaluation) +
-          "\" needs a network with a value head (model format version 2); this model has none");
+      throw std::invalid_argument(std::string("leaf evaluation \"") + to_string(evaluation) +
+                                  "\" needs a network with a value head; this model has none (a "
+                                  "version 1 model never has one)");
     if (!(value_mix >= 0.0 && value_mix <= 1.0))
       throw std::invalid_argument("value_mix = " + std::to_string(value_mix) +
                                   ": allowed a number in [0, 1]");
