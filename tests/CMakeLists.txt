@@ -41,13 +41,13 @@ foreach(module core lanefree highway nn)
     # So file-scope names must not repeat within a module (shared ones live in its helpers).
     if(LFMCTS_UNITY_TESTS AND module MATCHES "^(core|highway)$")
       set_target_properties(test_${module} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 5)
-      # It replaces the global operator new and delete: alone, so that no other file's code
-      # inlines them.
-      set_source_files_properties(${module}/allocation_test.cpp ${module}/allocation.cpp
-                                  PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
     endif()
   endif()
 endforeach()
+# These two replace the global operator new and delete: each compiles alone, so that no other
+# file's code inlines the replacements (GCC's -Wmismatched-new-delete).
+set_source_files_properties(core/allocation_test.cpp highway/allocation.cpp
+                            PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 
 # Checks that a build cannot make show as skipped in ctest, not as passed: the allocation count
 # of the network's forward pass needs glibc's malloc, which the sanitizers replace.
